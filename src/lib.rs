@@ -1,0 +1,7 @@
+//! plunge: weakly compressible SPH (WCSPH) for free-surface flows, built for breaking waves
+//! on beaches, after Issa & Violeau (2008). See `ARCHITECTURE.md` for where each equation of
+//! `docs/model.md` lives.
+//!
+//! Units are SI throughout (m, s, kg, Pa); 2D quantities are per unit width.
+
+pub mod io;
