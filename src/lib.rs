@@ -4,4 +4,15 @@
 //!
 //! Units are SI throughout (m, s, kg, Pa); 2D quantities are per unit width.
 
+pub mod case;
+pub mod cli;
+pub mod geometry;
 pub mod io;
+pub mod kernel;
+pub mod neighbours;
+pub mod particles;
+pub mod physics;
+pub mod probes;
+pub mod run;
+pub mod setup;
+pub mod simulation;

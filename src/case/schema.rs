@@ -1,0 +1,627 @@
+//! The case as plain Rust data: what the solver reads after [`parse`](super::parse) has checked
+//! and completed the file. Every default is already filled in; the few `Option`s left are
+//! documented defaults that depend on other values (for example `sound_speed`).
+//!
+//! Units are SI throughout: metres, seconds, kilograms. Coordinates are `[x, z]`, x along the
+//! flume and z upwards.
+//!
+//! `Serialize` writes the case-file layout (`[case]`, `[physics]`, …, `[[fluid]]`, `[[wall]]`,
+//! `[[probe]]`), so `toml::to_string(&case)` (or [`to_toml`](super::to_toml)) gives a file that
+//! parses back to the same `Case`.
+
+use std::path::PathBuf;
+
+use serde::{Serialize, Serializer};
+
+/// A whole simulation case: run control, physics, numerics, geometry and probes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Case {
+    /// Name of the case (`[case] name`), used to name outputs. Letters, digits, `_`, `-`, `.`.
+    pub name: String,
+    /// Simulated time at which the run stops, s (> 0).
+    pub end_time: f64,
+    /// Simulated time between particle frames, s; 0 = no frames. Default `end_time / 20`.
+    pub output_every: f64,
+    /// Simulated time between probe samples, s (> 0). Default 0.01 s.
+    pub probe_every: f64,
+    /// Wall-clock time between checkpoints, s; 0 = none. Default 600 s.
+    pub checkpoint_every: f64,
+    /// Simulated times at which a checkpoint is written, s, strictly increasing. Default none.
+    pub checkpoint_times: Vec<f64>,
+    /// Snapshot pictures to render during the run.
+    pub pictures: Pictures,
+    /// Physical constants.
+    pub physics: Physics,
+    /// Discretisation and time stepping.
+    pub numerics: Numerics,
+    /// Turbulence closure.
+    pub turbulence: Turbulence,
+    /// Log-law wall functions (section 3.5.2 of the paper).
+    pub wall_functions: WallFunctions,
+    /// Extent of the computational domain.
+    pub domain: Domain,
+    /// Initial fluid regions (`[[fluid]]`), at least one.
+    pub fluids: Vec<FluidBlock>,
+    /// Walls (`[[wall]]`), fixed or moving.
+    pub walls: Vec<Wall>,
+    /// Probes (`[[probe]]`) sampled every `probe_every` seconds or at listed times.
+    pub probes: Vec<Probe>,
+}
+
+/// Pictures rendered at given simulated times (`[case] pictures = { times, field }`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Pictures {
+    /// Simulated times of the pictures, s, strictly increasing. Default none.
+    pub times: Vec<f64>,
+    /// The field used to colour the particles. Default velocity magnitude.
+    pub field: PictureField,
+}
+
+/// The particle field a picture is coloured by.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PictureField {
+    /// Velocity magnitude, m/s (`"velocity"`).
+    Velocity,
+    /// Pressure, Pa (`"pressure"`).
+    Pressure,
+    /// Density, kg/m³ (`"density"`).
+    Density,
+    /// Eddy viscosity ν_T, m²/s (`"nu_t"`).
+    NuT,
+    /// Turbulent kinetic energy k, m²/s² (`"k"`).
+    K,
+}
+
+/// Physical constants (`[physics]`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Physics {
+    /// Reference density ρ0, kg/m³ (> 0). Default 1000.
+    pub density: f64,
+    /// Gravity `[g_x, g_z]`, m/s². Default `[0, -9.81]`.
+    pub gravity: [f64; 2],
+    /// Numerical speed of sound c0, m/s (> 0). `None` (the default): the solver picks 10 × the
+    /// largest free-fall speed of the case.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sound_speed: Option<f64>,
+    /// Exponent γ of the Tait equation of state (eq. 24), ≥ 1. Default 7.
+    pub gamma: f64,
+    /// Molecular kinematic viscosity ν, m²/s (≥ 0). Default 0 (neglected, as in the paper).
+    pub viscosity: f64,
+}
+
+/// Discretisation and time stepping (`[numerics]`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Numerics {
+    /// Initial particle spacing, m (> 0). Required.
+    pub dx: f64,
+    /// Smoothing length as a ratio h/dx (dimensionless, 1.0 ..= 3.0). Default 1.3.
+    /// The smoothing length in metres is `h * dx`, see [`Numerics::smoothing_length`].
+    pub h: f64,
+    /// Smoothing kernel. Default quartic (the paper's).
+    pub kernel: KernelKind,
+    /// Time integrator. Default symplectic.
+    pub integrator: Integrator,
+    /// Adaptive (eq. 32) or fixed time step. Default adaptive.
+    pub time_step: TimeStep,
+    /// CFL coefficient of eq. 33 (0 < cfl ≤ 1). Default 0.4.
+    pub cfl: f64,
+    /// Force coefficient of eq. 34 (0 < · ≤ 1). Default 0.25.
+    pub force_factor: f64,
+    /// Viscous coefficient of eq. 35 (0 < · ≤ 1). Default 0.125.
+    pub viscous_factor: f64,
+    /// Smallest acceptable adaptive time step, s (> 0): below it the run stops as unstable.
+    /// Default 1e-9 s.
+    pub min_time_step: f64,
+    /// Density diffusion term in the continuity equation. Default none.
+    pub density_diffusion: DensityDiffusion,
+    /// Particle shifting. Default none.
+    pub shifting: Shifting,
+}
+
+impl Numerics {
+    /// The smoothing length h in metres (`h * dx`).
+    pub fn smoothing_length(&self) -> f64 {
+        self.h * self.dx
+    }
+}
+
+/// Smoothing kernel (`numerics.kernel`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum KernelKind {
+    /// Cubic B-spline M4, support 2h (`"cubic"`).
+    Cubic,
+    /// Quartic B-spline M5, support 2.5h (`"quartic"`), the paper's.
+    Quartic,
+    /// Quintic B-spline M6, support 3h (`"quintic"`).
+    Quintic,
+    /// Wendland C2, support 2h (`"wendland2"`).
+    Wendland2,
+}
+
+/// Time integrator (`numerics.integrator`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Integrator {
+    /// First-order explicit Euler, as in the paper (`"euler"`).
+    Euler,
+    /// Second-order symplectic position-Verlet (`"symplectic"`).
+    Symplectic,
+}
+
+/// Time step choice (`numerics.time_step`): `"adaptive"` or a positive number of seconds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum TimeStep {
+    /// δt = min(δt_forces, δt_CFL, δt_visc), eq. 32, every step.
+    Adaptive,
+    /// A fixed step, s (> 0).
+    Fixed(f64),
+}
+
+impl Serialize for TimeStep {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            TimeStep::Adaptive => s.serialize_str("adaptive"),
+            TimeStep::Fixed(dt) => s.serialize_f64(*dt),
+        }
+    }
+}
+
+/// Density diffusion (`numerics.density_diffusion = { kind, delta }`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DensityDiffusion {
+    /// Which term. Default none.
+    pub kind: DiffusionKind,
+    /// Coefficient δ (dimensionless, ≥ 0). Default 0.1.
+    pub delta: f64,
+}
+
+/// Density diffusion term.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DiffusionKind {
+    /// No diffusion (`"none"`), as in the paper.
+    None,
+    /// Molteni & Colagrossi 2009 (`"molteni_colagrossi"`).
+    MolteniColagrossi,
+    /// Antuono et al. 2010, δ-SPH (`"antuono"`).
+    Antuono,
+    /// Fourtakas et al. 2019 (`"fourtakas"`).
+    Fourtakas,
+}
+
+/// Particle shifting (`numerics.shifting = { kind, coefficient, surface_threshold }`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Shifting {
+    /// Which scheme. Default none.
+    pub kind: ShiftingKind,
+    /// Lind's coefficient A (dimensionless, > 0). Default 2.0.
+    pub coefficient: f64,
+    /// Free-surface detection threshold on the position divergence ∇·r (dimensionless, > 0):
+    /// particles below it are treated as free-surface particles. Default 1.5.
+    pub surface_threshold: f64,
+}
+
+/// Particle shifting scheme.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ShiftingKind {
+    /// No shifting (`"none"`).
+    None,
+    /// Lind et al. 2012 Fickian shifting (`"lind"`).
+    Lind,
+}
+
+/// Turbulence closure (`[turbulence]`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Turbulence {
+    /// The closure. Default none.
+    pub model: TurbulenceModel,
+    /// ν_T of the constant model, m²/s (≥ 0). Default 1e-6.
+    pub eddy_viscosity: f64,
+    /// Mixing length L_m for the mixing-length and k models. Default wall distance, no cap.
+    pub mixing_length: MixingLength,
+    /// Production term of the k equation. Default standard (eq. 29).
+    pub production: Production,
+    /// Impose k = 0 at the free surface. Default false.
+    pub free_surface_k_zero: bool,
+    /// C_μ (> 0). Default 0.09.
+    pub c_mu: f64,
+    /// σ_k (> 0). Default 1.0.
+    pub sigma_k: f64,
+    /// C_ε1 (> 0). Default 1.44.
+    pub c_eps1: f64,
+    /// C_ε2 (> 0). Default 1.92.
+    pub c_eps2: f64,
+    /// σ_ε (> 0). Default 1.3.
+    pub sigma_eps: f64,
+    /// von Kármán constant κ (> 0), for L_m = κ y and the log law. Default 0.41.
+    pub kappa: f64,
+    /// Initial k everywhere, m²/s² (≥ 0). Default 1e-8.
+    pub initial_k: f64,
+    /// Initial ε everywhere, m²/s³ (> 0), k-ε model. Default 1e-10.
+    pub initial_epsilon: f64,
+}
+
+/// Turbulence closure (`turbulence.model`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TurbulenceModel {
+    /// No eddy viscosity (`"none"`).
+    None,
+    /// Constant ν_T = `eddy_viscosity` (`"constant"`).
+    Constant,
+    /// ν_T = L_m² S, eq. 25 (`"mixing_length"`).
+    MixingLength,
+    /// One-equation k model, eq. 27-31 (`"k"`).
+    K,
+    /// Two-equation k-ε model (`"k_epsilon"`).
+    KEpsilon,
+}
+
+impl TurbulenceModel {
+    /// Whether wall functions are on by default with this model (mixing length, k, k-ε).
+    pub fn default_wall_functions(self) -> bool {
+        matches!(
+            self,
+            TurbulenceModel::MixingLength | TurbulenceModel::K | TurbulenceModel::KEpsilon
+        )
+    }
+}
+
+/// Mixing length L_m (`turbulence.mixing_length = { kind = ... }`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum MixingLength {
+    /// The same L_m everywhere.
+    Constant {
+        /// L_m, m (> 0).
+        value: f64,
+    },
+    /// L_m = min(κ y, max), y the distance to the nearest wall.
+    WallDistance {
+        /// Cap L_max, m (> 0). `f64::INFINITY` (the default) means no cap; it is written
+        /// `max = inf` in TOML.
+        max: f64,
+    },
+    /// The channel-flow mixing length (a function of the wall distance and the flow depth,
+    /// chosen by the solver).
+    Channel,
+}
+
+/// Production term of the k equation (`turbulence.production`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Production {
+    /// P = ν_T S², eq. 29 (`"standard"`).
+    Standard,
+    /// P = min(ν_T S², sqrt(C_μ) k S), Guimet & Laurence, eq. 30 (`"limited"`).
+    Limited,
+}
+
+/// Log-law wall functions (`[wall_functions]`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct WallFunctions {
+    /// Whether wall functions are applied at the edge particles. Default: true when
+    /// `turbulence.model` is mixing_length, k or k_epsilon, else false (resolved at parse time).
+    pub enabled: bool,
+    /// Δ, the distance from an edge particle to its sampling point M along the wall normal, m
+    /// (> 0). `None` (the default) means 2 dx; see [`WallFunctions::distance_or_default`].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub distance: Option<f64>,
+    /// δ, the distance of the edge particles from the geometric wall, m (> 0). `None` (the
+    /// default) means dx / 10; see [`WallFunctions::edge_offset_or_default`].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub edge_offset: Option<f64>,
+    /// Smooth-wall log-law constant B (eq. 38, 40). Default 5.2.
+    pub b_smooth: f64,
+    /// Rough-wall log-law constant D (eq. 39, 41). Default 8.5.
+    pub d_rough: f64,
+}
+
+impl WallFunctions {
+    /// Δ in metres: `distance`, or 2 dx when not given.
+    pub fn distance_or_default(&self, dx: f64) -> f64 {
+        self.distance.unwrap_or(2.0 * dx)
+    }
+    /// δ in metres: `edge_offset`, or dx / 10 when not given.
+    pub fn edge_offset_or_default(&self, dx: f64) -> f64 {
+        self.edge_offset.unwrap_or(dx / 10.0)
+    }
+}
+
+/// Extent of the computational domain (`[domain]`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Domain {
+    /// Periodic in x between `[x_min, x_max]`, m (x_min < x_max). Default not periodic.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub periodic_x: Option<[f64; 2]>,
+    /// Box the particles must stay in. Leaving it is an instability unless `remove_outside`.
+    /// Default none (no check).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bounds: Option<Bounds>,
+    /// Remove particles that leave `bounds` instead of stopping the run. Default false;
+    /// requires `bounds`.
+    pub remove_outside: bool,
+}
+
+/// An axis-aligned box, m.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Bounds {
+    /// Lower corner `[x, z]`, m.
+    pub min: [f64; 2],
+    /// Upper corner `[x, z]`, m (each component > the lower corner's).
+    pub max: [f64; 2],
+}
+
+/// A region filled with fluid particles at the start (`[[fluid]]`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FluidBlock {
+    /// The region.
+    #[serde(flatten)]
+    pub shape: Shape,
+    /// Initial velocity `[u, w]`, m/s. Default `[0, 0]`.
+    pub velocity: [f64; 2],
+}
+
+/// The shape of a fluid region: `box = { min, max }` or `polygon = [[x, z], ...]`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Shape {
+    /// Axis-aligned box, corners in m, `min < max` in both components.
+    Box {
+        /// Lower corner `[x, z]`, m.
+        min: [f64; 2],
+        /// Upper corner `[x, z]`, m.
+        max: [f64; 2],
+    },
+    /// Simple polygon (at least 3 vertices, not self-intersecting, either orientation; the
+    /// closing edge from the last vertex to the first is implied), vertices `[x, z]` in m.
+    Polygon(Vec<[f64; 2]>),
+}
+
+/// A wall (`[[wall]]`): edge particles along a polyline plus dummy layers behind it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Wall {
+    /// Vertices `[x, z]`, m: at least 2, no two consecutive ones equal.
+    pub polyline: Vec<[f64; 2]>,
+    /// Which side of the polyline the fluid is on. Default auto.
+    pub fluid_side: FluidSide,
+    /// Number of dummy particle layers behind the edge (≥ 1). Default 3 (the paper's).
+    pub layers: usize,
+    /// Roughness ξ, m (> 0). `None` (the default) is a smooth wall.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub roughness: Option<f64>,
+    /// Prescribed motion. Default fixed.
+    pub motion: Motion,
+}
+
+/// Side of a wall polyline the fluid lies on, relative to the direction of travel from the
+/// first vertex to the last.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FluidSide {
+    /// The solver decides from the initial fluid blocks (`"auto"`).
+    Auto,
+    /// Fluid on the left of the direction of travel (`"left"`).
+    Left,
+    /// Fluid on the right of the direction of travel (`"right"`).
+    Right,
+}
+
+/// Prescribed wall motion: a rigid horizontal displacement X(t), m, of every particle of the
+/// wall from its position in the case file, positive towards +x. Before its start a motion is
+/// at rest at X = 0. The solver's `physics::motion` implements these laws.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Motion {
+    /// The wall does not move.
+    Fixed,
+    /// Goring's solitary-wave piston (eq. 43-48).
+    SolitaryPiston {
+        /// Target wave height H, m (> 0, H/d < 0.8).
+        height: f64,
+        /// Still-water depth d, m (> 0).
+        depth: f64,
+        /// Simulated time at which the piston starts, s (≥ 0). Default 0.
+        start: f64,
+        /// Fraction of the stroke skipped at the start (0 < · < 0.5): the law is started where
+        /// X is `tolerance × S` past −S/2, S the stroke. Default 1e-4.
+        tolerance: f64,
+    },
+    /// X(t) from a two-column file, interpolated by a monotone cubic (PCHIP): X(t) =
+    /// x(t) − x(t_first), held at 0 before the first row and at the last value after the last.
+    Table {
+        /// The file, as an absolute path (resolved against the case file's folder at parse
+        /// time).
+        file: PathBuf,
+        /// `(t, x)` rows read from `file` at parse time, s and m, t strictly increasing, at
+        /// least 2 rows. Not serialised: the file is read again when the case is parsed.
+        #[serde(skip)]
+        samples: Vec<[f64; 2]>,
+    },
+    /// A regular-wave piston: X(t) = R(s) · amplitude · sin(2π s / period), s = t − start ≥ 0,
+    /// with the solver's smooth start-up ramp R (2 periods).
+    Sine {
+        /// Amplitude, m (finite; its sign sets the first direction).
+        amplitude: f64,
+        /// Period, s (> 0).
+        period: f64,
+        /// Simulated time at which the motion starts, s (≥ 0). Default 0.
+        start: f64,
+    },
+}
+
+/// A probe (`[[probe]]`): a named measurement written to the probe CSV (or its own files).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Probe {
+    /// Name: a CSV column name, `[A-Za-z_][A-Za-z0-9_-]*`, unique, not `t` or `time`.
+    pub name: String,
+    /// What is measured.
+    #[serde(flatten)]
+    pub kind: ProbeKind,
+}
+
+impl Probe {
+    /// The columns this probe adds to the probe CSV (empty for profile and line probes, which
+    /// write their own files).
+    pub fn columns(&self) -> Vec<String> {
+        match &self.kind {
+            ProbeKind::Front | ProbeKind::Pressure { .. } | ProbeKind::Elevation { .. } | ProbeKind::Runup => {
+                vec![self.name.clone()]
+            }
+            ProbeKind::Crest | ProbeKind::Velocity { .. } => {
+                vec![format!("{}.x", self.name), format!("{}.z", self.name)]
+            }
+            ProbeKind::Profile { .. } | ProbeKind::Line { .. } => Vec::new(),
+        }
+    }
+}
+
+/// What a probe measures.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum ProbeKind {
+    /// Largest x reached by the fluid, m (isolated particles ignored). Column `<name>`.
+    Front,
+    /// Kernel-interpolated pressure over fluid particles near a point, Pa. Column `<name>`.
+    Pressure {
+        /// The point `[x, z]`, m.
+        at: [f64; 2],
+    },
+    /// Free-surface elevation z above the abscissa x (top of the fluid column), m.
+    /// Column `<name>`.
+    Elevation {
+        /// The abscissa, m.
+        x: f64,
+    },
+    /// Highest z of the fluid touching the beach, m. Column `<name>`.
+    Runup,
+    /// x and z of the highest free-surface point, m. Columns `<name>.x`, `<name>.z`.
+    Crest,
+    /// Kernel-interpolated velocity at a point, m/s. Columns `<name>.x`, `<name>.z`.
+    Velocity {
+        /// The point `[x, z]`, m.
+        at: [f64; 2],
+    },
+    /// Free-surface profile z(x) along the flume at the listed times, written to
+    /// `profiles/<name>_<t>.csv`.
+    Profile {
+        /// Simulated times, s, strictly increasing, at least one.
+        times: Vec<f64>,
+    },
+    /// Fields at `points` evenly spaced points from `from` to `to` (both included) at the
+    /// listed times, written to `lines/<name>_<t>.csv`.
+    Line {
+        /// Start of the segment `[x, z]`, m.
+        from: [f64; 2],
+        /// End of the segment `[x, z]`, m (≠ `from`).
+        to: [f64; 2],
+        /// Number of sample points (≥ 2). Default 50.
+        points: usize,
+        /// Fields written, no repeats, at least one. Default `["u", "w", "p"]`.
+        fields: Vec<LineField>,
+        /// Simulated times, s, strictly increasing, at least one.
+        times: Vec<f64>,
+    },
+}
+
+/// A field sampled by a line probe.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum LineField {
+    /// Horizontal velocity u, m/s (`"u"`).
+    #[serde(rename = "u")]
+    U,
+    /// Vertical velocity w, m/s (`"w"`).
+    #[serde(rename = "w")]
+    W,
+    /// Pressure p, Pa (`"p"`).
+    #[serde(rename = "p")]
+    P,
+    /// Density ρ, kg/m³ (`"rho"`).
+    #[serde(rename = "rho")]
+    Rho,
+    /// Turbulent kinetic energy k, m²/s² (`"k"`).
+    #[serde(rename = "k")]
+    K,
+    /// Dissipation ε, m²/s³ (`"epsilon"`).
+    #[serde(rename = "epsilon")]
+    Epsilon,
+    /// Eddy viscosity ν_T, m²/s (`"nu_t"`).
+    #[serde(rename = "nu_t")]
+    NuT,
+    /// Strain rate S = sqrt(2 s_ij s_ij), 1/s (`"S"`).
+    #[serde(rename = "S")]
+    S,
+}
+
+impl LineField {
+    /// The name used in the case file and as the CSV column header.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            LineField::U => "u",
+            LineField::W => "w",
+            LineField::P => "p",
+            LineField::Rho => "rho",
+            LineField::K => "k",
+            LineField::Epsilon => "epsilon",
+            LineField::NuT => "nu_t",
+            LineField::S => "S",
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Serialisation in the case-file layout
+
+#[derive(Serialize)]
+struct CaseFile<'a> {
+    case: CaseSection<'a>,
+    physics: &'a Physics,
+    numerics: &'a Numerics,
+    turbulence: &'a Turbulence,
+    wall_functions: &'a WallFunctions,
+    domain: &'a Domain,
+    fluid: &'a [FluidBlock],
+    #[serde(skip_serializing_if = "<[_]>::is_empty")]
+    wall: &'a [Wall],
+    #[serde(skip_serializing_if = "<[_]>::is_empty")]
+    probe: &'a [Probe],
+}
+
+#[derive(Serialize)]
+struct CaseSection<'a> {
+    name: &'a str,
+    end_time: f64,
+    output_every: f64,
+    probe_every: f64,
+    checkpoint_every: f64,
+    checkpoint_times: &'a [f64],
+    pictures: &'a Pictures,
+}
+
+impl Serialize for Case {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        CaseFile {
+            case: CaseSection {
+                name: &self.name,
+                end_time: self.end_time,
+                output_every: self.output_every,
+                probe_every: self.probe_every,
+                checkpoint_every: self.checkpoint_every,
+                checkpoint_times: &self.checkpoint_times,
+                pictures: &self.pictures,
+            },
+            physics: &self.physics,
+            numerics: &self.numerics,
+            turbulence: &self.turbulence,
+            wall_functions: &self.wall_functions,
+            domain: &self.domain,
+            fluid: &self.fluids,
+            wall: &self.walls,
+            probe: &self.probes,
+        }
+        .serialize(s)
+    }
+}
