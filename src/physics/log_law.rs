@@ -195,11 +195,7 @@ impl LogLaw {
         if ln_re <= 2.0 * ln_yc {
             // Linear law: u⁺ = y⁺ = √Re.
             let re = u * y_m / nu;
-            let u_plus = if re.is_normal() {
-                re.sqrt()
-            } else {
-                (0.5 * ln_re).exp()
-            };
+            let u_plus = if re.is_normal() { re.sqrt() } else { (0.5 * ln_re).exp() };
             let u_star = u / u_plus;
             return if u_star.is_finite() && u_star > 0.0 {
                 u_star
@@ -362,12 +358,7 @@ mod tests {
         assert!(rel(law.edge_velocity_smooth(-0.05, 1e-5, 1e-6), -0.025) < 1e-15);
         // Edge in the log layer: u* = 0.05, δ = 1e-3: y⁺ = 50, ln 50 = 3.912023005428146,
         // /0.41 = 9.541519525434502, + 5.2 → u = 0.05 · 14.741519525434503 = 0.7370759762717.
-        assert!(
-            rel(
-                law.edge_velocity_smooth(0.05, 1e-3, 1e-6),
-                0.737_075_976_271_725_2
-            ) < 1e-14
-        );
+        assert!(rel(law.edge_velocity_smooth(0.05, 1e-3, 1e-6), 0.737_075_976_271_725_2) < 1e-14);
     }
 
     #[test]
@@ -493,12 +484,7 @@ mod tests {
         assert!(rel(law.friction_velocity_rough(0.85, 0.01, 0.01), 0.1) < 1e-15);
         // Edge at δ = 0.005 m: ln 0.5 = −0.6931471805599453, /0.41 = −1.690602879414501,
         // + 8.5 = 6.809397120585499 → u = 0.1 · 6.8094 = 0.6809397120585499 m/s.
-        assert!(
-            rel(
-                law.edge_velocity_rough(0.1, 0.005, 0.01),
-                0.680_939_712_058_55
-            ) < 1e-14
-        );
+        assert!(rel(law.edge_velocity_rough(0.1, 0.005, 0.01), 0.680_939_712_058_55) < 1e-14);
     }
 
     #[test]
@@ -562,10 +548,7 @@ mod tests {
         assert_eq!(wall_k(-0.05, 0.09), wall_k(0.05, 0.09));
         // ε = 0.05³/(0.41·0.01) = 1.25e-4/4.1e-3 = 0.030487804878... m²/s³.
         assert!(rel(wall_epsilon(0.05, 0.41, 0.01), 0.030_487_804_878_048_78) < 1e-14);
-        assert_eq!(
-            wall_epsilon(-0.05, 0.41, 0.01),
-            wall_epsilon(0.05, 0.41, 0.01)
-        );
+        assert_eq!(wall_epsilon(-0.05, 0.41, 0.01), wall_epsilon(0.05, 0.41, 0.01));
     }
 
     #[test]

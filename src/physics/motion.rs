@@ -291,13 +291,7 @@ impl SolitaryPiston {
     ///
     /// # Errors
     /// [`MotionError::InvalidParameter`] naming the first parameter out of its range.
-    pub fn new(
-        height: f64,
-        depth: f64,
-        gravity: f64,
-        start: f64,
-        tolerance: f64,
-    ) -> Result<Self, MotionError> {
+    pub fn new(height: f64, depth: f64, gravity: f64, start: f64, tolerance: f64) -> Result<Self, MotionError> {
         check_open("height", height, Some(0.0), None, "finite and > 0 (m)")?;
         check_open("depth", depth, Some(0.0), None, "finite and > 0 (m)")?;
         check_open(
@@ -691,10 +685,7 @@ impl TableMotion {
         match self.locate(t) {
             Some((k, s, h)) => {
                 let slope = (self.x[k + 1] - self.x[k]) / h;
-                (slope * (6.0 - 12.0 * s)
-                    + self.m[k] * (6.0 * s - 4.0)
-                    + self.m[k + 1] * (6.0 * s - 2.0))
-                    / h
+                (slope * (6.0 - 12.0 * s) + self.m[k] * (6.0 * s - 4.0) + self.m[k + 1] * (6.0 * s - 2.0)) / h
             }
             None if t.is_nan() => f64::NAN,
             None => 0.0,
@@ -945,9 +936,7 @@ mod tests {
         // tol = 1e-5 starts the piston 2.15 s before mid-stroke, before the table's first τ.
         let p = paper_piston(0.3, 1e-5);
         assert!(p.start_law_time() < -1.5);
-        let tau = [
-            -1.5, -1.0, -0.75, -0.5, -0.25, 0.0, 0.25, 0.5, 0.75, 1.0, 1.5,
-        ];
+        let tau = [-1.5, -1.0, -0.75, -0.5, -0.25, 0.0, 0.25, 0.5, 0.75, 1.0, 1.5];
         let x_ref = [
             0.0003, 0.0051, 0.0204, 0.0711, 0.1893, 0.3651, 0.5410, 0.6592, 0.7099, 0.7252, 0.7300,
         ];
@@ -963,25 +952,11 @@ mod tests {
             assert!((x - x_ref[i]).abs() <= 1.5e-4, "τ = {}: X = {x}", tau[i]);
             assert!((v - v_ref[i]).abs() <= 1.5e-4, "τ = {}: V = {v}", tau[i]);
             // Rounded to 4 decimals it is the table (in fact exact, not only ±1).
-            assert_eq!(
-                (x * 1e4).round(),
-                (x_ref[i] * 1e4).round(),
-                "τ = {}",
-                tau[i]
-            );
-            assert_eq!(
-                (v * 1e4).round(),
-                (v_ref[i] * 1e4).round(),
-                "τ = {}",
-                tau[i]
-            );
+            assert_eq!((x * 1e4).round(), (x_ref[i] * 1e4).round(), "τ = {}", tau[i]);
+            assert_eq!((v * 1e4).round(), (v_ref[i] * 1e4).round(), "τ = {}", tau[i]);
             // ...and through the simulation clock.
             let t = p.mid_stroke_time() + tau[i];
-            assert!(
-                (p.displacement(t) + tol_s - x).abs() < 1e-13,
-                "τ = {}",
-                tau[i]
-            );
+            assert!((p.displacement(t) + tol_s - x).abs() < 1e-13, "τ = {}", tau[i]);
             assert!((p.velocity(t) - v).abs() < 1e-13);
             // Centred position.
             assert!((p.law_position(tau[i]) + 0.5 * p.stroke() - x).abs() < 1e-15);
@@ -991,13 +966,7 @@ mod tests {
     #[test]
     fn goring_implicit_residual_is_round_off() {
         let mut rng = Rng(1);
-        for &(h, d) in &[
-            (0.2, 0.5),
-            (0.01, 1.0),
-            (0.39, 0.5),
-            (1.0, 10.0),
-            (0.047, 0.06),
-        ] {
+        for &(h, d) in &[(0.2, 0.5), (0.01, 1.0), (0.39, 0.5), (1.0, 10.0), (0.047, 0.06)] {
             let p = SolitaryPiston::new(h, d, 9.81, 0.0, 1e-4).unwrap();
             let (k, c, a) = (p.wavenumber(), p.celerity(), 0.5 * p.stroke());
             for _ in 0..20_000 {
@@ -1005,10 +974,7 @@ mod tests {
                 let x = p.law_position(tau);
                 // eq. 43: X = (H/(K d)) tanh(K (C τ − X))
                 let r = x - (h / (k * d)) * (k * (c * tau - x)).tanh();
-                assert!(
-                    r.abs() <= 1e-13 * p.stroke(),
-                    "H={h} d={d} τ={tau}: r={r:e}"
-                );
+                assert!(r.abs() <= 1e-13 * p.stroke(), "H={h} d={d} τ={tau}: r={r:e}");
                 assert!(x.abs() <= a);
             }
         }
@@ -1024,10 +990,7 @@ mod tests {
             let (theta, it) = solve_phase(rhs, eps);
             worst = worst.max(it);
             let g = theta + eps * theta.tanh() - rhs;
-            assert!(
-                g.abs() <= 4.0 * f64::EPSILON * rhs.abs().max(1.0),
-                "{rhs} {eps} {g:e}"
-            );
+            assert!(g.abs() <= 4.0 * f64::EPSILON * rhs.abs().max(1.0), "{rhs} {eps} {g:e}");
         }
         assert!(worst <= 6, "worst Newton count {worst}");
         assert_eq!(solve_phase(f64::INFINITY, 0.4).0, f64::INFINITY);
@@ -1171,10 +1134,7 @@ mod tests {
         let mut rng = Rng(4);
         for _ in 0..2_000 {
             let t = rng.uniform(rows[0][0], rows[19][0]);
-            assert!(
-                (m.displacement(t) - (2.0 + 0.37 * t - x0)).abs() < 1e-14,
-                "{t}"
-            );
+            assert!((m.displacement(t) - (2.0 + 0.37 * t - x0)).abs() < 1e-14, "{t}");
             assert!((m.velocity(t) - 0.37).abs() < 1e-13, "{t}");
             assert!(m.acceleration(t).abs() < 1e-11, "{t}");
         }
@@ -1219,9 +1179,7 @@ mod tests {
         let (ex, ev) = errs(&f, &df, 0.001);
         assert!(ex < 5e-8 && ev < 2e-4, "{ex:e} {ev:e}");
         // The velocity is the interpolant's own derivative.
-        let rows: Vec<[f64; 2]> = (0..=500)
-            .map(|i| [i as f64 * 0.01, f(i as f64 * 0.01)])
-            .collect();
+        let rows: Vec<[f64; 2]> = (0..=500).map(|i| [i as f64 * 0.01, f(i as f64 * 0.01)]).collect();
         let m = TableMotion::new(rows).unwrap();
         let h = 1e-6;
         for j in 1..4_000 {
@@ -1309,10 +1267,7 @@ mod tests {
             TableMotion::new(vec![[0.0, 0.0]]),
             Err(MotionError::TooFewSamples { count: 1 })
         );
-        assert_eq!(
-            TableMotion::new(vec![]),
-            Err(MotionError::TooFewSamples { count: 0 })
-        );
+        assert_eq!(TableMotion::new(vec![]), Err(MotionError::TooFewSamples { count: 0 }));
         assert!(matches!(
             TableMotion::new(vec![[0.0, 0.0], [1.0, f64::NAN]]),
             Err(MotionError::NonFiniteSample { index: 1, .. })
@@ -1370,10 +1325,7 @@ mod tests {
     fn sine_derivatives_are_exact() {
         let h = 1e-5;
         for ramp in [0.0, 0.5, 1.3, 2.0] {
-            let p = SinePiston::new(-0.1, 2.0, 1.0)
-                .unwrap()
-                .with_ramp(ramp)
-                .unwrap();
+            let p = SinePiston::new(-0.1, 2.0, 1.0).unwrap().with_ramp(ramp).unwrap();
             for i in 1..2_000 {
                 let t = 1.0 + 2.0 * h + i as f64 * 0.004;
                 let fd = (p.displacement(t + h) - p.displacement(t - h)) / (2.0 * h);
@@ -1385,10 +1337,7 @@ mod tests {
             }
         }
         // No ramp: the velocity jumps to aω at the start.
-        let p = SinePiston::new(0.1, 2.0, 0.0)
-            .unwrap()
-            .with_ramp(0.0)
-            .unwrap();
+        let p = SinePiston::new(0.1, 2.0, 0.0).unwrap().with_ramp(0.0).unwrap();
         assert!((p.velocity(0.0) - 0.1 * PI).abs() < 1e-15);
     }
 
@@ -1400,19 +1349,13 @@ mod tests {
         ));
         assert!(matches!(
             SinePiston::new(f64::NAN, 1.0, 0.0),
-            Err(MotionError::InvalidParameter {
-                name: "amplitude",
-                ..
-            })
+            Err(MotionError::InvalidParameter { name: "amplitude", .. })
         ));
         assert!(matches!(
             SinePiston::new(0.1, 1.0, f64::INFINITY),
             Err(MotionError::InvalidParameter { name: "start", .. })
         ));
-        let e = SinePiston::new(0.1, 1.0, 0.0)
-            .unwrap()
-            .with_ramp(-1.0)
-            .unwrap_err();
+        let e = SinePiston::new(0.1, 1.0, 0.0).unwrap().with_ramp(-1.0).unwrap_err();
         assert!(e.to_string().contains("ramp_periods"));
     }
 
@@ -1423,11 +1366,7 @@ mod tests {
         let fixed = WallMotion::Fixed;
         assert!(fixed.is_fixed());
         assert_eq!(
-            (
-                fixed.displacement(1.0),
-                fixed.velocity(1.0),
-                fixed.acceleration(1.0)
-            ),
+            (fixed.displacement(1.0), fixed.velocity(1.0), fixed.acceleration(1.0)),
             (0.0, 0.0, 0.0)
         );
         let p = paper_piston(0.1, 1e-3);

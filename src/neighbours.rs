@@ -1,0 +1,335 @@
+//! Neighbour search on a uniform cell grid (cell size ≥ kernel support), with particles
+//! sorted by cell so that the neighbours of a particle are contiguous in memory.
+//!
+//! Build: bounding box → cell index per particle → stable counting sort (cost linear in the
+//! particle count) → the permutation is applied to every particle array (see
+//! [`crate::particles::Particles::permute`]) → `cell_start` (CSR offsets). In 2D, cells are
+//! numbered row by row (`c = cz·nx + cx`), so the three cells of a neighbouring row are one
+//! contiguous range of particles.
+//!
+//! The cell size is the kernel support plus a `margin`: a list built at the start of a step
+//! stays complete while no particle moves more than `margin / 2`, which lets the
+//! predictor–corrector integrator and the probes reuse it within the step.
+//!
+//! Periodicity: a dimension may be periodic over `[lo, hi)`; the grid then spans it exactly
+//! with an integer number of cells, neighbour cells wrap, and relative positions use the
+//! minimum image.
+
+use crate::particles::{Particles, PermuteScratch};
+
+/// The cell list.
+#[derive(Clone, Debug)]
+pub struct CellGrid<const D: usize> {
+    /// Lower corner of cell (0, …) (m).
+    pub origin: [f64; D],
+    /// Cell edge length per dimension (m), ≥ `reach`.
+    pub cell: [f64; D],
+    /// Number of cells per dimension.
+    pub dims: [usize; D],
+    /// Search radius the grid guarantees (m): support + margin.
+    pub reach: f64,
+    /// Periodic extent `(lo, length)` per dimension, if periodic.
+    pub periodic: [Option<(f64, f64)>; D],
+    /// `cell_start[c]..cell_start[c+1]` are the particles of cell `c`.
+    pub cell_start: Vec<u32>,
+    counts: Vec<u32>,
+    perm: Vec<u32>,
+    scratch: PermuteScratch,
+}
+
+impl<const D: usize> CellGrid<D> {
+    /// A grid whose cells are at least `reach` (m) wide, with optional periodic dimensions.
+    pub fn new(reach: f64, periodic: [Option<(f64, f64)>; D]) -> Self {
+        CellGrid {
+            origin: [0.0; D],
+            cell: [reach; D],
+            dims: [1; D],
+            reach,
+            periodic,
+            cell_start: vec![0, 0],
+            counts: Vec::new(),
+            perm: Vec::new(),
+            scratch: PermuteScratch::default(),
+        }
+    }
+
+    /// Total number of cells.
+    pub fn n_cells(&self) -> usize {
+        self.dims.iter().product()
+    }
+
+    /// Wraps a coordinate into the periodic range of dimension `d` (identity if not periodic).
+    #[inline(always)]
+    pub fn wrap(&self, d: usize, x: f64) -> f64 {
+        match self.periodic[d] {
+            Some((lo, len)) => {
+                let mut y = x - lo;
+                y -= len * (y / len).floor();
+                if y >= len {
+                    y -= len;
+                }
+                lo + y
+            }
+            None => x,
+        }
+    }
+
+    /// Relative position `a − b` (minimum image in periodic dimensions).
+    #[inline(always)]
+    pub fn relative(&self, a: [f64; D], b: [f64; D]) -> [f64; D] {
+        let mut r = [0.0; D];
+        for d in 0..D {
+            r[d] = a[d] - b[d];
+            if let Some((_, len)) = self.periodic[d] {
+                r[d] -= len * (r[d] / len).round();
+            }
+        }
+        r
+    }
+
+    #[inline(always)]
+    fn cell_coord(&self, d: usize, x: f64) -> usize {
+        let c = ((x - self.origin[d]) / self.cell[d]).floor();
+        if c < 0.0 {
+            0
+        } else {
+            (c as usize).min(self.dims[d] - 1)
+        }
+    }
+
+    /// Linear cell index of a point (clamped to the grid).
+    #[inline(always)]
+    pub fn cell_of(&self, x: [f64; D]) -> usize {
+        let mut c = 0;
+        for d in (0..D).rev() {
+            c = c * self.dims[d] + self.cell_coord(d, x[d]);
+        }
+        c
+    }
+
+    /// Rebuilds the grid around the current particle positions and reorders the particles by
+    /// cell (stable, so the order is deterministic). Periodic coordinates must be wrapped.
+    pub fn rebuild(&mut self, p: &mut Particles<D>) {
+        let n = p.len();
+        // Bounding box.
+        for d in 0..D {
+            match self.periodic[d] {
+                Some((lo, len)) => {
+                    let nc = ((len / self.reach).floor() as usize).max(1);
+                    self.dims[d] = nc;
+                    self.cell[d] = len / nc as f64;
+                    self.origin[d] = lo;
+                }
+                None => {
+                    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+                    for &x in &p.pos[d] {
+                        lo = lo.min(x);
+                        hi = hi.max(x);
+                    }
+                    if !lo.is_finite() || !hi.is_finite() {
+                        lo = 0.0;
+                        hi = 0.0;
+                    }
+                    self.cell[d] = self.reach;
+                    self.origin[d] = lo - 0.5 * self.reach;
+                    self.dims[d] = (((hi - self.origin[d]) / self.reach).floor() as usize + 1).max(1);
+                }
+            }
+        }
+        let nc = self.n_cells();
+        // Cell index per particle, counting sort.
+        p.cell.resize(n, 0);
+        for i in 0..n {
+            p.cell[i] = self.cell_of(p.position(i)) as u32;
+        }
+        self.counts.clear();
+        self.counts.resize(nc + 1, 0);
+        for &c in &p.cell {
+            self.counts[c as usize + 1] += 1;
+        }
+        for c in 0..nc {
+            self.counts[c + 1] += self.counts[c];
+        }
+        self.cell_start.clear();
+        self.cell_start.extend_from_slice(&self.counts);
+        self.perm.clear();
+        self.perm.resize(n, 0);
+        for i in 0..n {
+            let c = p.cell[i] as usize;
+            self.perm[self.counts[c] as usize] = i as u32;
+            self.counts[c] += 1;
+        }
+        p.permute(&self.perm, &mut self.scratch);
+        // Cells of the sorted particles.
+        for c in 0..nc {
+            let (s, e) = (self.cell_start[c] as usize, self.cell_start[c + 1] as usize);
+            p.cell[s..e].fill(c as u32);
+        }
+    }
+
+    /// The permutation applied at the last rebuild: new index `i` was old index `perm()[i]`.
+    pub fn last_permutation(&self) -> &[u32] {
+        &self.perm
+    }
+
+    /// Calls `f(b, r_ab, r²)` for every particle `b` with `|r_ab| < radius`, where
+    /// `r_ab = x − x_b` and `x` lies in cell `cell` (`radius ≤ reach`). Neighbours come in a
+    /// fixed order (by cell, then by index), so sums over them are deterministic.
+    #[inline(always)]
+    pub fn for_each_neighbour<F: FnMut(usize, [f64; D], f64)>(
+        &self,
+        pos: &[Vec<f64>; D],
+        x: [f64; D],
+        cell: usize,
+        radius2: f64,
+        mut f: F,
+    ) {
+        // Decompose the cell index.
+        let mut cc = [0usize; D];
+        let mut rem = cell;
+        for d in 0..D {
+            cc[d] = rem % self.dims[d];
+            rem /= self.dims[d];
+        }
+        // Iterate over the 3^(D-1) rows; along dimension 0 take the contiguous range.
+        let rows = 3usize.pow(D as u32 - 1);
+        for row in 0..rows {
+            let mut base = 0usize;
+            let mut stride = 1usize;
+            let mut ok = true;
+            let mut code = row;
+            let mut offs = [0usize; D];
+            for d in 1..D {
+                let o = (code % 3) as isize - 1;
+                code /= 3;
+                let c = cc[d] as isize + o;
+                let n = self.dims[d] as isize;
+                let c = if self.periodic[d].is_some() {
+                    if n < 3 && o != 0 {
+                        ok = false;
+                    }
+                    c.rem_euclid(n)
+                } else if c < 0 || c >= n {
+                    ok = false;
+                    0
+                } else {
+                    c
+                };
+                offs[d] = c as usize;
+            }
+            if !ok {
+                continue;
+            }
+            for d in 1..D {
+                stride *= self.dims[d - 1];
+                base += offs[d] * stride;
+            }
+            let nx = self.dims[0];
+            let cx = cc[0];
+            let mut visit = |c0: usize, c1: usize| {
+                let s = self.cell_start[base + c0] as usize;
+                let e = self.cell_start[base + c1 + 1] as usize;
+                for b in s..e {
+                    let mut r = [0.0; D];
+                    let mut r2 = 0.0;
+                    for d in 0..D {
+                        let mut v = x[d] - pos[d][b];
+                        if let Some((_, len)) = self.periodic[d] {
+                            v -= len * (v / len).round();
+                        }
+                        r[d] = v;
+                        r2 += v * v;
+                    }
+                    if r2 < radius2 {
+                        f(b, r, r2);
+                    }
+                }
+            };
+            if self.periodic[0].is_some() && nx >= 3 {
+                // Wrap: up to two ranges, visited in increasing cell order.
+                if cx == 0 {
+                    visit(0, 1);
+                    visit(nx - 1, nx - 1);
+                } else if cx == nx - 1 {
+                    visit(0, 0);
+                    visit(nx - 2, nx - 1);
+                } else {
+                    visit(cx - 1, cx + 1);
+                }
+            } else {
+                let lo = cx.saturating_sub(1);
+                let hi = (cx + 1).min(nx - 1);
+                visit(lo, hi);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::particles::Kind;
+    use proptest::prelude::*;
+
+    fn brute(pos: &[Vec<f64>; 2], i: usize, r: f64, per: Option<f64>) -> Vec<u32> {
+        let mut v = Vec::new();
+        for j in 0..pos[0].len() {
+            let mut dx = pos[0][i] - pos[0][j];
+            if let Some(l) = per {
+                dx -= l * (dx / l).round();
+            }
+            let dz = pos[1][i] - pos[1][j];
+            if dx * dx + dz * dz < r * r {
+                v.push(j as u32);
+            }
+        }
+        v
+    }
+
+    proptest! {
+        #[test]
+        fn matches_brute_force(pts in proptest::collection::vec((0.0f64..1.0, 0.0f64..0.7), 1..300),
+                               r in 0.02f64..0.2, periodic in any::<bool>()) {
+            let mut p = Particles::<2>::new();
+            for (i, (x, z)) in pts.iter().enumerate() {
+                p.push([*x, *z], [0.0; 2], 1000.0, 1.0, Kind::Fluid, i as u32);
+            }
+            let per = if periodic { Some((0.0, 1.0)) } else { None };
+            let mut g = CellGrid::<2>::new(r, [per, None]);
+            g.rebuild(&mut p);
+            // ids of neighbours, compared as sets of ids
+            for i in 0..p.len() {
+                let mut found = Vec::new();
+                g.for_each_neighbour(&p.pos, p.position(i), p.cell[i] as usize, r * r, |b, _, _| found.push(p.id[b]));
+                let mut expect: Vec<u32> = brute(&p.pos, i, r, per.map(|x| x.1)).into_iter().map(|j| p.id[j as usize]).collect();
+                found.sort();
+                expect.sort();
+                prop_assert_eq!(found, expect);
+            }
+        }
+    }
+
+    #[test]
+    fn sorted_by_cell_and_stable() {
+        let mut p = Particles::<2>::new();
+        for i in 0..100u32 {
+            let x = ((i * 37) % 100) as f64 * 0.01;
+            p.push([x, 0.5], [0.0; 2], 1000.0, 1.0, Kind::Fluid, i);
+        }
+        let mut g = CellGrid::<2>::new(0.05, [None, None]);
+        g.rebuild(&mut p);
+        for i in 1..p.len() {
+            assert!(p.cell[i] >= p.cell[i - 1]);
+            assert!(p.pos[0][i] >= p.pos[0][i - 1] - 0.05);
+        }
+    }
+
+    #[test]
+    fn wrap_and_minimum_image() {
+        let g = CellGrid::<2>::new(0.1, [Some((0.0, 1.0)), None]);
+        assert!((g.wrap(0, 1.25) - 0.25).abs() < 1e-15);
+        assert!((g.wrap(0, -0.25) - 0.75).abs() < 1e-15);
+        let r = g.relative([0.95, 0.0], [0.05, 0.0]);
+        assert!((r[0] + 0.1).abs() < 1e-12);
+    }
+}

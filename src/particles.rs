@@ -1,0 +1,280 @@
+//! Particle storage: structure of arrays, one flat `Vec` per field.
+//!
+//! Fluid and wall particles share the arrays (walls are not special in the pair loops except
+//! where model.md says so), tagged by [`Kind`]. Positions are `f64` (a 13 m flume at 2.5 mm
+//! spacing needs ~1e-7 relative resolution after 1e5 steps); every other field is [`Real`].
+//!
+//! Particles are reordered by neighbour cell at every rebuild of the cell list, so that
+//! neighbours are close in memory; `id` keeps each particle's identity across reorders
+//! (walls have ids `0..n_wall`, fluid `n_wall..n`, see [`WallTable`]).
+
+/// Floating-point type of the non-position fields (velocity, density, pressure, turbulence).
+pub type Real = f64;
+
+/// What a particle is.
+#[repr(u8)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Kind {
+    /// A fluid particle: moves with the flow.
+    Fluid = 0,
+    /// A wall particle on the wall line (edge layer).
+    Edge = 1,
+    /// A wall particle behind the wall line (dummy layers).
+    Dummy = 2,
+}
+
+impl Kind {
+    /// True for edge and dummy particles.
+    #[inline(always)]
+    pub fn is_wall(self) -> bool {
+        self != Kind::Fluid
+    }
+}
+
+/// The per-particle state of a simulation in `D` dimensions (SoA).
+#[derive(Clone, Debug)]
+pub struct Particles<const D: usize> {
+    /// Position components (m).
+    pub pos: [Vec<f64>; D],
+    /// Velocity components (m/s).
+    pub vel: [Vec<Real>; D],
+    /// Density ρ (kg/m³), evolved by continuity (eq. 20) for fluid and walls.
+    pub rho: Vec<Real>,
+    /// Mass (kg per unit width in 2D).
+    pub mass: Vec<Real>,
+    /// Fluid, edge or dummy.
+    pub kind: Vec<Kind>,
+    /// Persistent identity (walls `0..n_wall`, fluid after).
+    pub id: Vec<u32>,
+    /// Turbulent kinetic energy k (m²/s²), transported by the k and k-ε models.
+    pub k: Vec<Real>,
+    /// Dissipation rate ε (m²/s³), transported by the k-ε model.
+    pub eps: Vec<Real>,
+    // ---- derived each evaluation (not part of the restart state) ----
+    /// Pressure p (Pa), from the equation of state (eq. 24).
+    pub p: Vec<Real>,
+    /// Density rate dρ/dt (kg/m³/s), eq. 20.
+    pub drho: Vec<Real>,
+    /// Acceleration du/dt (m/s²), eq. 21.
+    pub acc: [Vec<Real>; D],
+    /// Eddy viscosity ν_T (m²/s).
+    pub nu_t: Vec<Real>,
+    /// Strain rate S = sqrt(2 s_ij s_ij) (1/s), eq. 26.
+    pub strain: Vec<Real>,
+    /// dk/dt (m²/s³), eq. 28.
+    pub dk: Vec<Real>,
+    /// dε/dt (m²/s⁴).
+    pub deps: Vec<Real>,
+    /// Cell index of each particle at the last rebuild (see `neighbours`).
+    pub cell: Vec<u32>,
+}
+
+impl<const D: usize> Default for Particles<D> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl<const D: usize> Particles<D> {
+    /// An empty set.
+    pub fn new() -> Self {
+        Particles {
+            pos: std::array::from_fn(|_| Vec::new()),
+            vel: std::array::from_fn(|_| Vec::new()),
+            rho: Vec::new(),
+            mass: Vec::new(),
+            kind: Vec::new(),
+            id: Vec::new(),
+            k: Vec::new(),
+            eps: Vec::new(),
+            p: Vec::new(),
+            drho: Vec::new(),
+            acc: std::array::from_fn(|_| Vec::new()),
+            nu_t: Vec::new(),
+            strain: Vec::new(),
+            dk: Vec::new(),
+            deps: Vec::new(),
+            cell: Vec::new(),
+        }
+    }
+
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.rho.len()
+    }
+
+    /// True if there are no particles.
+    pub fn is_empty(&self) -> bool {
+        self.rho.is_empty()
+    }
+
+    /// Appends a particle at rest-state values; derived fields are zeroed.
+    pub fn push(&mut self, pos: [f64; D], vel: [Real; D], rho: Real, mass: Real, kind: Kind, id: u32) {
+        for d in 0..D {
+            self.pos[d].push(pos[d]);
+            self.vel[d].push(vel[d]);
+            self.acc[d].push(0.0);
+        }
+        self.rho.push(rho);
+        self.mass.push(mass);
+        self.kind.push(kind);
+        self.id.push(id);
+        self.k.push(0.0);
+        self.eps.push(0.0);
+        self.p.push(0.0);
+        self.drho.push(0.0);
+        self.nu_t.push(0.0);
+        self.strain.push(0.0);
+        self.dk.push(0.0);
+        self.deps.push(0.0);
+        self.cell.push(0);
+    }
+
+    /// Position of particle `i`.
+    #[inline(always)]
+    pub fn position(&self, i: usize) -> [f64; D] {
+        std::array::from_fn(|d| self.pos[d][i])
+    }
+
+    /// Velocity of particle `i`.
+    #[inline(always)]
+    pub fn velocity(&self, i: usize) -> [Real; D] {
+        std::array::from_fn(|d| self.vel[d][i])
+    }
+
+    /// Reorders the persistent fields so that new index `i` holds old index `perm[i]`.
+    /// Derived fields are left as they are (they are recomputed before use), except `cell`,
+    /// which the caller sets.
+    pub fn permute(&mut self, perm: &[u32], scratch: &mut PermuteScratch) {
+        debug_assert_eq!(perm.len(), self.len());
+        for d in 0..D {
+            gather(&mut self.pos[d], perm, &mut scratch.f);
+            gather(&mut self.vel[d], perm, &mut scratch.r);
+        }
+        gather(&mut self.rho, perm, &mut scratch.r);
+        gather(&mut self.mass, perm, &mut scratch.r);
+        gather(&mut self.k, perm, &mut scratch.r);
+        gather(&mut self.eps, perm, &mut scratch.r);
+        gather(&mut self.id, perm, &mut scratch.u);
+        gather(&mut self.kind, perm, &mut scratch.kind);
+    }
+
+    /// Number of particles of each kind: (fluid, edge, dummy).
+    pub fn count_kinds(&self) -> (usize, usize, usize) {
+        let mut c = (0, 0, 0);
+        for k in &self.kind {
+            match k {
+                Kind::Fluid => c.0 += 1,
+                Kind::Edge => c.1 += 1,
+                Kind::Dummy => c.2 += 1,
+            }
+        }
+        c
+    }
+
+    /// Removes the particles for which `remove[i]` is true (used for outflow), keeping order.
+    pub fn retain(&mut self, keep: &[bool]) {
+        fn filt<T: Copy>(v: &mut Vec<T>, keep: &[bool]) {
+            let mut j = 0;
+            for i in 0..v.len() {
+                if keep[i] {
+                    v[j] = v[i];
+                    j += 1;
+                }
+            }
+            v.truncate(j);
+        }
+        for d in 0..D {
+            filt(&mut self.pos[d], keep);
+            filt(&mut self.vel[d], keep);
+            filt(&mut self.acc[d], keep);
+        }
+        filt(&mut self.rho, keep);
+        filt(&mut self.mass, keep);
+        filt(&mut self.kind, keep);
+        filt(&mut self.id, keep);
+        filt(&mut self.k, keep);
+        filt(&mut self.eps, keep);
+        filt(&mut self.p, keep);
+        filt(&mut self.drho, keep);
+        filt(&mut self.nu_t, keep);
+        filt(&mut self.strain, keep);
+        filt(&mut self.dk, keep);
+        filt(&mut self.deps, keep);
+        filt(&mut self.cell, keep);
+    }
+}
+
+/// Reusable buffers for [`Particles::permute`] (no allocation in the time loop).
+#[derive(Default, Debug, Clone)]
+pub struct PermuteScratch {
+    f: Vec<f64>,
+    r: Vec<Real>,
+    u: Vec<u32>,
+    kind: Vec<Kind>,
+}
+
+fn gather<T: Copy + Send + Sync>(v: &mut Vec<T>, perm: &[u32], scratch: &mut Vec<T>) {
+    use rayon::prelude::*;
+    scratch.clear();
+    scratch.reserve(v.len());
+    let src = &*v;
+    scratch.par_extend(perm.par_iter().map(|&p| src[p as usize]));
+    std::mem::swap(v, scratch);
+}
+
+/// Per-wall-particle data that does not move with the reorder: indexed by particle `id`
+/// (walls have ids `0..n_wall`).
+#[derive(Clone, Debug, Default)]
+pub struct WallTable<const D: usize> {
+    /// Initial position (m): moving walls are placed at `anchor + displacement(t)`.
+    pub anchor: Vec<[f64; D]>,
+    /// Unit normal of the wall at this particle, pointing into the fluid.
+    pub normal: Vec<[f64; D]>,
+    /// Index of the `[[wall]]` this particle belongs to.
+    pub wall: Vec<u16>,
+    /// Distance (m) behind the wall line: 0 for edge particles, `j·dx` for dummy layer `j`.
+    pub depth: Vec<f64>,
+}
+
+impl<const D: usize> WallTable<D> {
+    /// Number of wall particles.
+    pub fn len(&self) -> usize {
+        self.anchor.len()
+    }
+    /// True if there are no wall particles.
+    pub fn is_empty(&self) -> bool {
+        self.anchor.is_empty()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn permute_keeps_identity_with_fields() {
+        let mut p = Particles::<2>::new();
+        for i in 0..10u32 {
+            p.push(
+                [i as f64, 2.0 * i as f64],
+                [0.5 * i as f64, 0.0],
+                1000.0 + i as f64,
+                1.0,
+                Kind::Fluid,
+                i,
+            );
+        }
+        let perm: Vec<u32> = (0..10).rev().collect();
+        let mut s = PermuteScratch::default();
+        p.permute(&perm, &mut s);
+        for i in 0..10 {
+            let id = p.id[i] as f64;
+            assert_eq!(p.pos[0][i], id);
+            assert_eq!(p.pos[1][i], 2.0 * id);
+            assert_eq!(p.vel[0][i], 0.5 * id);
+            assert_eq!(p.rho[i], 1000.0 + id);
+        }
+        assert_eq!(p.id[0], 9);
+    }
+}

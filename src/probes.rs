@@ -1,0 +1,254 @@
+//! Probes: quantities sampled from the particles while running (physics only; the CSV
+//! writing is in `io`).
+//!
+//! * `front`: the largest x of a fluid particle that has at least [`MIN_NEIGHBOURS`] fluid
+//!   neighbours within the kernel support (isolated droplets ignored).
+//! * `pressure`: kernel-interpolated pressure at a point, Shepard-normalised over fluid
+//!   particles, with each neighbour's pressure carried hydrostatically to the probe point:
+//!   `p(x) = Σ_b V_b w(x − x_b) [p_b + ρ_b g·(x − x_b)] / Σ_b V_b w(x − x_b)`, `V_b = m_b/ρ_b`.
+//!   The hydrostatic carry makes the interpolation exact for a fluid at rest even when the
+//!   point sits on a wall, where only one side of the kernel holds fluid. Wall particles are
+//!   not used: their pressure is a boundary device, not a fluid value. When the fluid's
+//!   kernel sum at the point is below 0.1 the point is dry and the probe reads 0 (the
+//!   atmospheric reference of the Tait law).
+//! * `elevation`: the free surface above `x`: the highest `z` at which the fluid's kernel sum
+//!   `Σ_b V_b w` equals 0.5 (half a kernel of fluid), found by scanning down from the top of the
+//!   fluid column near `x` and refining by bisection. NaN when no fluid is near `x`.
+//! * `velocity`: Shepard-interpolated velocity at a point (0 when dry).
+
+use crate::kernel::{Kernel, SphKernel};
+use crate::particles::Kind;
+use crate::simulation::Simulation;
+use crate::with_kernel;
+
+/// Fluid neighbours a particle needs to count as part of the fluid body (not a droplet).
+pub const MIN_NEIGHBOURS: usize = 4;
+
+/// Fluid kernel sum below which a point is dry.
+pub const DRY_THRESHOLD: f64 = 0.1;
+
+/// Number of fluid neighbours of particle `i` within the kernel support.
+pub fn fluid_neighbours(sim: &Simulation<2>, i: usize) -> usize {
+    let p = &sim.particles;
+    let s2 = sim.params.support().powi(2);
+    let mut n = 0;
+    sim.grid
+        .for_each_neighbour(&p.pos, p.position(i), p.cell[i] as usize, s2, |b, _, _| {
+            if b != i && p.kind[b] == Kind::Fluid {
+                n += 1;
+            }
+        });
+    n
+}
+
+/// The surge front: largest x of non-isolated fluid.
+pub fn front(sim: &Simulation<2>) -> f64 {
+    let p = &sim.particles;
+    let mut order: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid).collect();
+    order.sort_by(|&a, &b| p.pos[0][b].total_cmp(&p.pos[0][a]));
+    for i in order {
+        if fluid_neighbours(sim, i) >= MIN_NEIGHBOURS {
+            return p.pos[0][i];
+        }
+    }
+    f64::NAN
+}
+
+/// Shepard sums at a point over fluid particles: (Σ V w, Σ V w p_hydro, Σ V w u, Σ V w w).
+fn sums<K: SphKernel>(sim: &Simulation<2>, x: [f64; 2]) -> [f64; 4] {
+    let k = Kernel::<K>::new(sim.params.h, 2);
+    let p = &sim.particles;
+    let g = sim.params.gravity;
+    let cell = sim.grid.cell_of(x);
+    let mut s = [0.0; 4];
+    sim.grid.for_each_neighbour(&p.pos, x, cell, k.support2, |b, r, r2| {
+        if p.kind[b] != Kind::Fluid {
+            return;
+        }
+        let rho = p.rho[b] as f64;
+        let v = p.mass[b] as f64 / rho * k.w(r2.sqrt());
+        let ph = p.p[b] as f64 + rho * (g[0] * r[0] + g[1] * r[1]);
+        s[0] += v;
+        s[1] += v * ph;
+        s[2] += v * p.vel[0][b] as f64;
+        s[3] += v * p.vel[1][b] as f64;
+    });
+    s
+}
+
+/// Fluid kernel sum Σ V_b w at a point.
+pub fn fluid_fraction(sim: &Simulation<2>, x: [f64; 2]) -> f64 {
+    with_kernel!(sim.params.kernel, K => sums::<K>(sim, x)[0])
+}
+
+/// Interpolated pressure at a point (Pa).
+pub fn pressure(sim: &Simulation<2>, x: [f64; 2]) -> f64 {
+    let s = with_kernel!(sim.params.kernel, K => sums::<K>(sim, x));
+    if s[0] < DRY_THRESHOLD {
+        0.0
+    } else {
+        s[1] / s[0]
+    }
+}
+
+/// Interpolated velocity at a point (m/s).
+pub fn velocity(sim: &Simulation<2>, x: [f64; 2]) -> [f64; 2] {
+    let s = with_kernel!(sim.params.kernel, K => sums::<K>(sim, x));
+    if s[0] < DRY_THRESHOLD {
+        [0.0, 0.0]
+    } else {
+        [s[2] / s[0], s[3] / s[0]]
+    }
+}
+
+/// Top and bottom z of the fluid particles in vertical columns of width `dx`, for the
+/// free-surface searches.
+pub struct Columns {
+    x0: f64,
+    dx: f64,
+    top: Vec<f64>,
+    bottom: Vec<f64>,
+}
+
+impl Columns {
+    /// Bins the non-isolated fluid particles by column.
+    pub fn new(sim: &Simulation<2>) -> Self {
+        let p = &sim.particles;
+        let dx = sim.params.dx;
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for i in 0..p.len() {
+            if p.kind[i] == Kind::Fluid {
+                lo = lo.min(p.pos[0][i]);
+                hi = hi.max(p.pos[0][i]);
+            }
+        }
+        if !lo.is_finite() {
+            return Columns {
+                x0: 0.0,
+                dx,
+                top: Vec::new(),
+                bottom: Vec::new(),
+            };
+        }
+        let n = ((hi - lo) / dx).floor() as usize + 1;
+        let mut c = Columns {
+            x0: lo,
+            dx,
+            top: vec![f64::NEG_INFINITY; n],
+            bottom: vec![f64::INFINITY; n],
+        };
+        for i in 0..p.len() {
+            if p.kind[i] == Kind::Fluid {
+                let j = (((p.pos[0][i] - lo) / dx).floor() as usize).min(n - 1);
+                c.top[j] = c.top[j].max(p.pos[1][i]);
+                c.bottom[j] = c.bottom[j].min(p.pos[1][i]);
+            }
+        }
+        c
+    }
+
+    /// Highest and lowest fluid z within `half_width` of `x`.
+    pub fn range(&self, x: f64, half_width: f64) -> Option<(f64, f64)> {
+        if self.top.is_empty() {
+            return None;
+        }
+        let a = ((x - half_width - self.x0) / self.dx).floor();
+        let b = ((x + half_width - self.x0) / self.dx).floor();
+        let n = self.top.len() as f64;
+        if b < 0.0 || a >= n {
+            return None;
+        }
+        let (a, b) = (a.max(0.0) as usize, b.min(n - 1.0) as usize);
+        let top = self.top[a..=b].iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        let bottom = self.bottom[a..=b].iter().cloned().fold(f64::INFINITY, f64::min);
+        top.is_finite().then_some((top, bottom))
+    }
+
+    /// The x range covered by fluid.
+    pub fn extent(&self) -> (f64, f64) {
+        (self.x0, self.x0 + self.dx * self.top.len() as f64)
+    }
+}
+
+/// Free-surface elevation above `x` (m), NaN if no fluid is near `x`.
+pub fn elevation(sim: &Simulation<2>, x: f64) -> f64 {
+    elevation_with(sim, &Columns::new(sim), x)
+}
+
+/// [`elevation`] with precomputed columns.
+pub fn elevation_with(sim: &Simulation<2>, cols: &Columns, x: f64) -> f64 {
+    let support = sim.params.support();
+    let Some((top, bottom)) = cols.range(x, sim.params.h) else {
+        return f64::NAN;
+    };
+    let step = 0.25 * sim.params.dx;
+    let mut z = top + support;
+    let f = |z: f64| fluid_fraction(sim, [x, z]) - 0.5;
+    let mut prev = z;
+    while z > bottom - support {
+        z -= step;
+        if f(z) >= 0.0 {
+            // bisection between z (wet) and prev (dry)
+            let (mut lo, mut hi) = (z, prev);
+            for _ in 0..30 {
+                let m = 0.5 * (lo + hi);
+                if f(m) >= 0.0 {
+                    lo = m;
+                } else {
+                    hi = m;
+                }
+            }
+            return 0.5 * (lo + hi);
+        }
+        prev = z;
+    }
+    f64::NAN
+}
+
+/// The free surface z(x) along the whole fluid, sampled every `dx` (dry columns skipped).
+pub fn profile(sim: &Simulation<2>) -> Vec<[f64; 2]> {
+    let cols = Columns::new(sim);
+    let (a, b) = cols.extent();
+    let dx = sim.params.dx;
+    let n = ((b - a) / dx).round() as usize;
+    (0..=n)
+        .map(|i| a + i as f64 * dx)
+        .filter_map(|x| {
+            let z = elevation_with(sim, &cols, x);
+            z.is_finite().then_some([x, z])
+        })
+        .collect()
+}
+
+/// The crest: x and z (m) of the highest point of the free surface.
+pub fn crest(sim: &Simulation<2>) -> [f64; 2] {
+    profile(sim).into_iter().fold(
+        [f64::NAN, f64::NEG_INFINITY],
+        |best, p| if p[1] > best[1] { p } else { best },
+    )
+}
+
+/// Runup (m): the highest z of non-isolated fluid particles within `1.5 dx` of an edge
+/// particle of a non-vertical wall (normal with an upward component above 0.05), i.e. fluid
+/// touching the beach or the bottom. Absolute z, not relative to the still-water level.
+pub fn runup(sim: &Simulation<2>) -> f64 {
+    let p = &sim.particles;
+    let reach2 = (1.5 * sim.params.dx).powi(2);
+    let mut best = f64::NAN;
+    let mut order: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid).collect();
+    order.sort_by(|&a, &b| p.pos[1][b].total_cmp(&p.pos[1][a]));
+    for i in order {
+        let mut touches = false;
+        sim.grid
+            .for_each_neighbour(&p.pos, p.position(i), p.cell[i] as usize, reach2, |b, _, _| {
+                if p.kind[b] == Kind::Edge && sim.walls.normal[p.id[b] as usize][1] > 0.05 {
+                    touches = true;
+                }
+            });
+        if touches && fluid_neighbours(sim, i) >= MIN_NEIGHBOURS {
+            best = p.pos[1][i];
+            break;
+        }
+    }
+    best
+}

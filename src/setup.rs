@@ -1,0 +1,302 @@
+//! From a validated [`Case`] to a ready [`Simulation`]: geometry, particles, defaults that
+//! depend on the geometry (sound speed), and the hydrostatic initial density.
+//!
+//! Errors here are about the case's *geometry* (a fluid block that ends up empty or lies
+//! outside every wall); they name the key like the parser's errors do.
+
+use crate::case::schema::{Case, FluidSide, Motion, Shape, TurbulenceModel};
+use crate::geometry::{self, WallLine, P2};
+use crate::particles::{Kind, Particles, Real, WallTable};
+use crate::physics::equation_of_state::Tait;
+use crate::physics::motion::{SinePiston, SolitaryPiston, TableMotion, WallMotion};
+use crate::physics::time_step::StepLimits;
+use crate::simulation::{Params, Simulation};
+
+/// A problem with the case's geometry or derived parameters.
+#[derive(Debug, Clone, thiserror::Error)]
+#[error("{key}: {message}")]
+pub struct SetupError {
+    /// Dotted key of the offending entry, e.g. `fluid[0]`.
+    pub key: String,
+    /// What is wrong and what would be valid.
+    pub message: String,
+}
+
+fn err(key: impl Into<String>, message: impl Into<String>) -> SetupError {
+    SetupError {
+        key: key.into(),
+        message: message.into(),
+    }
+}
+
+/// What setup found, for `plunge check` and the summary.
+#[derive(Debug, Clone, Default, serde::Serialize)]
+pub struct SetupReport {
+    /// Fluid particles.
+    pub fluid: usize,
+    /// Edge wall particles.
+    pub edge: usize,
+    /// Dummy wall particles.
+    pub dummy: usize,
+    /// Fluid lattice points dropped because they were inside or too close to a wall.
+    pub dropped_near_walls: usize,
+    /// Sound speed used (m/s) and whether it was the default.
+    pub sound_speed: f64,
+    /// True if `physics.sound_speed` was not given.
+    pub sound_speed_default: bool,
+    /// The fluid side resolved for each wall (`left` or `right` of travel).
+    pub wall_sides: Vec<String>,
+}
+
+/// The fluid blocks as polygons.
+pub fn fluid_polygons(case: &Case) -> Vec<Vec<P2>> {
+    case.fluids
+        .iter()
+        .map(|f| match &f.shape {
+            Shape::Box { min, max } => vec![*min, [max[0], min[1]], *max, [min[0], max[1]]],
+            Shape::Polygon(p) => p.clone(),
+        })
+        .collect()
+}
+
+/// Builds the wall motion of a `[[wall]]`.
+pub fn wall_motion(m: &Motion, gravity: f64, key: &str) -> Result<WallMotion, SetupError> {
+    Ok(match m {
+        Motion::Fixed => WallMotion::Fixed,
+        Motion::SolitaryPiston {
+            height,
+            depth,
+            start,
+            tolerance,
+        } => WallMotion::Solitary(
+            SolitaryPiston::new(*height, *depth, gravity, *start, *tolerance)
+                .map_err(|e| err(format!("{key}.motion"), e.to_string()))?,
+        ),
+        Motion::Table { samples, .. } => WallMotion::Table(
+            TableMotion::new(samples.clone()).map_err(|e| err(format!("{key}.motion"), e.to_string()))?,
+        ),
+        Motion::Sine {
+            amplitude,
+            period,
+            start,
+        } => WallMotion::Sine(
+            SinePiston::new(*amplitude, *period, *start).map_err(|e| err(format!("{key}.motion"), e.to_string()))?,
+        ),
+    })
+}
+
+/// Builds the simulation of a case (2D).
+pub fn build(case: &Case) -> Result<(Simulation<2>, SetupReport), SetupError> {
+    let dx = case.numerics.dx;
+    let rho0 = case.physics.density;
+    let g = case.physics.gravity;
+    let gmag = (g[0] * g[0] + g[1] * g[1]).sqrt();
+    let polys = fluid_polygons(case);
+    let mut report = SetupReport::default();
+
+    // Walls.
+    let mut lines = Vec::new();
+    let mut wall_pts = Vec::new();
+    for (iw, w) in case.walls.iter().enumerate() {
+        let left = geometry::resolve_side(&w.polyline, w.fluid_side, dx, &polys);
+        report.wall_sides.push(if left { "left" } else { "right" }.to_string());
+        if w.fluid_side == FluidSide::Auto {
+            // nothing else to do: recorded above
+        }
+        lines.push(WallLine::new(&w.polyline, left));
+        for p in geometry::wall_particles(&w.polyline, left, w.layers, dx) {
+            wall_pts.push((iw, p));
+        }
+    }
+    // Fluid.
+    let mut fluid_pts: Vec<(usize, P2)> = Vec::new();
+    for (ib, poly) in polys.iter().enumerate() {
+        let all = geometry::fill_polygon(poly, dx, &[]);
+        let kept = geometry::fill_polygon(poly, dx, &lines);
+        report.dropped_near_walls += all.len() - kept.len();
+        if kept.is_empty() {
+            return Err(err(
+                format!("fluid[{ib}]"),
+                format!(
+                    "the block holds no particle at dx = {dx} m ({} lattice points, all inside or within dx/2 of a wall): \
+                     make it larger than dx or move it to the fluid side of the walls",
+                    all.len()
+                ),
+            ));
+        }
+        // Merge overlapping blocks.
+        for p in kept {
+            let dup = fluid_pts
+                .iter()
+                .rev()
+                .take(4096)
+                .any(|(_, q)| (p[0] - q[0]).abs() < 0.5 * dx && (p[1] - q[1]).abs() < 0.5 * dx);
+            if !dup {
+                fluid_pts.push((ib, p));
+            }
+        }
+    }
+    // A fluid block outside every wall: its bounding box does not meet the walls' box.
+    if !case.walls.is_empty() && case.domain.periodic_x.is_none() {
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for w in &case.walls {
+            for p in &w.polyline {
+                for d in 0..2 {
+                    lo[d] = lo[d].min(p[d]);
+                    hi[d] = hi[d].max(p[d]);
+                }
+            }
+        }
+        for (ib, poly) in polys.iter().enumerate() {
+            let inside = poly
+                .iter()
+                .any(|p| p[0] >= lo[0] - dx && p[0] <= hi[0] + dx && p[1] >= lo[1] - dx && p[1] <= hi[1] + dx)
+                || poly.iter().all(|_| false);
+            let (mut plo, mut phi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+            for p in poly {
+                for d in 0..2 {
+                    plo[d] = plo[d].min(p[d]);
+                    phi[d] = phi[d].max(p[d]);
+                }
+            }
+            let overlap = plo[0] <= hi[0] && phi[0] >= lo[0] && plo[1] <= hi[1] && phi[1] >= lo[1];
+            if !inside && !overlap {
+                return Err(err(
+                    format!("fluid[{ib}]"),
+                    format!(
+                        "the block [{:.4}, {:.4}] × [{:.4}, {:.4}] m lies outside every wall (the walls span [{:.4}, {:.4}] × [{:.4}, {:.4}] m): \
+                         move it inside the walls",
+                        plo[0], phi[0], plo[1], phi[1], lo[0], hi[0], lo[1], hi[1]
+                    ),
+                ));
+            }
+        }
+    }
+    // Sound speed: 10 × the largest speed of the case.
+    let zmin = wall_pts
+        .iter()
+        .map(|(_, p)| p.pos[1])
+        .chain(fluid_pts.iter().map(|(_, p)| p[1]))
+        .fold(f64::INFINITY, f64::min);
+    let zmax = fluid_pts.iter().map(|(_, p)| p[1]).fold(f64::NEG_INFINITY, f64::max) + 0.5 * dx;
+    let mut vmax = (2.0 * gmag * (zmax - zmin).max(0.0)).sqrt();
+    for f in &case.fluids {
+        vmax = vmax.max((f.velocity[0].powi(2) + f.velocity[1].powi(2)).sqrt());
+    }
+    let mut motions = Vec::new();
+    for (iw, w) in case.walls.iter().enumerate() {
+        let m = wall_motion(&w.motion, gmag, &format!("wall[{iw}]"))?;
+        vmax = vmax.max(motion_speed(&m, case.end_time));
+        if let Motion::SolitaryPiston { height, depth, .. } = &w.motion {
+            // Particle speeds under a solitary wave reach c H/(d+H); breaking jets reach ~c.
+            vmax = vmax.max((gmag * (depth + height)).sqrt());
+        }
+        motions.push(m);
+    }
+    let c0 = case.physics.sound_speed.unwrap_or(10.0 * vmax.max(1e-6));
+    report.sound_speed = c0;
+    report.sound_speed_default = case.physics.sound_speed.is_none();
+    let eos = Tait::new(rho0, c0, case.physics.gamma);
+
+    // Hydrostatic initial density from the fluid column above each point.
+    let col = |x: f64| (x / dx).floor() as i64;
+    let mut top: std::collections::HashMap<i64, f64> = std::collections::HashMap::new();
+    for (_, p) in &fluid_pts {
+        let e = top.entry(col(p[0])).or_insert(f64::NEG_INFINITY);
+        *e = e.max(p[1] + 0.5 * dx);
+    }
+    let column_top = |x: f64| -> Option<f64> {
+        let c = col(x);
+        (0..6).find_map(|k| top.get(&(c - k)).or_else(|| top.get(&(c + k))).copied())
+    };
+    let hydro = |x: P2| -> f64 {
+        if g[1] >= 0.0 {
+            return rho0;
+        }
+        match column_top(x[0]) {
+            Some(t) if t > x[1] => eos.density(rho0 * (-g[1]) * (t - x[1])),
+            _ => rho0,
+        }
+    };
+
+    let mut particles = Particles::<2>::new();
+    let mut walls = WallTable::<2>::default();
+    for (id, (iw, wp)) in wall_pts.iter().enumerate() {
+        let kind = if wp.layer == 0 { Kind::Edge } else { Kind::Dummy };
+        particles.push(
+            wp.pos,
+            [0.0; 2],
+            hydro(wp.pos) as Real,
+            (rho0 * dx * wp.spacing) as Real,
+            kind,
+            id as u32,
+        );
+        walls.anchor.push(wp.pos);
+        walls.normal.push(wp.normal);
+        walls.wall.push(*iw as u16);
+        walls.depth.push(wp.layer as f64 * dx);
+    }
+    let n_wall = wall_pts.len();
+    for (i, (ib, p)) in fluid_pts.iter().enumerate() {
+        let v = case.fluids[*ib].velocity;
+        particles.push(
+            *p,
+            [v[0] as Real, v[1] as Real],
+            hydro(*p) as Real,
+            (rho0 * dx * dx) as Real,
+            Kind::Fluid,
+            (n_wall + i) as u32,
+        );
+    }
+    let (f, e, d) = particles.count_kinds();
+    report.fluid = f;
+    report.edge = e;
+    report.dummy = d;
+
+    let params = Params::<2> {
+        dx,
+        h: case.numerics.h * dx,
+        kernel: case.numerics.kernel,
+        eos,
+        gravity: g,
+        viscosity: case.physics.viscosity,
+        eddy_viscosity: case.turbulence.eddy_viscosity,
+        turbulence: case.turbulence.model,
+        integrator: case.numerics.integrator,
+        time_step: case.numerics.time_step,
+        limits: StepLimits {
+            cfl: case.numerics.cfl,
+            force: case.numerics.force_factor,
+            viscous: case.numerics.viscous_factor,
+        },
+        min_time_step: case.numerics.min_time_step,
+        periodic: [case.domain.periodic_x.map(|[a, b]| (a, b - a)), None],
+    };
+    if let Some((_, len)) = params.periodic[0] {
+        let reach = params.support() * 1.1;
+        if len < 3.0 * reach {
+            return Err(err(
+                "domain.periodic_x",
+                format!(
+                    "the periodic length {len} m must be at least 3 × (1.1 × kernel support) = {:.4} m",
+                    3.0 * reach
+                ),
+            ));
+        }
+    }
+    let _ = TurbulenceModel::None;
+    let mut sim = Simulation::new(params, particles, walls, motions);
+    sim.move_walls(0.0);
+    Ok((sim, report))
+}
+
+/// Largest speed (m/s) a wall motion reaches before `end` (s), sampled finely.
+fn motion_speed(m: &WallMotion, end: f64) -> f64 {
+    if matches!(m, WallMotion::Fixed) {
+        return 0.0;
+    }
+    let n = 2000;
+    (0..=n)
+        .map(|i| m.velocity(end * i as f64 / n as f64).abs())
+        .fold(0.0, f64::max)
+}

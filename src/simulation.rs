@@ -1,0 +1,555 @@
+//! The time step, sequenced as model.md reads:
+//!
+//! 1. wall motion (prescribed positions and velocities of moving walls),
+//! 2. neighbour search (rebuild the cell list, particles sorted by cell),
+//! 3. `equation_of_state` (eq. 24),
+//! 4. `turbulence` (strain rate eq. 26 and the eddy viscosity of the chosen closure),
+//! 5. `wall_functions` (section 6; edge velocities and Dirichlet k),
+//! 6. one fused neighbour pass for `continuity` (eq. 20), `momentum` (eq. 21–23) and the
+//!    transport of k (eq. 28),
+//! 7. `time_step` (eq. 32–35), then the integrator (Euler or symplectic).
+//!
+//! Every per-particle quantity is a gather over neighbours in a fixed order, and every global
+//! reduction is a maximum or a sum in index order, so the result does not depend on the number
+//! of threads.
+
+use crate::kernel::{Kernel, SphKernel};
+use crate::neighbours::CellGrid;
+use crate::particles::{Kind, Particles, Real, WallTable};
+use crate::physics::continuity::continuity_term;
+use crate::physics::equation_of_state::{equation_of_state, Tait};
+use crate::physics::momentum::{momentum_coefficient, pressure_over_rho2, viscous_pi};
+use crate::physics::motion::WallMotion;
+use crate::physics::time_step::{Limiter, StepLimits};
+use crate::with_kernel;
+use rayon::prelude::*;
+
+pub use crate::case::schema::{Integrator, KernelKind, TimeStep, TurbulenceModel};
+
+/// Resolved numerical and physical parameters of a run (SI units).
+#[derive(Clone, Debug)]
+pub struct Params<const D: usize> {
+    /// Initial particle spacing dx (m).
+    pub dx: f64,
+    /// Smoothing length h (m).
+    pub h: f64,
+    /// Kernel.
+    pub kernel: KernelKind,
+    /// Equation of state.
+    pub eos: Tait,
+    /// Gravity (m/s²).
+    pub gravity: [f64; D],
+    /// Molecular kinematic viscosity ν (m²/s).
+    pub viscosity: f64,
+    /// Constant eddy viscosity ν_T (m²/s) of the `constant` closure.
+    pub eddy_viscosity: f64,
+    /// Turbulence closure.
+    pub turbulence: TurbulenceModel,
+    /// Integrator.
+    pub integrator: Integrator,
+    /// Fixed or adaptive step.
+    pub time_step: TimeStep,
+    /// Coefficients of eq. 33–35.
+    pub limits: StepLimits,
+    /// Smallest acceptable time step (s): below it the run is declared unstable.
+    pub min_time_step: f64,
+    /// Periodic extent `(lo, length)` per dimension.
+    pub periodic: [Option<(f64, f64)>; D],
+}
+
+impl<const D: usize> Params<D> {
+    /// `η² = (0.1 h)²` of eq. 23 (m²).
+    pub fn eta2(&self) -> f64 {
+        (0.1 * self.h).powi(2)
+    }
+    /// The kernel support radius (m).
+    pub fn support(&self) -> f64 {
+        crate::kernel::support_factor(self.kernel) * self.h
+    }
+}
+
+/// Why a run stopped before its end.
+#[derive(Debug, Clone, thiserror::Error)]
+pub enum SimError {
+    /// A non-finite value or a collapse of the time step.
+    #[error("instability at t = {time:.6} s (step {step}): {what}")]
+    Unstable {
+        /// Simulated time (s).
+        time: f64,
+        /// Step number.
+        step: u64,
+        /// What was detected.
+        what: String,
+        /// Particle ids involved (at most a few).
+        particles: Vec<u32>,
+    },
+}
+
+/// Statistics of the last step.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct StepInfo {
+    /// The step taken (s).
+    pub dt: f64,
+    /// Which bound limited it.
+    pub limiter: Option<Limiter>,
+    /// Largest |u| of fluid particles (m/s).
+    pub max_speed: f64,
+    /// Largest |ρ − ρ0| / ρ0 of fluid particles.
+    pub max_density_deviation: f64,
+}
+
+/// State copied at the start of a symplectic step.
+#[derive(Clone, Debug)]
+struct Backup<const D: usize> {
+    pos: [Vec<f64>; D],
+    vel: [Vec<Real>; D],
+    rho: Vec<Real>,
+}
+
+impl<const D: usize> Default for Backup<D> {
+    fn default() -> Self {
+        Backup {
+            pos: std::array::from_fn(|_| Vec::new()),
+            vel: std::array::from_fn(|_| Vec::new()),
+            rho: Vec::new(),
+        }
+    }
+}
+
+/// A running simulation.
+#[derive(Clone, Debug)]
+pub struct Simulation<const D: usize> {
+    /// Parameters.
+    pub params: Params<D>,
+    /// Particle state.
+    pub particles: Particles<D>,
+    /// Wall particles' fixed data, by id.
+    pub walls: WallTable<D>,
+    /// Motion of each `[[wall]]` (a translation along the first axis).
+    pub motions: Vec<WallMotion>,
+    /// Cell list.
+    pub grid: CellGrid<D>,
+    /// Simulated time (s).
+    pub time: f64,
+    /// Steps taken.
+    pub step: u64,
+    /// Last step's information.
+    pub last: StepInfo,
+    /// Number of wall particles (ids `0..n_wall`).
+    pub n_wall: usize,
+    backup: Backup<D>,
+}
+
+/// Raw pointer for disjoint parallel writes: every index is written by exactly one task.
+#[derive(Clone, Copy)]
+struct Out(*mut Real);
+unsafe impl Send for Out {}
+unsafe impl Sync for Out {}
+impl Out {
+    fn new(v: &mut [Real]) -> Self {
+        Out(v.as_mut_ptr())
+    }
+    /// # Safety
+    /// `i` is in bounds and no other task writes index `i` concurrently.
+    #[inline(always)]
+    unsafe fn set(self, i: usize, v: Real) {
+        *self.0.add(i) = v;
+    }
+}
+
+impl<const D: usize> Simulation<D> {
+    /// Assembles a simulation from its particles (walls first: ids `0..n_wall`).
+    pub fn new(params: Params<D>, particles: Particles<D>, walls: WallTable<D>, motions: Vec<WallMotion>) -> Self {
+        let reach = params.support() * 1.1;
+        let grid = CellGrid::new(reach, params.periodic);
+        let n_wall = walls.len();
+        let mut s = Simulation {
+            params,
+            particles,
+            walls,
+            motions,
+            grid,
+            time: 0.0,
+            step: 0,
+            last: StepInfo::default(),
+            n_wall,
+            backup: Backup::default(),
+        };
+        s.set_turbulence_fields();
+        s
+    }
+
+    /// Margin (m) within which particles may move after a rebuild without invalidating it.
+    pub fn grid_margin(&self) -> f64 {
+        self.grid.reach - self.params.support()
+    }
+
+    /// Places every moving wall particle at its prescribed position and velocity at time `t`.
+    pub fn move_walls(&mut self, t: f64) {
+        if self.motions.iter().all(|m| matches!(m, WallMotion::Fixed)) {
+            return;
+        }
+        let disp: Vec<(f64, f64)> = self
+            .motions
+            .iter()
+            .map(|m| (m.displacement(t), m.velocity(t)))
+            .collect();
+        let p = &mut self.particles;
+        let walls = &self.walls;
+        let n = p.len();
+        for i in 0..n {
+            if p.kind[i] == Kind::Fluid {
+                continue;
+            }
+            let id = p.id[i] as usize;
+            let w = walls.wall[id] as usize;
+            if matches!(self.motions[w], WallMotion::Fixed) {
+                continue;
+            }
+            let (x, u) = disp[w];
+            p.pos[0][i] = walls.anchor[id][0] + x;
+            p.vel[0][i] = u as Real;
+            for d in 1..D {
+                p.pos[d][i] = walls.anchor[id][d];
+                p.vel[d][i] = 0.0;
+            }
+        }
+    }
+
+    /// Rebuilds the cell list and sorts the particles by cell.
+    pub fn rebuild_neighbours(&mut self) {
+        self.grid.rebuild(&mut self.particles);
+    }
+
+    /// Sets ν_T per particle for the algebraic closures (`none`, `constant`).
+    fn set_turbulence_fields(&mut self) {
+        let nu = match self.params.turbulence {
+            TurbulenceModel::None => 0.0,
+            _ => self.params.eddy_viscosity,
+        };
+        self.particles.nu_t.iter_mut().for_each(|v| *v = nu as Real);
+    }
+
+    /// Evaluates the right-hand sides at the current state: pressure, eddy viscosity,
+    /// dρ/dt and du/dt for every particle. Returns the largest |f| of fluid particles and the
+    /// largest diffusivity (for the time step).
+    pub fn evaluate(&mut self) -> (f64, f64) {
+        equation_of_state(&self.params.eos, &self.particles.rho, &mut self.particles.p);
+        self.turbulence();
+        with_kernel!(self.params.kernel, K => self.interactions::<K>())
+    }
+
+    /// Step 4: the closure's eddy viscosity. Only the algebraic closures exist so far.
+    fn turbulence(&mut self) {
+        self.set_turbulence_fields();
+    }
+
+    /// Step 6: the fused neighbour pass (continuity, momentum).
+    fn interactions<K: SphKernel>(&mut self) -> (f64, f64) {
+        let kern = Kernel::<K>::new(self.params.h, D);
+        let p = &mut self.particles;
+        let n = p.len();
+        let dim = D;
+        let eta2 = self.params.eta2() as Real;
+        let nu_mol = self.params.viscosity as Real;
+        let g = self.params.gravity;
+        let grid = &self.grid;
+        let (pos, vel, rho, pres, mass, kind, nu_t, cell) =
+            (&p.pos, &p.vel, &p.rho, &p.p, &p.mass, &p.kind, &p.nu_t, &p.cell);
+        let drho_out = Out::new(&mut p.drho);
+        let acc_out: [Out; D] = {
+            let mut it = p.acc.iter_mut();
+            std::array::from_fn(|_| Out::new(it.next().unwrap()))
+        };
+        let support2 = kern.support2;
+        let fmax = (0..n)
+            .into_par_iter()
+            .with_min_len(512)
+            .map(|a| {
+                let xa: [f64; D] = std::array::from_fn(|d| pos[d][a]);
+                let ua: [Real; D] = std::array::from_fn(|d| vel[d][a]);
+                let rho_a = rho[a];
+                let fluid_a = kind[a] == Kind::Fluid;
+                let pa = pressure_over_rho2(pres[a], rho_a);
+                let nu_a = nu_t[a] + nu_mol;
+                let mut drho: Real = 0.0;
+                let mut acc = [0.0 as Real; D];
+                grid.for_each_neighbour(pos, xa, cell[a] as usize, support2, |b, r, r2| {
+                    if b == a {
+                        return;
+                    }
+                    let fluid_b = kind[b] == Kind::Fluid;
+                    if !fluid_a && !fluid_b {
+                        return;
+                    }
+                    let fw = kern.grad_factor(r2.sqrt()) as Real;
+                    let mut u_dot_r: Real = 0.0;
+                    for d in 0..D {
+                        u_dot_r += (ua[d] - vel[d][b]) * r[d] as Real;
+                    }
+                    let m_b = mass[b];
+                    // continuity (eq. 20)
+                    drho += continuity_term(m_b, u_dot_r, fw);
+                    if fluid_a {
+                        // momentum (eq. 21-23)
+                        let pb = pressure_over_rho2(pres[b], rho[b]);
+                        let pi = viscous_pi(dim, nu_a + nu_t[b] + nu_mol, rho_a + rho[b], u_dot_r, r2 as Real, eta2);
+                        let c = momentum_coefficient(m_b, pa, pb, pi, fw);
+                        for d in 0..D {
+                            acc[d] -= c * r[d] as Real;
+                        }
+                    }
+                });
+                let mut f2 = 0.0;
+                if fluid_a {
+                    for d in 0..D {
+                        acc[d] += g[d] as Real;
+                        f2 += (acc[d] as f64).powi(2);
+                    }
+                } else {
+                    acc = [0.0; D];
+                }
+                // SAFETY: index `a` is written only by this task.
+                unsafe {
+                    drho_out.set(a, drho);
+                    for d in 0..D {
+                        acc_out[d].set(a, acc[d]);
+                    }
+                }
+                f2
+            })
+            .reduce(|| 0.0, f64::max)
+            .sqrt();
+        let nu_max = p.nu_t.par_iter().map(|&v| v as f64).reduce(|| 0.0, f64::max) + self.params.viscosity;
+        (fmax, nu_max)
+    }
+
+    /// The time step for the current right-hand sides.
+    fn choose_dt(&self, fmax: f64, nu_max: f64) -> (f64, Limiter) {
+        match self.params.time_step {
+            TimeStep::Fixed(dt) => (dt, Limiter::Fixed),
+            TimeStep::Adaptive => self.params.limits.step(self.params.h, self.params.eos.c0, fmax, nu_max),
+        }
+    }
+
+    /// Wraps periodic coordinates of fluid particles back into the domain.
+    fn wrap_periodic(&mut self) {
+        for d in 0..D {
+            if self.params.periodic[d].is_some() {
+                let grid = &self.grid;
+                self.particles.pos[d].par_iter_mut().for_each(|x| *x = grid.wrap(d, *x));
+            }
+        }
+    }
+
+    /// Advances the simulation by one time step.
+    pub fn advance(&mut self) -> Result<StepInfo, SimError> {
+        self.move_walls(self.time);
+        self.rebuild_neighbours();
+        let (fmax, nu_max) = self.evaluate();
+        let (dt, lim) = self.choose_dt(fmax, nu_max);
+        if !(dt.is_finite() && dt >= self.params.min_time_step) {
+            return Err(self.unstable(format!(
+                "time step collapsed to {dt:.3e} s (floor {:.1e} s) with largest acceleration {fmax:.3e} m/s²",
+                self.params.min_time_step
+            )));
+        }
+        match self.params.integrator {
+            Integrator::Euler => self.euler(dt),
+            Integrator::Symplectic => self.symplectic(dt),
+        }
+        self.time += dt;
+        self.step += 1;
+        self.move_walls(self.time);
+        self.wrap_periodic();
+        let info = self.watch(dt, lim)?;
+        self.last = info;
+        Ok(info)
+    }
+
+    /// Semi-implicit (symplectic) Euler, first order: `u ← u + δt f`, `x ← x + δt u`,
+    /// `ρ ← ρ + δt dρ/dt`. Walls keep their prescribed kinematics.
+    fn euler(&mut self, dt: f64) {
+        let p = &mut self.particles;
+        let dtr = dt as Real;
+        let kind = &p.kind;
+        for d in 0..D {
+            let (pos, vel, acc) = (&mut p.pos[d], &mut p.vel[d], &p.acc[d]);
+            pos.par_iter_mut()
+                .zip(vel.par_iter_mut())
+                .enumerate()
+                .for_each(|(i, (x, u))| {
+                    if kind[i] == Kind::Fluid {
+                        *u += dtr * acc[i];
+                        *x += dt * *u as f64;
+                    }
+                });
+        }
+        p.rho
+            .par_iter_mut()
+            .zip(p.drho.par_iter())
+            .for_each(|(r, &dr)| *r += dtr * dr);
+    }
+
+    /// Symplectic predictor–corrector (second order; Monaghan 2005, as in DualSPHysics):
+    /// half step with the rates at `n`, rates at `n+½`, then
+    /// `u^{n+1} = u^n + δt f^{n+½}`, `x^{n+1} = x^n + δt (u^n + u^{n+1})/2`,
+    /// `ρ^{n+1} = ρ^n (2 − ε)/(2 + ε)` with `ε = −(dρ/dt)^{n+½} δt / ρ^{n+½}`.
+    fn symplectic(&mut self, dt: f64) {
+        let half = 0.5 * dt;
+        // Backup of state n.
+        {
+            let p = &self.particles;
+            let b = &mut self.backup;
+            for d in 0..D {
+                b.pos[d].clone_from(&p.pos[d]);
+                b.vel[d].clone_from(&p.vel[d]);
+            }
+            b.rho.clone_from(&p.rho);
+        }
+        // Predictor: state n+½.
+        {
+            let p = &mut self.particles;
+            let h = half as Real;
+            let kind = &p.kind;
+            for d in 0..D {
+                let (pos, vel, acc) = (&mut p.pos[d], &mut p.vel[d], &p.acc[d]);
+                pos.par_iter_mut()
+                    .zip(vel.par_iter_mut())
+                    .enumerate()
+                    .for_each(|(i, (x, u))| {
+                        if kind[i] == Kind::Fluid {
+                            *x += half * *u as f64;
+                            *u += h * acc[i];
+                        }
+                    });
+            }
+            p.rho
+                .par_iter_mut()
+                .zip(p.drho.par_iter())
+                .for_each(|(r, &dr)| *r += h * dr);
+        }
+        self.move_walls(self.time + half);
+        self.wrap_periodic();
+        self.evaluate();
+        // Corrector.
+        let p = &mut self.particles;
+        let b = &self.backup;
+        let dtr = dt as Real;
+        let kind = &p.kind;
+        for d in 0..D {
+            let (pos, vel, acc) = (&mut p.pos[d], &mut p.vel[d], &p.acc[d]);
+            let (x0, u0) = (&b.pos[d], &b.vel[d]);
+            pos.par_iter_mut()
+                .zip(vel.par_iter_mut())
+                .enumerate()
+                .for_each(|(i, (x, u))| {
+                    if kind[i] == Kind::Fluid {
+                        let un = u0[i] + dtr * acc[i];
+                        *x = x0[i] + 0.5 * dt * (u0[i] + un) as f64;
+                        *u = un;
+                    }
+                });
+        }
+        let rho0 = &b.rho;
+        p.rho
+            .par_iter_mut()
+            .zip(p.drho.par_iter())
+            .enumerate()
+            .for_each(|(i, (r, &dr))| {
+                let eps = -dr * dtr / *r;
+                *r = rho0[i] * (2.0 - eps) / (2.0 + eps);
+            });
+    }
+
+    /// The per-step instability watch: non-finite values and particles outrunning the cell
+    /// list margin. Cheap: one pass over the fluid fields.
+    fn watch(&self, dt: f64, limiter: Limiter) -> Result<StepInfo, SimError> {
+        let p = &self.particles;
+        let rho0 = self.params.eos.rho0 as Real;
+        let (bad, vmax, dmax) = (0..p.len())
+            .into_par_iter()
+            .with_min_len(1024)
+            .map(|i| {
+                let mut v2: f64 = 0.0;
+                let mut ok = p.rho[i].is_finite();
+                for d in 0..D {
+                    ok &= p.pos[d][i].is_finite() && p.vel[d][i].is_finite();
+                    v2 += (p.vel[d][i] as f64).powi(2);
+                }
+                let dev = if p.kind[i] == Kind::Fluid {
+                    ((p.rho[i] - rho0) / rho0).abs() as f64
+                } else {
+                    0.0
+                };
+                let v = if p.kind[i] == Kind::Fluid { v2.sqrt() } else { 0.0 };
+                (if ok { u32::MAX } else { p.id[i] }, v, dev)
+            })
+            .reduce(
+                || (u32::MAX, 0.0, 0.0),
+                |a, b| (a.0.min(b.0), a.1.max(b.1), a.2.max(b.2)),
+            );
+        if bad != u32::MAX || !vmax.is_finite() {
+            return Err(self.unstable_with("non-finite position, velocity or density".to_string(), vec![bad]));
+        }
+        if vmax * dt > 0.5 * self.grid_margin() {
+            return Err(self.unstable(format!(
+                "a particle moved {:.3e} m in one step (speed {vmax:.3} m/s, step {dt:.3e} s), more than the \
+                 neighbour-list margin allows ({:.3e} m): the time step is too large for the flow speed",
+                vmax * dt,
+                0.5 * self.grid_margin()
+            )));
+        }
+        Ok(StepInfo {
+            dt,
+            limiter: Some(limiter),
+            max_speed: vmax,
+            max_density_deviation: dmax,
+        })
+    }
+
+    fn unstable(&self, what: String) -> SimError {
+        self.unstable_with(what, Vec::new())
+    }
+
+    fn unstable_with(&self, what: String, particles: Vec<u32>) -> SimError {
+        SimError::Unstable {
+            time: self.time,
+            step: self.step,
+            what,
+            particles,
+        }
+    }
+
+    /// Total momentum Σ m u of fluid particles (kg m/s per unit width), summed in index order.
+    pub fn momentum(&self) -> [f64; D] {
+        let p = &self.particles;
+        let mut m = [0.0; D];
+        for i in 0..p.len() {
+            if p.kind[i] == Kind::Fluid {
+                for d in 0..D {
+                    m[d] += p.mass[i] as f64 * p.vel[d][i] as f64;
+                }
+            }
+        }
+        m
+    }
+
+    /// Total fluid mass (kg per unit width).
+    pub fn fluid_mass(&self) -> f64 {
+        let p = &self.particles;
+        (0..p.len())
+            .filter(|&i| p.kind[i] == Kind::Fluid)
+            .map(|i| p.mass[i] as f64)
+            .sum()
+    }
+
+    /// Total fluid volume Σ m/ρ (m² in 2D).
+    pub fn fluid_volume(&self) -> f64 {
+        let p = &self.particles;
+        (0..p.len())
+            .filter(|&i| p.kind[i] == Kind::Fluid)
+            .map(|i| (p.mass[i] / p.rho[i]) as f64)
+            .sum()
+    }
+}

@@ -1,0 +1,66 @@
+//! The same case gives bit-identical probes and final state with 1 and with 2 threads.
+
+use plunge::case;
+use plunge::run::{probe_columns, sample_probes};
+use plunge::setup;
+use std::path::Path;
+
+const CASE: &str = r#"
+[case]
+name = "det"
+end_time = 0.05
+[numerics]
+dx = 0.02
+integrator = "symplectic"
+[turbulence]
+model = "constant"
+eddy_viscosity = 1e-4
+[[fluid]]
+box = { min = [0.0, 0.0], max = [0.4, 0.8] }
+[[wall]]
+polyline = [[0.0, 1.0], [0.0, 0.0], [1.2, 0.0], [1.2, 1.0]]
+[[probe]]
+name = "front"
+kind = "front"
+[[probe]]
+name = "p"
+kind = "pressure"
+at = [1.2, 0.02]
+[[probe]]
+name = "h"
+kind = "elevation"
+x = 0.1
+"#;
+
+fn run(threads: usize) -> (Vec<Vec<u64>>, Vec<u64>) {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    pool.install(|| {
+        let c = case::parse(CASE, Path::new("det.toml")).unwrap();
+        assert_eq!(probe_columns(&c).len(), 3);
+        let (mut sim, _) = setup::build(&c).unwrap();
+        let mut rows = Vec::new();
+        for _ in 0..200 {
+            sim.advance().unwrap();
+            rows.push(sample_probes(&c, &sim).iter().map(|v| v.to_bits()).collect());
+        }
+        let p = &sim.particles;
+        let mut state = Vec::new();
+        for i in 0..p.len() {
+            state.extend([
+                p.id[i] as u64,
+                p.pos[0][i].to_bits(),
+                p.pos[1][i].to_bits(),
+                p.rho[i].to_bits(),
+            ]);
+        }
+        (rows, state)
+    })
+}
+
+#[test]
+fn one_and_two_threads_give_identical_results() {
+    let (a, sa) = run(1);
+    let (b, sb) = run(2);
+    assert_eq!(a, b, "probes differ between 1 and 2 threads");
+    assert_eq!(sa, sb, "final state differs between 1 and 2 threads");
+}

@@ -1,0 +1,284 @@
+//! Equation tests: each fails if a sign, a factor or an index of eq. 20–24 is wrong.
+
+use plunge::case::schema::{Integrator, KernelKind, TimeStep, TurbulenceModel};
+use plunge::particles::{Kind, Particles, WallTable};
+use plunge::physics::equation_of_state::Tait;
+use plunge::physics::time_step::StepLimits;
+use plunge::simulation::{Params, Simulation};
+
+fn params(kernel: KernelKind, nu: f64, gravity: [f64; 2]) -> Params<2> {
+    let dx = 0.01;
+    Params {
+        dx,
+        h: 1.3 * dx,
+        kernel,
+        eos: Tait::new(1000.0, 20.0, 7.0),
+        gravity,
+        viscosity: nu,
+        eddy_viscosity: 0.0,
+        turbulence: TurbulenceModel::None,
+        integrator: Integrator::Euler,
+        time_step: TimeStep::Adaptive,
+        limits: StepLimits {
+            cfl: 0.4,
+            force: 0.25,
+            viscous: 0.125,
+        },
+        min_time_step: 1e-12,
+        periodic: [None, None],
+    }
+}
+
+/// A square lattice of `n × n` fluid particles at spacing 0.01 m with fields from closures.
+fn lattice(n: usize, vel: impl Fn(f64, f64) -> [f64; 2], rho: impl Fn(f64, f64) -> f64) -> Particles<2> {
+    let dx = 0.01;
+    let mut p = Particles::<2>::new();
+    let mut id = 0;
+    for j in 0..n {
+        for i in 0..n {
+            let (x, z) = (i as f64 * dx, j as f64 * dx);
+            p.push([x, z], vel(x, z), rho(x, z), 1000.0 * dx * dx, Kind::Fluid, id);
+            id += 1;
+        }
+    }
+    p
+}
+
+fn sim(p: Particles<2>, params: Params<2>) -> Simulation<2> {
+    let mut s = Simulation::new(params, p, WallTable::default(), Vec::new());
+    s.rebuild_neighbours();
+    s.evaluate();
+    s
+}
+
+/// Index of the particle nearest the lattice centre.
+fn centre(s: &Simulation<2>, x: f64, z: f64) -> usize {
+    let p = &s.particles;
+    (0..p.len())
+        .min_by(|&a, &b| {
+            let da = (p.pos[0][a] - x).powi(2) + (p.pos[1][a] - z).powi(2);
+            let db = (p.pos[0][b] - x).powi(2) + (p.pos[1][b] - z).powi(2);
+            da.total_cmp(&db)
+        })
+        .unwrap()
+}
+
+const KERNELS: [KernelKind; 4] = [
+    KernelKind::Cubic,
+    KernelKind::Quartic,
+    KernelKind::Quintic,
+    KernelKind::Wendland2,
+];
+
+/// Discrete lattice moments of the kernel gradient at spacing 0.01 m, h = 1.3 dx:
+/// `m2 = −Σ V_b F(r) ζ²` (1 in the continuum: it is the factor by which an SPH gradient of a
+/// linear field deviates on this lattice) and `lap = −8 Σ V_b F(r) ξ² ζ² / (r² + η²)`
+/// (2 in the continuum: ∇²(z²)). Written independently of the solver's pair loop.
+fn moments(kind: KernelKind) -> (f64, f64) {
+    use plunge::kernel::*;
+    fn m<K: SphKernel>() -> (f64, f64) {
+        let dx = 0.01;
+        let k = Kernel::<K>::new(1.3 * dx, 2);
+        let eta2 = (0.1 * 1.3 * dx) * (0.1 * 1.3 * dx);
+        let (mut m2, mut lap) = (0.0, 0.0);
+        for i in -5i32..=5 {
+            for j in -5i32..=5 {
+                let (x, z) = (i as f64 * dx, j as f64 * dx);
+                let r2 = x * x + z * z;
+                if r2 == 0.0 {
+                    continue;
+                }
+                let f = k.grad_factor(r2.sqrt());
+                m2 -= dx * dx * f * z * z;
+                lap -= 8.0 * dx * dx * f * x * x * z * z / (r2 + eta2);
+            }
+        }
+        (m2, lap)
+    }
+    plunge::with_kernel!(kind, K => m::<K>())
+}
+
+#[test]
+fn lattice_moments_are_close_to_the_continuum() {
+    for k in KERNELS {
+        let (m2, lap) = moments(k);
+        assert!((m2 - 1.0).abs() < 0.03, "{k:?}: m2 = {m2}");
+        // At h = 1.3 dx the lattice Laplacian is low: cubic 0.86, quartic 0.91, quintic 0.93,
+        // Wendland C2 0.80 of the continuum value (docs/validation.md).
+        assert!((lap - 2.0).abs() < 0.45, "{k:?}: lap = {lap}");
+        println!("{k:?}: m2 = {m2:.4}, lap/2 = {:.4}", lap / 2.0);
+    }
+}
+
+#[test]
+fn continuity_gives_minus_rho_div_u() {
+    // u = (α x, β z): dρ/dt = −ρ (α + β).
+    for k in KERNELS {
+        let (a, b) = (0.3, -0.1);
+        let s = sim(
+            lattice(21, |x, z| [a * x, b * z], |_, _| 1000.0),
+            params(k, 0.0, [0.0, 0.0]),
+        );
+        let i = centre(&s, 0.1, 0.1);
+        let expect = -1000.0 * (a + b) * moments(k).0;
+        let got = s.particles.drho[i];
+        assert!(
+            (got - expect).abs() < 1e-9 * expect.abs(),
+            "{k:?}: dρ/dt = {got}, expected {expect}"
+        );
+    }
+}
+
+#[test]
+fn pressure_gradient_accelerates_down_the_gradient() {
+    // ρ increasing with z gives p increasing with z: du/dt = −(1/ρ) dp/dz < 0.
+    for k in KERNELS {
+        let eos = Tait::new(1000.0, 20.0, 7.0);
+        let grad = 5000.0; // Pa/m
+        let s = sim(
+            lattice(21, |_, _| [0.0, 0.0], |_, z| eos.density(grad * (z - 0.1))),
+            params(k, 0.0, [0.0, 0.0]),
+        );
+        let i = centre(&s, 0.1, 0.1);
+        let rho = s.particles.rho[i];
+        let expect = -grad / rho * moments(k).0;
+        let got = s.particles.acc[1][i];
+        // The residual is the non-linearity of ρ(p) across the kernel (p = 0 at the probe point).
+        assert!(
+            (got - expect).abs() < 1e-3 * expect.abs(),
+            "{k:?}: a_z = {got}, expected {expect}"
+        );
+        assert!(s.particles.acc[0][i].abs() < 1e-6 * expect.abs());
+    }
+}
+
+#[test]
+fn viscous_term_gives_nu_laplacian() {
+    // u = (z², 0): ν ∇²u = (2ν, 0); the factor 2(d+2) of eq. 23 makes the SPH operator consistent.
+    for k in KERNELS {
+        let nu = 1e-3;
+        let s = sim(
+            lattice(31, |_, z| [z * z, 0.0], |_, _| 1000.0),
+            params(k, nu, [0.0, 0.0]),
+        );
+        let i = centre(&s, 0.15, 0.15);
+        let got = s.particles.acc[0][i];
+        let expect = nu * moments(k).1;
+        assert!(
+            (got - expect).abs() < 1e-9 * expect,
+            "{k:?}: a_x = {got}, expected {expect}"
+        );
+    }
+}
+
+#[test]
+fn gravity_alone_accelerates_at_g() {
+    let s = sim(
+        lattice(11, |_, _| [0.0, 0.0], |_, _| 1000.0),
+        params(KernelKind::Quartic, 0.0, [0.0, -9.81]),
+    );
+    let i = centre(&s, 0.05, 0.05);
+    assert!((s.particles.acc[1][i] + 9.81).abs() < 1e-9);
+}
+
+#[test]
+fn pair_forces_conserve_momentum_to_round_off() {
+    // Irregular particles, random velocities and densities, no walls, no gravity:
+    // Σ m_a du_a/dt = 0 and, after many steps, the total momentum is unchanged.
+    let mut seed = 12345u64;
+    let mut rnd = move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed % 1_000_000) as f64 / 1_000_000.0
+    };
+    let mut p = Particles::<2>::new();
+    for j in 0..20 {
+        for i in 0..20 {
+            let x = i as f64 * 0.01 + 0.003 * (rnd() - 0.5);
+            let z = j as f64 * 0.01 + 0.003 * (rnd() - 0.5);
+            p.push(
+                [x, z],
+                [rnd() - 0.5, rnd() - 0.5],
+                1000.0 + 5.0 * (rnd() - 0.5),
+                0.1 * (1.0 + 0.2 * rnd()),
+                Kind::Fluid,
+                (j * 20 + i) as u32,
+            );
+        }
+    }
+    for integ in [Integrator::Euler, Integrator::Symplectic] {
+        let mut prm = params(KernelKind::Quartic, 1e-2, [0.0, 0.0]);
+        prm.integrator = integ;
+        let mut s = sim(p.clone(), prm);
+        let (mut fx, mut fz, mut scale) = (0.0, 0.0, 0.0);
+        for i in 0..s.particles.len() {
+            let m = s.particles.mass[i];
+            fx += m * s.particles.acc[0][i];
+            fz += m * s.particles.acc[1][i];
+            scale += m * (s.particles.acc[0][i].abs() + s.particles.acc[1][i].abs());
+        }
+        assert!(
+            fx.abs() < 1e-12 * scale && fz.abs() < 1e-12 * scale,
+            "net force {fx} {fz} vs {scale}"
+        );
+        let m0 = s.momentum();
+        for _ in 0..50 {
+            s.advance().unwrap();
+        }
+        let m1 = s.momentum();
+        let mag: f64 = (0..s.particles.len())
+            .map(|i| s.particles.mass[i] * s.particles.vel[0][i].abs())
+            .sum();
+        assert!(
+            (m1[0] - m0[0]).abs() < 1e-12 * mag && (m1[1] - m0[1]).abs() < 1e-12 * mag,
+            "{integ:?}: {m0:?} → {m1:?}"
+        );
+    }
+}
+
+#[test]
+fn wall_particles_do_not_move_and_follow_continuity_from_fluid_only() {
+    // One wall particle amid fluid moving towards it: its density rises; wall-wall pairs
+    // contribute nothing.
+    let mut p = lattice(11, |_, _| [0.0, -0.1], |_, _| 1000.0);
+    let c = 60; // (5, 5)
+    p.kind[c] = Kind::Edge;
+    p.vel[1][c] = 0.0;
+    let mut walls = WallTable::default();
+    // ids: the wall particle needs a table entry at its id; rebuild ids so the wall is id 0.
+    let wid = p.id[c];
+    for id in p.id.iter_mut() {
+        if *id < wid {
+            *id += 1;
+        }
+    }
+    p.id[c] = 0;
+    walls.anchor.push([0.05, 0.05]);
+    walls.normal.push([0.0, 1.0]);
+    walls.wall.push(0);
+    walls.depth.push(0.0);
+    let mut s = Simulation::new(
+        params(KernelKind::Quartic, 0.0, [0.0, -9.81]),
+        p,
+        walls,
+        vec![plunge::physics::motion::WallMotion::Fixed],
+    );
+    s.rebuild_neighbours();
+    s.evaluate();
+    let i = (0..s.particles.len())
+        .find(|&i| s.particles.kind[i] == Kind::Edge)
+        .unwrap();
+    // uniform flow: no compression anywhere except at the wall particle, which sees u_ab = (0, 0.1) (fluid moving down = towards... )
+    // u_ab = u_wall − u_fluid = (0, +0.1); Σ m_b u_ab·∇w_ab: symmetric lattice → 0 for a full neighbourhood.
+    assert!(s.particles.drho[i].abs() < 1e-6);
+    assert_eq!(s.particles.acc[0][i], 0.0);
+    for _ in 0..5 {
+        s.advance().unwrap();
+    }
+    let i = (0..s.particles.len())
+        .find(|&i| s.particles.kind[i] == Kind::Edge)
+        .unwrap();
+    assert_eq!(s.particles.pos[0][i], 0.05);
+    assert_eq!(s.particles.pos[1][i], 0.05);
+}

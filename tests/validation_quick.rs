@@ -1,0 +1,135 @@
+//! Quick validation cases (the long ones are commands in docs/validation.md).
+
+use plunge::case;
+use plunge::particles::Kind;
+use plunge::probes;
+use plunge::setup;
+use std::path::Path;
+
+fn build(text: &str) -> plunge::simulation::Simulation<2> {
+    let c = case::parse(text, Path::new("test.toml")).expect("case parses");
+    setup::build(&c).expect("case builds").0
+}
+
+/// Hydrostatic tank, water 0.5 m deep in a 1 m wide tank, dx = 0.02 m (25 particles deep).
+/// Bottom pressure within 1 % of ρ g H = 4905 Pa (time-averaged over the last 1.5 s), no
+/// particle through a wall, surface drift below 0.5 dx, and still water: max |u| after the
+/// start-up below 0.01 √(g d) and not growing.
+#[test]
+fn hydrostatic_tank_and_still_water() {
+    let text = r#"
+[case]
+name = "hydrostatic"
+end_time = 4.5
+[numerics]
+dx = 0.02
+[turbulence]
+model = "none"
+[[fluid]]
+box = { min = [0.0, 0.0], max = [1.0, 0.5] }
+[[wall]]
+polyline = [[0.0, 0.8], [0.0, 0.0], [1.0, 0.0], [1.0, 0.8]]
+"#;
+    let mut sim = build(text);
+    let (g, d): (f64, f64) = (9.81, 0.5);
+    let limit = 0.01 * (g * d).sqrt();
+    let mut p_sum = 0.0;
+    let mut n_sum = 0;
+    let mut early_max: f64 = 0.0;
+    let mut late_max: f64 = 0.0;
+    let t_startup = 5.0 * (d / g).sqrt();
+    while sim.time < 4.5 {
+        let info = sim.advance().unwrap();
+        if sim.time > t_startup && sim.time < 3.0 {
+            early_max = early_max.max(info.max_speed);
+        }
+        if sim.time >= 3.0 {
+            late_max = late_max.max(info.max_speed);
+            p_sum += probes::pressure(&sim, [0.5, 0.0]);
+            n_sum += 1;
+        }
+    }
+    let p_mean = p_sum / n_sum as f64;
+    let expect = 1000.0 * g * d;
+    assert!(
+        (p_mean - expect).abs() < 0.01 * expect,
+        "bottom pressure {p_mean:.1} Pa vs {expect:.1} Pa"
+    );
+    let p = &sim.particles;
+    for i in 0..p.len() {
+        if p.kind[i] == Kind::Fluid {
+            assert!(
+                p.pos[0][i] > 0.0 && p.pos[0][i] < 1.0 && p.pos[1][i] > 0.0,
+                "particle {} through a wall",
+                p.id[i]
+            );
+        }
+    }
+    let eta = probes::elevation(&sim, 0.5);
+    assert!((eta - d).abs() < 0.5 * 0.02, "surface at {eta} m, expected {d} m");
+    assert!(
+        early_max < limit && late_max < limit,
+        "max |u| {early_max:.4} then {late_max:.4} m/s (limit {limit:.4})"
+    );
+    assert!(
+        late_max <= 1.5 * early_max.max(0.1 * limit),
+        "velocity grows: {early_max:.4} → {late_max:.4}"
+    );
+}
+
+/// Martin & Moyce (1952) dam break, column a = 0.05715 m, height 2a, dx = a/20: the surge
+/// front Z = x/a against T = t √(2g/a) within ±10 % of their table for T ≤ 3, and never
+/// faster than Ritter's Z = 1 + 2T.
+#[test]
+fn dam_break_front_follows_martin_moyce() {
+    let a: f64 = 0.05715;
+    let text = format!(
+        r#"
+[case]
+name = "mm"
+end_time = 0.17
+[numerics]
+dx = {dx}
+[turbulence]
+model = "constant"
+eddy_viscosity = 1e-6
+[[fluid]]
+box = {{ min = [0.0, 0.0], max = [{a}, {h}] }}
+[[wall]]
+polyline = [[0.0, {top}], [0.0, 0.0], [{len}, 0.0], [{len}, {top}]]
+"#,
+        dx = a / 20.0,
+        h = 2.0 * a,
+        top = 3.0 * a,
+        len = 6.0 * a
+    );
+    let mut sim = build(&text);
+    let t_mm = [
+        0.41, 0.84, 1.19, 1.43, 1.63, 1.83, 1.98, 2.20, 2.32, 2.51, 2.65, 2.83, 2.98,
+    ];
+    let z_mm = [
+        1.11, 1.22, 1.44, 1.67, 1.89, 2.11, 2.33, 2.56, 2.78, 3.00, 3.22, 3.44, 3.67,
+    ];
+    let scale = (2.0 * 9.81 / a).sqrt();
+    let mut k = 0;
+    while k < t_mm.len() {
+        sim.advance().unwrap();
+        let t_star = sim.time * scale;
+        let z = probes::front(&sim) / a;
+        assert!(
+            z <= 1.0 + 2.0 * t_star + 0.05,
+            "faster than Ritter at T = {t_star:.2}: Z = {z:.3}"
+        );
+        if t_star >= t_mm[k] {
+            let err = (z - z_mm[k]) / z_mm[k];
+            assert!(
+                err.abs() <= 0.10,
+                "T = {:.2}: Z = {z:.3}, Martin & Moyce {:.2} ({:+.1} %)",
+                t_mm[k],
+                z_mm[k],
+                100.0 * err
+            );
+            k += 1;
+        }
+    }
+}
