@@ -1,9 +1,22 @@
 //! 2D geometry: wall particles from polylines and fluid particles on a lattice.
 //!
-//! **Walls** (model.md section 5). A `[[wall]]` polyline is the geometric wall line. Its
-//! *edge* particles lie on the line; `layers` dummy layers lie behind it, on the side away from
-//! the fluid, each at the fluid's spacing `dx` from the previous one, placed **along the wall's
-//! normal**: layer `j` lies on the polyline offset by `j·dx`, with mitred joins at the vertices.
+//! **Walls** (model.md section 5). A `[[wall]]` polyline is the geometric wall line: the
+//! boundary of the fluid. Its *edge* particles lie half a spacing behind the line and `layers`
+//! dummy layers behind them, on the side away from the fluid, each at the fluid's spacing `dx`
+//! from the previous one, placed **along the wall's normal**: layer `j` (0 = edge) lies on the
+//! polyline offset by `(j + ½)·dx`, with mitred joins at the vertices.
+//!
+//! *Why half a spacing.* Fluid blocks are filled at cell centres, so the first fluid row lies
+//! `dx/2` in front of the wall line. Putting the edge layer *on* the line (the paper's wording)
+//! leaves a half-spacing gap between the edge layer and the first fluid row: the particle
+//! arrangement is then not uniform across the wall, `Σ_b V_b ∇w_ab ≠ 0` for the near-wall fluid,
+//! and the pressure term pushes it off the wall. Measured in a 0.5 m hydrostatic tank at
+//! dx = 0.02 m: 60 m/s² on the first fluid particles at t = 0 and a blow-up within 0.03 s
+//! (Euler) or 1.4 s (symplectic). With the edge layer at `dx/2` behind the line, fluid and
+//! wall particles form one uniform lattice, the still tank stays still, and the fluid's volume
+//! ends exactly on the wall line (the bottom pressure of a tank of depth H is ρgH at the
+//! line). The edge particles remain the wall's first layer in every equation of the model.
+//!
 //! Mitred offsets of a right-angled outer corner produce exactly the lattice square that fills
 //! the corner, so corners have no hole through which particles can leak; along a slope the
 //! layers stay parallel to the slope (no staircase). Inner corners, where offset segments
@@ -55,7 +68,7 @@ pub struct WallPoint {
     pub pos: P2,
     /// Unit normal pointing into the fluid.
     pub normal: P2,
-    /// Layer: 0 = edge, 1.. = dummy.
+    /// Layer: 0 = edge, 1.. = dummy; the particle lies `(layer + ½) dx` behind the wall line.
     pub layer: usize,
     /// Spacing along the wall (m): the particle's mass is ρ0 · dx · spacing.
     pub spacing: f64,
@@ -229,7 +242,7 @@ pub fn wall_particles(pts: &[P2], fluid_left: bool, layers: usize, dx: f64) -> V
         out.push(wp);
     };
     for layer in 0..=layers {
-        let off = -(layer as f64) * dx;
+        let off = -(layer as f64 + 0.5) * dx;
         for s in 0..nseg {
             let (a, b) = seg(s);
             let (va, vb) = (s, (s + 1) % nv);
@@ -241,20 +254,47 @@ pub fn wall_particles(pts: &[P2], fluid_left: bool, layers: usize, dx: f64) -> V
             if len < 1e-9 * dx || dot(d, sub(b, a)) <= 0.0 {
                 continue;
             }
-            let n = ((len / dx).round() as usize).max(1);
-            let spacing = len / n as f64;
-            let last = if !closed && s == nseg - 1 { n } else { n - 1 };
-            for k in 0..=last {
-                let t = k as f64 / n as f64;
-                let normal = if k == 0 {
+            // Segments with a free end (the ends of an open polyline) keep the exact spacing dx
+            // from their joint, so that the wall lattice continues the fluid lattice; segments
+            // between two joints (or a lone segment) are divided evenly at the spacing closest
+            // to dx.
+            let free_start = !closed && s == 0;
+            let free_end = !closed && s == nseg - 1;
+            let dir = scale(d, 1.0 / len);
+            let pts_on: Vec<(P2, bool, bool)> = if free_start != free_end {
+                let n = (len / dx + 1e-9).floor() as usize;
+                if free_start {
+                    // from the joint at b backwards; b itself belongs to the next segment
+                    (1..=n)
+                        .map(|k| (sub(pb, scale(dir, k as f64 * dx)), false, false))
+                        .collect()
+                } else {
+                    (0..=n)
+                        .map(|k| (add(pa, scale(dir, k as f64 * dx)), k == 0, false))
+                        .collect()
+                }
+            } else {
+                let n = ((len / dx).round() as usize).max(1);
+                let last = if free_end { n } else { n - 1 };
+                (0..=last)
+                    .map(|k| (add(pa, scale(d, k as f64 / n as f64)), k == 0, k == n))
+                    .collect()
+            };
+            let spacing = if free_start != free_end {
+                dx
+            } else {
+                len / ((len / dx).round().max(1.0))
+            };
+            for (pos, at_a, at_b) in pts_on {
+                let normal = if at_a {
                     vertex_normal(va)
-                } else if k == n {
+                } else if at_b {
                     vertex_normal(vb)
                 } else {
                     normals[s]
                 };
                 let wp = WallPoint {
-                    pos: add(pa, scale(d, t)),
+                    pos,
                     normal,
                     layer,
                     spacing,
@@ -374,10 +414,10 @@ mod tests {
         let pts = vec![[0.0, 0.3], [0.0, 0.0], [0.5, 0.0], [0.5, 0.3]];
         let dx = 0.01;
         let w = wall_particles(&pts, true, 3, dx);
-        // Every lattice point of the outer corner square [-3dx,0]² must be present.
+        // Every lattice point of the outer corner square [-4dx,0]² must be present.
         for i in 0..=3 {
             for j in 0..=3 {
-                let p = [-(i as f64) * dx, -(j as f64) * dx];
+                let p = [-(i as f64 + 0.5) * dx, -(j as f64 + 0.5) * dx];
                 assert!(
                     w.iter().any(|q| norm(sub(q.pos, p)) < 1e-9),
                     "missing corner particle at {p:?}"

@@ -233,7 +233,7 @@ pub struct WallTable<const D: usize> {
     pub normal: Vec<[f64; D]>,
     /// Index of the `[[wall]]` this particle belongs to.
     pub wall: Vec<u16>,
-    /// Distance (m) behind the wall line: 0 for edge particles, `j·dx` for dummy layer `j`.
+    /// Distance (m) behind the wall line: `dx/2` for edge particles, `(j + ½)·dx` for dummy layer `j`.
     pub depth: Vec<f64>,
 }
 

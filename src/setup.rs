@@ -108,6 +108,26 @@ pub fn build(case: &Case) -> Result<(Simulation<2>, SetupReport), SetupError> {
             wall_pts.push((iw, p));
         }
     }
+    // Periodic domain: walls that cross the periodic range are wrapped into it, and the
+    // particles that land on top of another (within dx/2) are dropped, so a wall spanning the
+    // period (or more) becomes one seamless periodic wall.
+    if let Some([lo, hi]) = case.domain.periodic_x {
+        let len = hi - lo;
+        let wrap = |x: f64| lo + (x - lo).rem_euclid(len);
+        let mut kept: Vec<(usize, geometry::WallPoint)> = Vec::new();
+        for (iw, mut wp) in wall_pts.drain(..) {
+            wp.pos[0] = wrap(wp.pos[0]);
+            let dup = kept.iter().any(|(_, q)| {
+                let mut ddx = (q.pos[0] - wp.pos[0]).abs();
+                ddx = ddx.min(len - ddx);
+                ddx < 0.5 * dx && (q.pos[1] - wp.pos[1]).abs() < 0.5 * dx
+            });
+            if !dup {
+                kept.push((iw, wp));
+            }
+        }
+        wall_pts = kept;
+    }
     // Fluid.
     let mut fluid_pts: Vec<(usize, P2)> = Vec::new();
     for (ib, poly) in polys.iter().enumerate() {
@@ -234,7 +254,7 @@ pub fn build(case: &Case) -> Result<(Simulation<2>, SetupReport), SetupError> {
         walls.anchor.push(wp.pos);
         walls.normal.push(wp.normal);
         walls.wall.push(*iw as u16);
-        walls.depth.push(wp.layer as f64 * dx);
+        walls.depth.push((wp.layer as f64 + 0.5) * dx);
     }
     let n_wall = wall_pts.len();
     for (i, (ib, p)) in fluid_pts.iter().enumerate() {
