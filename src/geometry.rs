@@ -445,7 +445,7 @@ mod tests {
         for q in &w {
             let d = dot(sub(q.pos, pts[0]), n);
             assert!(
-                (d + q.layer as f64 * dx).abs() < 1e-9,
+                (d + (q.layer as f64 + 0.5) * dx).abs() < 1e-9,
                 "layer {} at normal distance {d}",
                 q.layer
             );
