@@ -470,7 +470,7 @@ mod tests {
         assert_eq!(pts.len(), 60 * 30);
         // A beach cutting the block: nothing within dx/2 of it or below it.
         let beach = WallLine::new(&[[0.0, 0.0], [0.6, 0.2]], true);
-        let pts = fill_polygon(&poly, dx, &[beach.clone()]);
+        let pts = fill_polygon(&poly, dx, std::slice::from_ref(&beach));
         assert!(pts.iter().all(|p| beach.signed_distance(*p) >= 0.5 * dx - 1e-8));
     }
 

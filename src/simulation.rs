@@ -236,7 +236,19 @@ impl<const D: usize> Simulation<D> {
     pub fn evaluate(&mut self) -> (f64, f64) {
         equation_of_state(&self.params.eos, &self.particles.rho, &mut self.particles.p);
         self.turbulence();
-        with_kernel!(self.params.kernel, K => self.interactions::<K>())
+        with_kernel!(self.params.kernel, K => self.interactions::<K, true, true>())
+    }
+
+    /// Only the momentum part of the evaluation (pressure, eddy viscosity, du/dt).
+    fn evaluate_momentum(&mut self) -> (f64, f64) {
+        equation_of_state(&self.params.eos, &self.particles.rho, &mut self.particles.p);
+        self.turbulence();
+        with_kernel!(self.params.kernel, K => self.interactions::<K, true, false>())
+    }
+
+    /// Only the continuity part of the evaluation (dρ/dt) at the current velocities.
+    fn evaluate_continuity(&mut self) {
+        with_kernel!(self.params.kernel, K => self.interactions::<K, false, true>());
     }
 
     /// Step 4: the closure's eddy viscosity. Only the algebraic closures exist so far.
@@ -244,8 +256,10 @@ impl<const D: usize> Simulation<D> {
         self.set_turbulence_fields();
     }
 
-    /// Step 6: the fused neighbour pass (continuity, momentum).
-    fn interactions<K: SphKernel>(&mut self) -> (f64, f64) {
+    /// Step 6: the fused neighbour pass: `continuity` (eq. 20) when `CONTINUITY`, `momentum`
+    /// (eq. 21–23) when `MOMENTUM`. Returns the largest |du/dt| of fluid particles and the
+    /// largest diffusivity.
+    fn interactions<K: SphKernel, const MOMENTUM: bool, const CONTINUITY: bool>(&mut self) -> (f64, f64) {
         let kern = Kernel::<K>::new(self.params.h, D);
         let p = &mut self.particles;
         let n = p.len();
@@ -289,8 +303,10 @@ impl<const D: usize> Simulation<D> {
                     }
                     let m_b = mass[b];
                     // continuity (eq. 20)
-                    drho += continuity_term(m_b, u_dot_r, fw);
-                    if fluid_a {
+                    if CONTINUITY {
+                        drho += continuity_term(m_b, u_dot_r, fw);
+                    }
+                    if MOMENTUM && fluid_a {
                         // momentum (eq. 21-23)
                         let pb = pressure_over_rho2(pres[b], rho[b]);
                         let pi = viscous_pi(dim, nu_a + nu_t[b] + nu_mol, rho_a + rho[b], u_dot_r, r2 as Real, eta2);
@@ -311,9 +327,13 @@ impl<const D: usize> Simulation<D> {
                 }
                 // SAFETY: index `a` is written only by this task.
                 unsafe {
-                    drho_out.set(a, drho);
-                    for d in 0..D {
-                        acc_out[d].set(a, acc[d]);
+                    if CONTINUITY {
+                        drho_out.set(a, drho);
+                    }
+                    if MOMENTUM {
+                        for d in 0..D {
+                            acc_out[d].set(a, acc[d]);
+                        }
                     }
                 }
                 f2
@@ -346,7 +366,10 @@ impl<const D: usize> Simulation<D> {
     pub fn advance(&mut self) -> Result<StepInfo, SimError> {
         self.move_walls(self.time);
         self.rebuild_neighbours();
-        let (fmax, nu_max) = self.evaluate();
+        let (fmax, nu_max) = match self.params.integrator {
+            Integrator::Euler => self.evaluate_momentum(),
+            Integrator::Symplectic => self.evaluate(),
+        };
         let (dt, lim) = self.choose_dt(fmax, nu_max);
         if !(dt.is_finite() && dt >= self.params.min_time_step) {
             return Err(self.unstable(format!(
@@ -367,23 +390,41 @@ impl<const D: usize> Simulation<D> {
         Ok(info)
     }
 
-    /// Semi-implicit (symplectic) Euler, first order: `u ← u + δt f`, `x ← x + δt u`,
-    /// `ρ ← ρ + δt dρ/dt`. Walls keep their prescribed kinematics.
+    /// Symplectic Euler, first order, one momentum and one continuity pass per step:
+    ///
+    /// ```text
+    /// u^{n+1} = u^n + δt f(x^n, ρ^n)
+    /// ρ^{n+1} = ρ^n + δt dρ/dt(x^n, u^{n+1})
+    /// x^{n+1} = x^n + δt u^{n+1}
+    /// ```
+    /// The paper's explicit Euler updates ρ with the *old* velocities; on the acoustic pair
+    /// (ρ, u) that is forward Euler, unconditionally unstable without enough viscosity (a still
+    /// tank blows up in ~100 steps). Using the new velocities makes the scheme symplectic and
+    /// stable under the usual CFL condition, at the price of a second (continuity-only) pass.
     fn euler(&mut self, dt: f64) {
-        let p = &mut self.particles;
         let dtr = dt as Real;
-        let kind = &p.kind;
-        for d in 0..D {
-            let (pos, vel, acc) = (&mut p.pos[d], &mut p.vel[d], &p.acc[d]);
-            pos.par_iter_mut()
-                .zip(vel.par_iter_mut())
-                .enumerate()
-                .for_each(|(i, (x, u))| {
+        {
+            let p = &mut self.particles;
+            let kind = &p.kind;
+            for d in 0..D {
+                let (vel, acc) = (&mut p.vel[d], &p.acc[d]);
+                vel.par_iter_mut().enumerate().for_each(|(i, u)| {
                     if kind[i] == Kind::Fluid {
                         *u += dtr * acc[i];
-                        *x += dt * *u as f64;
                     }
                 });
+            }
+        }
+        self.evaluate_continuity();
+        let p = &mut self.particles;
+        let kind = &p.kind;
+        for d in 0..D {
+            let (pos, vel) = (&mut p.pos[d], &p.vel[d]);
+            pos.par_iter_mut().enumerate().for_each(|(i, x)| {
+                if kind[i] == Kind::Fluid {
+                    *x += dt * vel[i] as f64;
+                }
+            });
         }
         p.rho
             .par_iter_mut()

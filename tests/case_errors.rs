@@ -150,7 +150,7 @@ box = { min = [0.0, 0.0], max = [1.0, 0.5] }
         assert_eq!(c.numerics.kernel, KernelKind::Quartic);
         assert_eq!(c.numerics.integrator, Integrator::Symplectic);
         assert_eq!(c.numerics.time_step, TimeStep::Adaptive);
-        assert_eq!(c.numerics.cfl, 0.4);
+        assert_eq!(c.numerics.cfl, 0.2);
         assert_eq!(c.numerics.force_factor, 0.25);
         assert_eq!(c.numerics.viscous_factor, 0.125);
         assert_eq!(c.numerics.min_time_step, 1e-9);

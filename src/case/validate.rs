@@ -333,7 +333,7 @@ fn numerics(t: &Tbl) -> Result<Numerics, CaseError> {
     };
     let cfl = t.num_or(
         "cfl",
-        0.4,
+        0.2,
         Lim::PosUpTo(1.0),
         "the CFL coefficient of eq. 33, 0 < cfl ≤ 1 (the paper's is 0.4)",
     )?;
