@@ -256,8 +256,9 @@ pub fn wall_particles(pts: &[P2], fluid_left: bool, layers: usize, dx: f64) -> V
             }
             // Segments with a free end (the ends of an open polyline) keep the exact spacing dx
             // from their joint, so that the wall lattice continues the fluid lattice; segments
-            // between two joints (or a lone segment) are divided evenly at the spacing closest
-            // to dx.
+            // between two joints are divided evenly at the spacing closest to dx; a lone
+            // segment (both ends free) gets its particles at the centres of the cells of that
+            // spacing, as the fluid lattice does.
             let free_start = !closed && s == 0;
             let free_end = !closed && s == nseg - 1;
             let dir = scale(d, 1.0 / len);
@@ -273,6 +274,14 @@ pub fn wall_particles(pts: &[P2], fluid_left: bool, layers: usize, dx: f64) -> V
                         .map(|k| (add(pa, scale(dir, k as f64 * dx)), k == 0, false))
                         .collect()
                 }
+            } else if free_start {
+                // A lone open segment (a piston, a flat bottom): particles at the centres of
+                // the n cells of the segment, like the fluid lattice at cell centres, so that
+                // n particles of mass ρ0·dx·(len/n) carry exactly the wall's volume.
+                let n = ((len / dx).round() as usize).max(1);
+                (0..n)
+                    .map(|k| (add(pa, scale(d, (k as f64 + 0.5) / n as f64)), false, false))
+                    .collect()
             } else {
                 let n = ((len / dx).round() as usize).max(1);
                 let last = if free_end { n } else { n - 1 };

@@ -12,6 +12,8 @@ pub mod kernel;
 pub mod neighbours;
 pub mod particles;
 pub mod physics;
+pub mod pictures;
+pub mod piston_record;
 pub mod probes;
 pub mod run;
 pub mod setup;

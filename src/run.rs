@@ -6,6 +6,8 @@
 use crate::case::schema::{Case, ProbeKind};
 use crate::io;
 use crate::particles::Kind;
+use crate::pictures::{self, ProbeHistory};
+use crate::piston_record::PistonRecord;
 use crate::probes;
 use crate::setup::{self, SetupReport};
 use crate::simulation::{SimError, Simulation};
@@ -111,6 +113,16 @@ pub enum RunError {
         /// OS error.
         source: std::io::Error,
     },
+}
+
+fn plot_err(path: &Path) -> impl FnOnce(io::plot::PlotError) -> RunError + '_ {
+    move |e| RunError::Io {
+        path: path.to_path_buf(),
+        source: match e {
+            io::plot::PlotError::Io(e) => e,
+            other => std::io::Error::other(other.to_string()),
+        },
+    }
 }
 
 fn ioe(path: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
@@ -241,7 +253,8 @@ pub fn write_frame(sim: &Simulation<2>, path: &Path) -> std::io::Result<()> {
 }
 
 /// Runs a case into `out`, writing `case.toml` (the case as run), `probes.csv`,
-/// `frames/*.vtu` + `frames.pvd`, profiles and `summary.json`.
+/// `piston.csv` (moving walls), `frames/*.vtu` + `frames.pvd`, profiles, pictures and
+/// `summary.json`.
 pub fn run(case: &Case, case_source: &Path, out: &Path, obs: &mut dyn Observer) -> Result<Summary, RunError> {
     let (mut sim, report) = setup::build(case).map_err(|source| RunError::Setup {
         file: case_source.to_path_buf(),
@@ -266,6 +279,19 @@ pub fn run_simulation(
     let mut header = vec!["t".to_string()];
     header.extend(probe_columns(case));
     let mut csv = io::csv::CsvWriter::create(&probes_path, &header).map_err(ioe(&probes_path))?;
+    // Moving walls: their record, streamed like probes.csv.
+    let pistons = PistonRecord::new(sim);
+    let piston_path = out.join("piston.csv");
+    let mut piston_csv = if pistons.is_empty() {
+        None
+    } else {
+        Some(io::csv::CsvWriter::create(&piston_path, &pistons.header()).map_err(ioe(&piston_path))?)
+    };
+    let mut history = ProbeHistory {
+        columns: header[1..].to_vec(),
+        rows: Vec::new(),
+    };
+    let mut pictures_done = vec![false; case.pictures.times.len()];
     let frames_dir = out.join("frames");
     let pvd_path = out.join("frames.pvd");
     let mut pvd = io::vtk::Pvd::new(&pvd_path);
@@ -295,6 +321,10 @@ pub fn run_simulation(
             let mut row = vec![sim.time];
             row.extend(sample_probes(case, sim));
             csv.write_row(&row).map_err(ioe(&probes_path))?;
+            history.rows.push(row);
+            if let Some(w) = piston_csv.as_mut() {
+                w.write_row(&pistons.row(sim)).map_err(ioe(&piston_path))?;
+            }
             while next_probe <= sim.time + 1e-12 {
                 next_probe += case.probe_every;
             }
@@ -310,6 +340,18 @@ pub fn run_simulation(
                 next_frame += case.output_every;
             }
             csv.flush().map_err(ioe(&probes_path))?;
+            if let Some(w) = piston_csv.as_mut() {
+                w.flush().map_err(ioe(&piston_path))?;
+            }
+        }
+        for (it, &t) in case.pictures.times.iter().enumerate() {
+            if !pictures_done[it] && sim.time >= t - 1e-12 {
+                let name = format!("{}_{}.png", pictures::field_name(case.pictures.field), fmt_time(t));
+                let path = out.join("pictures").join(name);
+                pictures::render_snapshot(&path, sim, &case.name, case.pictures.field).map_err(plot_err(&path))?;
+                obs.message(&format!("picture {}", path.display()));
+                pictures_done[it] = true;
+            }
         }
         for (ip, p) in case.probes.iter().enumerate() {
             if let ProbeKind::Profile { times } = &p.kind {
@@ -349,6 +391,11 @@ pub fn run_simulation(
         });
     }
     csv.flush().map_err(ioe(&probes_path))?;
+    if let Some(w) = piston_csv.as_mut() {
+        w.flush().map_err(ioe(&piston_path))?;
+    }
+    let gauges_png = out.join("pictures").join("probes.png");
+    history.render(&gauges_png, case).map_err(plot_err(&gauges_png))?;
     let wall = start.elapsed().as_secs_f64();
     let n = sim.particles.len();
     let summary = Summary {

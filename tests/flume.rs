@@ -1,0 +1,181 @@
+//! The wave flume: moving walls (Goring's piston through its particles, a piston pushing a
+//! still tank without leaks), the beach geometry and the flume probes.
+
+use plunge::case;
+use plunge::particles::Kind;
+use plunge::physics::motion::WallMotion;
+use plunge::piston_record::{wall_state, PistonRecord};
+use plunge::probes;
+use plunge::setup;
+use std::path::Path;
+
+fn build(text: &str) -> (plunge::simulation::Simulation<2>, setup::SetupReport) {
+    let c = case::parse(text, Path::new("test.toml")).expect("case parses");
+    setup::build(&c).expect("case builds")
+}
+
+fn paper_case(dx: f64) -> (plunge::simulation::Simulation<2>, setup::SetupReport) {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/cases/issa_violeau_2008.toml")).unwrap();
+    let text = case::apply_override(&text, &format!("numerics.dx={dx}")).unwrap();
+    build(&text)
+}
+
+/// Goring's law for H = 0.2 m, d = 0.5 m, read back from the piston's particles: the table of
+/// references.md section 7 (travel from X(−∞), t from mid-stroke), the stroke and the peak
+/// speed; the motion is rigid and the other wall stays put.
+#[test]
+fn goring_piston_through_the_wall_particles() {
+    let (mut sim, _) = paper_case(0.05);
+    let WallMotion::Solitary(law) = sim.motions[0].clone() else {
+        panic!("wall 0 is the solitary piston")
+    };
+    assert!((law.stroke() - 0.7303).abs() < 5e-5, "stroke {}", law.stroke());
+    let t_mid = law.mid_stroke_time();
+    let skipped = law.tolerance() * law.stroke(); // X(τ₀) − X(−∞)
+    let table = [
+        (-1.0, 0.0051, 0.0289),
+        (-0.5, 0.0711, 0.3231),
+        (-0.25, 0.1893, 0.6159),
+        (0.0, 0.3651, 0.7487),
+        (0.25, 0.5410, 0.6159),
+        (0.5, 0.6592, 0.3231),
+        (1.0, 0.7252, 0.0289),
+    ];
+    for (tau, travel, speed) in table {
+        sim.move_walls(t_mid + tau);
+        let s = wall_state(&sim, 0).unwrap();
+        assert!(s.spread < 1e-12, "piston not rigid: spread {} m", s.spread);
+        assert!(
+            (s.x + skipped - travel).abs() < 6e-5,
+            "τ = {tau}: travel {} m, table {travel} m",
+            s.x + skipped
+        );
+        assert!(
+            (s.u - speed).abs() < 6e-5,
+            "τ = {tau}: speed {} m/s, table {speed}",
+            s.u
+        );
+        let b = wall_state(&sim, 1).unwrap();
+        assert!(b.x.abs() < 1e-12 && b.u == 0.0 && b.spread < 1e-12, "the bottom moved");
+    }
+    sim.move_walls(t_mid);
+    assert!((wall_state(&sim, 0).unwrap().u - 0.7487).abs() < 5e-5);
+    sim.move_walls(t_mid + 40.0);
+    let end = wall_state(&sim, 0).unwrap().x;
+    assert!((end + skipped - 0.7303).abs() < 5e-5, "full stroke {end}");
+    let rec = PistonRecord::new(&sim);
+    assert_eq!(rec.header(), vec!["t", "wall0.x", "wall0.u"]);
+}
+
+/// A piston (Goring, H = 0.06 m on d = 0.2 m, stroke 0.253 m) pushes the water of a 1.2 m
+/// tank whose bottom extends 0.2 m behind the piston, the piston reaching 5 dx below the
+/// bottom line: every fluid particle stays in front of the moving piston's wall line, above
+/// the bottom line and inside the far wall, and the fluid's volume is conserved within 1 %.
+/// (With the piston ending on the bottom line, a corner particle creeps under it: it was
+/// 0.0099 m = dx/2 behind the piston line, at the piston's edge layer, after 2.5 s.)
+#[test]
+fn piston_pushing_a_still_tank_loses_no_particle() {
+    let text = r#"
+[case]
+name = "piston_tank"
+end_time = 2.5
+[numerics]
+dx = 0.02
+cfl = 0.2
+[turbulence]
+model = "constant"
+eddy_viscosity = 1e-4
+[[fluid]]
+box = { min = [0.0, 0.0], max = [1.2, 0.2] }
+[[wall]]
+polyline = [[0.0, -0.1], [0.0, 0.4]]
+motion = { kind = "solitary_piston", height = 0.06, depth = 0.2 }
+[[wall]]
+polyline = [[-0.2, 0.0], [1.2, 0.0], [1.2, 0.4]]
+"#;
+    let (mut sim, rep) = build(text);
+    assert_eq!(rep.fluid, 60 * 10);
+    let v0 = sim.fluid_volume();
+    let stroke = match &sim.motions[0] {
+        WallMotion::Solitary(m) => m.stroke(),
+        _ => unreachable!(),
+    };
+    let mut max_travel: f64 = 0.0;
+    let (mut gap_x, mut gap_z) = (f64::INFINITY, f64::INFINITY);
+    while sim.time < 2.5 {
+        sim.advance().expect("stable");
+        let face = wall_state(&sim, 0).unwrap().x; // the piston's wall line is at x = X(t)
+        max_travel = max_travel.max(face);
+        let p = &sim.particles;
+        let n_fluid = (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid).count();
+        assert_eq!(n_fluid, 600);
+        for i in 0..p.len() {
+            if p.kind[i] != Kind::Fluid {
+                continue;
+            }
+            let (x, z) = (p.pos[0][i], p.pos[1][i]);
+            gap_x = gap_x.min(x - face);
+            gap_z = gap_z.min(z);
+            assert!(
+                x > face && x < 1.2 && z > 0.0,
+                "t = {:.3} s: fluid particle {} at ({x:.4}, {z:.4}) behind the piston (face {face:.4}) or through a wall",
+                sim.time,
+                p.id[i]
+            );
+        }
+    }
+    println!("closest approach: {gap_x:.5} m to the piston line, {gap_z:.5} m to the bottom line");
+    assert!(
+        max_travel > 0.95 * stroke,
+        "the piston travelled {max_travel} of {stroke} m"
+    );
+    let dv = (sim.fluid_volume() - v0) / v0;
+    assert!(dv.abs() < 0.01, "volume change {dv}");
+}
+
+/// The beach of the paper's case at dx = 0.05 m: the fluid follows the 1:15 slope, no fluid
+/// particle lies closer than dx/2 to the beach line or below it, the wall layers lie along the
+/// slope's normal (no staircase), and the particle count is the polygon's area over dx².
+#[test]
+fn beach_geometry_of_the_paper_case() {
+    let dx = 0.05;
+    let (sim, rep) = paper_case(dx);
+    // The polygon's area, less the strip of width dx/2 along the wetted beach that the dx/2
+    // clearance from the wall line leaves empty (on a flat wall the lattice points sit exactly
+    // dx/2 from the line and are kept).
+    let area = 0.5 * 5.0 + 0.5 * 0.5 * 7.5 - 0.5 * dx * 7.5f64.hypot(0.5);
+    let expect = area / (dx * dx);
+    assert!(
+        (rep.fluid as f64 - expect).abs() < 0.01 * expect,
+        "{} fluid particles, expected {expect}",
+        rep.fluid
+    );
+    let (sa, ca) = ((1.0f64 / 15.0).atan().sin(), (1.0f64 / 15.0).atan().cos());
+    let p = &sim.particles;
+    for i in 0..p.len() {
+        let (x, z) = (p.pos[0][i], p.pos[1][i]);
+        // signed distance above the beach line z = (x − 5)/15
+        let d = (z - (x - 5.0) / 15.0) * ca;
+        if p.kind[i] == Kind::Fluid && x > 5.0 {
+            assert!(d >= 0.5 * dx - 1e-9, "fluid at ({x}, {z}) is {d} m from the beach");
+        }
+        if p.kind[i] != Kind::Fluid && x > 5.0 + 4.0 * dx && sim.walls.wall[p.id[i] as usize] == 1 {
+            let layer = (-d / dx - 0.5).round();
+            assert!(
+                (d + (layer + 0.5) * dx).abs() < 1e-9,
+                "beach particle at ({x}, {z}): {d} m from the line, not on a layer"
+            );
+        }
+    }
+    let _ = sa;
+    // Still water: gauges on the flat part and on the beach read the still-water level.
+    let mut sim = sim;
+    sim.rebuild_neighbours();
+    sim.evaluate();
+    for x in [2.5, 8.0, 11.0] {
+        let eta = probes::elevation(&sim, x);
+        assert!((eta - 0.5).abs() < 0.25 * dx, "η({x}) = {eta}");
+    }
+    let r = probes::runup(&sim);
+    assert!((r - 0.5).abs() < 1.5 * dx, "runup of still water {r}");
+}
