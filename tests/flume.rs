@@ -179,3 +179,76 @@ fn beach_geometry_of_the_paper_case() {
     let r = probes::runup(&sim);
     assert!((r - 0.5).abs() < 1.5 * dx, "runup of still water {r}");
 }
+
+/// A short run of a piston tank writes `piston.csv` (read back from the particles, equal to
+/// the motion law), the pictures at the listed times and the gauge figure.
+#[test]
+fn a_flume_run_writes_piston_record_pictures_and_profiles() {
+    let text = r#"
+[case]
+name = "flume_outputs"
+end_time = 0.3
+output_every = 0
+probe_every = 0.05
+pictures = { times = [0.0, 0.2], field = "velocity" }
+[numerics]
+dx = 0.05
+cfl = 0.2
+[turbulence]
+model = "constant"
+eddy_viscosity = 1e-4
+[[fluid]]
+box = { min = [0.0, 0.0], max = [2.0, 0.3] }
+[[wall]]
+polyline = [[0.0, -0.25], [0.0, 0.6]]
+motion = { kind = "sine", amplitude = 0.05, period = 1.0 }
+[[wall]]
+polyline = [[-0.5, 0.0], [2.0, 0.0], [2.0, 0.6]]
+[[probe]]
+name = "eta_mid"
+kind = "elevation"
+x = 1.0
+[[probe]]
+name = "runup"
+kind = "runup"
+[[probe]]
+name = "crest"
+kind = "crest"
+[[probe]]
+name = "surface"
+kind = "profile"
+times = [0.1]
+"#;
+    let c = case::parse(text, Path::new("test.toml")).unwrap();
+    let out = std::env::temp_dir().join(format!("plunge_flume_outputs_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    plunge::run::run(&c, Path::new("test.toml"), &out, &mut plunge::run::Silent).expect("run completes");
+    let piston = std::fs::read_to_string(out.join("piston.csv")).unwrap();
+    let mut lines = piston.lines();
+    assert_eq!(lines.next(), Some("t,wall0.x,wall0.u"));
+    let law = match setup::wall_motion(&c.walls[0].motion, 9.81, "wall[0]").unwrap() {
+        m @ WallMotion::Sine(_) => m,
+        _ => unreachable!(),
+    };
+    let mut rows = 0;
+    for l in lines {
+        let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+        assert!((v[1] - law.displacement(v[0])).abs() < 1e-12, "x at t = {}", v[0]);
+        assert!((v[2] - law.velocity(v[0])).abs() < 1e-12, "u at t = {}", v[0]);
+        rows += 1;
+    }
+    assert!(rows >= 6, "{rows} rows");
+    for f in [
+        "pictures/velocity_0.0000.png",
+        "pictures/velocity_0.2000.png",
+        "pictures/probes.png",
+    ] {
+        let bytes = std::fs::read(out.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
+        assert_eq!(&bytes[1..4], b"PNG", "{f}");
+    }
+    let prof = std::fs::read_to_string(out.join("profiles/surface_0.1000.csv")).unwrap();
+    assert!(prof.starts_with("x,z\n") && prof.lines().count() > 30);
+    let probes_csv = std::fs::read_to_string(out.join("probes.csv")).unwrap();
+    assert!(probes_csv.starts_with("t,eta_mid,runup,crest.x,crest.z\n"));
+    let _ = std::fs::remove_dir_all(&out);
+}
