@@ -18,7 +18,10 @@
 
 use plunge::io::plot::{series_png, Series, SeriesStyle};
 
-fn read_csv(path: &str) -> Result<(Vec<String>, Vec<Vec<f64>>), Box<dyn std::error::Error>> {
+/// A CSV file: its header and its rows of numbers.
+type Table = (Vec<String>, Vec<Vec<f64>>);
+
+fn read_csv(path: &str) -> Result<Table, Box<dyn std::error::Error>> {
     let text = std::fs::read_to_string(path).map_err(|e| format!("{path}: {e}"))?;
     let mut lines = text.lines();
     let header = lines.next().ok_or("empty file")?.split(',').map(String::from).collect();
