@@ -1,6 +1,7 @@
-//! The command line: `plunge run | check`. Parses arguments (clap), loads the case, drives
+//! The command line: `plunge run | resume | check`. Parses arguments (clap), loads the case, drives
 //! [`crate::run`], shows progress (indicatif on a terminal, log lines otherwise) and maps
-//! errors to exit statuses: 0 success, 1 I/O failure, 2 bad input, 3 instability.
+//! errors to exit statuses: 0 success, 1 I/O failure, 2 bad input (case, checkpoint, resources),
+//! 3 instability, 128 + n stopped by signal n (130 SIGINT, 143 SIGTERM) after a checkpoint.
 
 use crate::case;
 use crate::run::{self, Observer, Progress, RunError};
@@ -8,6 +9,8 @@ use clap::{Parser, Subcommand};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::Arc;
 use std::time::Instant;
 
 /// plunge: weakly compressible SPH for breaking waves.
@@ -38,6 +41,24 @@ pub enum Command {
         /// Plain log lines instead of a progress bar, even on a terminal.
         #[arg(long)]
         quiet: bool,
+        /// Run even if the estimated memory or output size exceeds what the machine has.
+        #[arg(long)]
+        force: bool,
+    },
+    /// Continue a run from its last good checkpoint (DIR/checkpoints/), re-reading
+    /// DIR/case.toml (end_time, checkpoint_every and checkpoint_times may be changed).
+    Resume {
+        /// The output folder of the run.
+        dir: PathBuf,
+        /// Number of threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Plain log lines instead of a progress bar, even on a terminal.
+        #[arg(long)]
+        quiet: bool,
+        /// Run even if the estimated memory or output size exceeds what the machine has.
+        #[arg(long)]
+        force: bool,
     },
     /// Validate a case and print particle counts, time step, memory and run-time estimates.
     Check {
@@ -66,6 +87,28 @@ struct Terminal {
     bar: Option<indicatif::ProgressBar>,
     last_log: Instant,
     every: f64,
+    /// Set to the signal number by SIGINT/SIGTERM (0: none).
+    stop: Option<Arc<AtomicUsize>>,
+}
+
+/// Installs the SIGINT/SIGTERM handlers: the first signal asks the run loop to stop after the
+/// current step (it writes a checkpoint and the summary); a second one ends the process at
+/// once with status 1 (the last checkpoint and the outputs written so far stay valid).
+fn install_stop_handlers() -> Option<Arc<AtomicUsize>> {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let which = Arc::new(AtomicUsize::new(0));
+    let armed = Arc::new(AtomicBool::new(false));
+    for sig in [SIGINT, SIGTERM] {
+        // Order matters: the shutdown check runs before the flag is armed.
+        let ok = signal_hook::flag::register_conditional_shutdown(sig, 1, Arc::clone(&armed)).is_ok()
+            && signal_hook::flag::register(sig, Arc::clone(&armed)).is_ok()
+            && signal_hook::flag::register_usize(sig, Arc::clone(&which), sig as usize).is_ok();
+        if !ok {
+            eprintln!("warning: could not install the signal handlers; Ctrl-C will stop the run without a checkpoint");
+            return None;
+        }
+    }
+    Some(which)
 }
 
 impl Terminal {
@@ -85,6 +128,7 @@ impl Terminal {
             bar,
             last_log: Instant::now(),
             every: 10.0,
+            stop: None,
         }
     }
 }
@@ -123,6 +167,80 @@ impl Observer for Terminal {
             None => eprintln!("{msg}"),
         }
     }
+    fn stop_requested(&mut self) -> Option<i32> {
+        let sig = self.stop.as_ref()?.load(Ordering::SeqCst);
+        (sig != 0).then_some(sig as i32)
+    }
+}
+
+fn set_threads(threads: Option<usize>) -> Result<(), ExitCode> {
+    if let Some(n) = threads {
+        if n == 0 {
+            eprintln!("error: --threads 0: the thread count must be at least 1");
+            return Err(ExitCode::from(2));
+        }
+        if let Err(e) = rayon::ThreadPoolBuilder::new().num_threads(n).build_global() {
+            eprintln!("error: could not set up {n} threads: {e}");
+            return Err(ExitCode::from(1));
+        }
+    }
+    Ok(())
+}
+
+/// Prints the outcome of a run or resume and gives its exit status.
+fn finish(r: Result<run::Summary, RunError>, out: &Path, term: &Terminal) -> ExitCode {
+    if let Some(b) = &term.bar {
+        b.finish_and_clear();
+    }
+    match r {
+        Ok(s) => {
+            eprintln!(
+                "done: {} particles ({} fluid, {} edge, {} dummy), {} steps to t = {:.4} s in {:.1} s ({:.3e} particle-steps/s); outputs in {}",
+                s.particles.total,
+                s.particles.fluid,
+                s.particles.edge,
+                s.particles.dummy,
+                s.steps,
+                s.simulated_time,
+                s.wall_seconds,
+                s.particle_steps_per_second,
+                out.display()
+            );
+            ExitCode::SUCCESS
+        }
+        Err(e @ (RunError::Setup { .. } | RunError::Case(_) | RunError::Checkpoint(_) | RunError::Resources(_))) => {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
+        }
+        Err(RunError::Unstable(e, _)) => {
+            eprintln!(
+                "error: the run became unstable and was stopped: {e}\noutputs up to that point are in {}",
+                out.display()
+            );
+            ExitCode::from(3)
+        }
+        Err(RunError::Interrupted {
+            signal,
+            checkpoint,
+            summary,
+        }) => {
+            let at = checkpoint
+                .map(|p| format!("checkpoint {}", p.display()))
+                .unwrap_or_else(|| "no checkpoint".to_string());
+            eprintln!(
+                "stopped by signal {signal} at t = {:.6} s (step {}); wrote {at} and the summary.\n\
+                 to continue: plunge resume {}",
+                summary.simulated_time,
+                summary.steps,
+                out.display()
+            );
+            ExitCode::from((128 + signal.clamp(0, 127)) as u8)
+        }
+        Err(e @ RunError::Io { .. }) => {
+            eprintln!("error: {e}");
+            ExitCode::from(1)
+        }
+    }
 }
 
 /// Runs the command line; returns the process exit status.
@@ -134,16 +252,10 @@ pub fn main_with(cli: Cli) -> ExitCode {
             set,
             threads,
             quiet,
+            force,
         } => {
-            if let Some(n) = threads {
-                if n == 0 {
-                    eprintln!("error: --threads 0: the thread count must be at least 1");
-                    return ExitCode::from(2);
-                }
-                if let Err(e) = rayon::ThreadPoolBuilder::new().num_threads(n).build_global() {
-                    eprintln!("error: could not set up {n} threads: {e}");
-                    return ExitCode::from(1);
-                }
+            if let Err(code) = set_threads(threads) {
+                return code;
             }
             let c = match load_case(&path, &set) {
                 Ok(c) => c,
@@ -155,43 +267,26 @@ pub fn main_with(cli: Cli) -> ExitCode {
             let out = out.unwrap_or_else(|| PathBuf::from("out").join(&c.name));
             let fancy = !quiet && std::io::stderr().is_terminal();
             let mut term = Terminal::new(c.end_time, fancy);
+            term.stop = install_stop_handlers();
             eprintln!("plunge: running {} into {}", path.display(), out.display());
-            let r = run::run(&c, &path, &out, &mut term);
-            if let Some(b) = &term.bar {
-                b.finish_and_clear();
+            let r = run::run_with(&c, &path, &out, &mut term, run::RunOptions { force });
+            finish(r, &out, &term)
+        }
+        Command::Resume {
+            dir,
+            threads,
+            quiet,
+            force,
+        } => {
+            if let Err(code) = set_threads(threads) {
+                return code;
             }
-            match r {
-                Ok(s) => {
-                    eprintln!(
-                        "done: {} particles ({} fluid, {} edge, {} dummy), {} steps to t = {:.4} s in {:.1} s ({:.3e} particle-steps/s); outputs in {}",
-                        s.particles.total,
-                        s.particles.fluid,
-                        s.particles.edge,
-                        s.particles.dummy,
-                        s.steps,
-                        s.simulated_time,
-                        s.wall_seconds,
-                        s.particle_steps_per_second,
-                        out.display()
-                    );
-                    ExitCode::SUCCESS
-                }
-                Err(e @ RunError::Setup { .. }) => {
-                    eprintln!("error: {e}");
-                    ExitCode::from(2)
-                }
-                Err(RunError::Unstable(e, _)) => {
-                    eprintln!(
-                        "error: the run became unstable and was stopped: {e}\noutputs up to that point are in {}",
-                        out.display()
-                    );
-                    ExitCode::from(3)
-                }
-                Err(e @ RunError::Io { .. }) => {
-                    eprintln!("error: {e}");
-                    ExitCode::from(1)
-                }
-            }
+            let fancy = !quiet && std::io::stderr().is_terminal();
+            let mut term = Terminal::new(1.0, fancy);
+            term.stop = install_stop_handlers();
+            eprintln!("plunge: resuming the run in {}", dir.display());
+            let r = run::resume(&dir, &mut term, run::RunOptions { force });
+            finish(r, &dir, &term)
         }
         Command::Check { case: path, set } => {
             let c = match load_case(&path, &set) {

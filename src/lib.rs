@@ -5,6 +5,7 @@
 //! Units are SI throughout (m, s, kg, Pa); 2D quantities are per unit width.
 
 pub mod case;
+pub mod checkpoint;
 pub mod cli;
 pub mod geometry;
 pub mod io;
@@ -16,5 +17,6 @@ pub mod pictures;
 pub mod piston_record;
 pub mod probes;
 pub mod run;
+pub mod schedule;
 pub mod setup;
 pub mod simulation;

@@ -4,11 +4,10 @@
 //! reached through the [`Observer`] callbacks.
 
 use crate::case::schema::{Case, ProbeKind};
+use crate::checkpoint::{self, CheckpointError};
 use crate::io;
-use crate::particles::Kind;
-use crate::pictures::{self, ProbeHistory};
-use crate::piston_record::PistonRecord;
 use crate::probes;
+use crate::schedule::{OutputCursors, RunState, RunStats};
 use crate::setup::{self, SetupReport};
 use crate::simulation::{SimError, Simulation};
 use serde::Serialize;
@@ -38,6 +37,12 @@ pub trait Observer {
     fn progress(&mut self, p: &Progress);
     /// Called with a one-line message (outputs written, warnings).
     fn message(&mut self, msg: &str);
+    /// Asked before every step: `Some(signal number)` when the user asked the run to stop
+    /// (SIGINT, SIGTERM). The run then finishes the step, writes a checkpoint and the summary,
+    /// and returns [`RunError::Interrupted`]. The default never stops.
+    fn stop_requested(&mut self) -> Option<i32> {
+        None
+    }
 }
 
 /// An observer that ignores everything (tests).
@@ -74,6 +79,8 @@ pub struct Summary {
     pub dt_min: f64,
     /// Largest time step (s).
     pub dt_max: f64,
+    /// Fluid particles removed for leaving `[domain] bounds` (`remove_outside = true`).
+    pub removed_particles: u64,
     /// How the run ended: "completed" or the instability message.
     pub status: String,
 }
@@ -105,6 +112,25 @@ pub enum RunError {
     /// The physics blew up (exit status 3); outputs so far are kept.
     #[error("{0}")]
     Unstable(SimError, Box<Summary>),
+    /// The case of a resumed run could not be read (exit status 2).
+    #[error("{0}")]
+    Case(Box<crate::case::CaseError>),
+    /// No usable checkpoint, or one that does not fit the case (exit status 2).
+    #[error("{0}")]
+    Checkpoint(String),
+    /// The machine is too small for the run (exit status 2; `--force` overrides).
+    #[error("{0}")]
+    Resources(String),
+    /// Stopped by a signal after writing a checkpoint (exit status 128 + signal).
+    #[error("interrupted by signal {signal}")]
+    Interrupted {
+        /// The signal number (2 = SIGINT, 15 = SIGTERM).
+        signal: i32,
+        /// The checkpoint written on the way out.
+        checkpoint: Option<PathBuf>,
+        /// The summary written.
+        summary: Box<Summary>,
+    },
     /// Output could not be written.
     #[error("writing {path}: {source}")]
     Io {
@@ -252,10 +278,29 @@ pub fn write_frame(sim: &Simulation<2>, path: &Path) -> std::io::Result<()> {
     io::vtk::write_vtu(path, &points, &fields)
 }
 
+/// Options of a run beyond the case.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct RunOptions {
+    /// Run even when the resource checks say the machine is too small (`--force`).
+    pub force: bool,
+}
+
 /// Runs a case into `out`, writing `case.toml` (the case as run), `probes.csv`,
-/// `piston.csv` (moving walls), `frames/*.vtu` + `frames.pvd`, profiles, pictures and
-/// `summary.json`.
+/// `piston.csv` (moving walls), `frames/*.vtu` + `frames.pvd`, profiles, pictures,
+/// checkpoints and `summary.json`.
 pub fn run(case: &Case, case_source: &Path, out: &Path, obs: &mut dyn Observer) -> Result<Summary, RunError> {
+    run_with(case, case_source, out, obs, RunOptions::default())
+}
+
+/// [`run`] with options.
+pub fn run_with(
+    case: &Case,
+    case_source: &Path,
+    out: &Path,
+    obs: &mut dyn Observer,
+    opts: RunOptions,
+) -> Result<Summary, RunError> {
+    let _ = opts;
     let (mut sim, report) = setup::build(case).map_err(|source| RunError::Setup {
         file: case_source.to_path_buf(),
         source,
@@ -266,7 +311,174 @@ pub fn run(case: &Case, case_source: &Path, out: &Path, obs: &mut dyn Observer) 
     run_simulation(case, &mut sim, &report, out, obs)
 }
 
-/// The time loop for a built simulation.
+/// Continues the run in `dir` from its newest usable checkpoint (`dir/checkpoints/`), with
+/// the case re-read from `dir/case.toml`; appends to the outputs, dropping whatever was
+/// written after the checkpoint. Starts from t = 0 when no checkpoint was written yet.
+pub fn resume(dir: &Path, obs: &mut dyn Observer, opts: RunOptions) -> Result<Summary, RunError> {
+    let case_path = dir.join("case.toml");
+    let case = crate::case::load(&case_path).map_err(|e| RunError::Case(Box::new(e)))?;
+    let (mut sim, report) = setup::build(&case).map_err(|source| RunError::Setup {
+        file: case_path.clone(),
+        source,
+    })?;
+    let _ = opts;
+    let hash = checkpoint::case_hash(&case);
+    let (found, refused) = checkpoint::load_latest::<2>(&dir.join(CHECKPOINT_DIR), hash);
+    for e in &refused {
+        obs.message(&format!("warning: skipping checkpoint: {e}"));
+        // A damaged newest file would otherwise stay "newest" and push good ones out.
+        if let CheckpointError::NotACheckpoint { path }
+        | CheckpointError::Version { path, .. }
+        | CheckpointError::Truncated { path, .. }
+        | CheckpointError::Corrupt { path, .. }
+        | CheckpointError::Invalid { path, .. } = e
+        {
+            let mut damaged = path.clone().into_os_string();
+            damaged.push(".damaged");
+            if std::fs::rename(path, &damaged).is_ok() {
+                obs.message(&format!("  (renamed to {})", PathBuf::from(damaged).display()));
+            }
+        }
+    }
+    let Some((path, ck)) = found else {
+        if !refused.is_empty() {
+            let list: Vec<String> = refused.iter().map(|e| format!("  {e}")).collect();
+            return Err(RunError::Checkpoint(format!(
+                "no usable checkpoint in {}:\n{}\nstart the run again with `plunge run`",
+                dir.join(CHECKPOINT_DIR).display(),
+                list.join("\n")
+            )));
+        }
+        obs.message(&format!(
+            "no checkpoint in {}: starting the run from t = 0",
+            dir.join(CHECKPOINT_DIR).display()
+        ));
+        return run_simulation(&case, &mut sim, &report, dir, obs);
+    };
+    let state = checkpoint::restore(&mut sim, ck, &path).map_err(|e| RunError::Checkpoint(e.to_string()))?;
+    if !state.cursors.fits(&case) {
+        return Err(RunError::Checkpoint(format!(
+            "{}: its output schedules do not fit the probes of {}",
+            path.display(),
+            case_path.display()
+        )));
+    }
+    obs.message(&format!(
+        "resuming from {} (t = {:.6} s, step {})",
+        path.display(),
+        sim.time,
+        sim.step
+    ));
+    sim.rebuild_neighbours();
+    sim.evaluate();
+    let outputs = Outputs::open(&case, &sim, dir, Some(sim.time))?;
+    time_loop(&case, &mut sim, &report, dir, obs, state, outputs)
+}
+
+/// Folder of the checkpoints inside an output folder.
+pub const CHECKPOINT_DIR: &str = "checkpoints";
+
+/// The streamed outputs of a run.
+struct Outputs {
+    probes_path: PathBuf,
+    csv: io::csv::CsvWriter,
+    /// Moving walls: their record, streamed like probes.csv (none if every wall is fixed).
+    pistons: PistonRecord,
+    piston_path: PathBuf,
+    piston_csv: Option<io::csv::CsvWriter>,
+    /// The probe rows so far, for `pictures/probes.png` at the end.
+    history: ProbeHistory,
+    frames_dir: PathBuf,
+    pvd_path: PathBuf,
+    pvd: io::vtk::Pvd,
+}
+
+impl Outputs {
+    fn header(case: &Case) -> Vec<String> {
+        let mut header = vec!["t".to_string()];
+        header.extend(probe_columns(case));
+        header
+    }
+
+    /// New outputs (existing files are replaced).
+    fn create(case: &Case, sim: &Simulation<2>, out: &Path) -> Result<Self, RunError> {
+        Self::open(case, sim, out, None)
+    }
+
+    /// The outputs of a run resumed at time `t`: what was written after `t` is dropped
+    /// (`keep_until = Some(t)`), and the probe history is read back from `probes.csv`.
+    fn open(case: &Case, sim: &Simulation<2>, out: &Path, keep_until: Option<f64>) -> Result<Self, RunError> {
+        let header = Self::header(case);
+        let probes_path = out.join("probes.csv");
+        let pistons = PistonRecord::new(sim);
+        let piston_path = out.join("piston.csv");
+        let pvd_path = out.join("frames.pvd");
+        let mut history = ProbeHistory {
+            columns: header[1..].to_vec(),
+            rows: Vec::new(),
+        };
+        let (csv, piston_csv, pvd) = match keep_until {
+            None => (
+                io::csv::CsvWriter::create(&probes_path, &header).map_err(ioe(&probes_path))?,
+                match pistons.is_empty() {
+                    true => None,
+                    false => {
+                        Some(io::csv::CsvWriter::create(&piston_path, &pistons.header()).map_err(ioe(&piston_path))?)
+                    }
+                },
+                io::vtk::Pvd::new(&pvd_path),
+            ),
+            Some(t) => {
+                let csv = io::csv::CsvWriter::open_append(&probes_path, &header, Some(t)).map_err(ioe(&probes_path))?;
+                history.rows = read_rows(&probes_path).map_err(ioe(&probes_path))?;
+                let piston_csv = match pistons.is_empty() {
+                    true => None,
+                    false => Some(
+                        io::csv::CsvWriter::open_append(&piston_path, &pistons.header(), Some(t))
+                            .map_err(ioe(&piston_path))?,
+                    ),
+                };
+                let mut pvd = io::vtk::Pvd::load_or_new(&pvd_path).map_err(ioe(&pvd_path))?;
+                pvd.truncate_after(t);
+                pvd.write().map_err(ioe(&pvd_path))?;
+                (csv, piston_csv, pvd)
+            }
+        };
+        Ok(Outputs {
+            csv,
+            pistons,
+            piston_path,
+            piston_csv,
+            history,
+            frames_dir: out.join("frames"),
+            pvd,
+            probes_path,
+            pvd_path,
+        })
+    }
+
+    /// Hands buffered rows to the OS (`sync`: and to the disk, before a checkpoint).
+    fn flush(&mut self, sync: bool) -> Result<(), RunError> {
+        let (csv, path) = (&mut self.csv, &self.probes_path);
+        if sync { csv.sync() } else { csv.flush() }.map_err(ioe(path))?;
+        if let Some(w) = self.piston_csv.as_mut() {
+            if sync { w.sync() } else { w.flush() }.map_err(ioe(&self.piston_path))?;
+        }
+        Ok(())
+    }
+}
+
+/// The data rows of a CSV file of numbers written by [`io::csv::CsvWriter`] (header skipped).
+fn read_rows(path: &Path) -> std::io::Result<Vec<Vec<f64>>> {
+    let text = std::fs::read_to_string(path)?;
+    Ok(text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.trim().parse().unwrap_or(f64::NAN)).collect())
+        .collect())
+}
+
+/// The time loop for a built simulation, from its initial state.
 pub fn run_simulation(
     case: &Case,
     sim: &mut Simulation<2>,
@@ -274,105 +486,140 @@ pub fn run_simulation(
     out: &Path,
     obs: &mut dyn Observer,
 ) -> Result<Summary, RunError> {
-    let start = Instant::now();
-    let probes_path = out.join("probes.csv");
-    let mut header = vec!["t".to_string()];
-    header.extend(probe_columns(case));
-    let mut csv = io::csv::CsvWriter::create(&probes_path, &header).map_err(ioe(&probes_path))?;
-    // Moving walls: their record, streamed like probes.csv.
-    let pistons = PistonRecord::new(sim);
-    let piston_path = out.join("piston.csv");
-    let mut piston_csv = if pistons.is_empty() {
-        None
-    } else {
-        Some(io::csv::CsvWriter::create(&piston_path, &pistons.header()).map_err(ioe(&piston_path))?)
-    };
-    let mut history = ProbeHistory {
-        columns: header[1..].to_vec(),
-        rows: Vec::new(),
-    };
-    let mut pictures_done = vec![false; case.pictures.times.len()];
-    let frames_dir = out.join("frames");
-    let pvd_path = out.join("frames.pvd");
-    let mut pvd = io::vtk::Pvd::new(&pvd_path);
-    let mut frame_no = 0usize;
-    let mut next_frame = 0.0;
-    let mut next_probe = 0.0;
-    let mut profile_done: Vec<Vec<bool>> = case
-        .probes
-        .iter()
-        .map(|p| match &p.kind {
-            ProbeKind::Profile { times } | ProbeKind::Line { times, .. } => vec![false; times.len()],
-            _ => Vec::new(),
-        })
-        .collect();
-    let m0 = sim.fluid_mass();
-    let v0 = sim.fluid_volume();
-    let mut max_dev: f64 = 0.0;
-    let (mut dt_min, mut dt_max) = (f64::INFINITY, 0.0f64);
     // Initial neighbour lists and pressures so that t = 0 probes see the state.
     sim.rebuild_neighbours();
     sim.evaluate();
-    let mut status = "completed".to_string();
-    let mut failure = None;
-    loop {
-        // Outputs due at the current time.
-        if case.probe_every > 0.0 && sim.time >= next_probe - 1e-12 {
-            let mut row = vec![sim.time];
-            row.extend(sample_probes(case, sim));
-            csv.write_row(&row).map_err(ioe(&probes_path))?;
-            history.rows.push(row);
-            if let Some(w) = piston_csv.as_mut() {
-                w.write_row(&pistons.row(sim)).map_err(ioe(&piston_path))?;
-            }
-            while next_probe <= sim.time + 1e-12 {
-                next_probe += case.probe_every;
-            }
+    let state = RunState {
+        cursors: OutputCursors::new(case),
+        stats: RunStats::new(sim.fluid_mass(), sim.fluid_volume()),
+    };
+    let outputs = Outputs::create(case, sim, out)?;
+    time_loop(case, sim, report, out, obs, state, outputs)
+}
+
+/// Writes every output due at the current time and moves the cursors past it.
+fn write_due_outputs(
+    case: &Case,
+    sim: &Simulation<2>,
+    out: &Path,
+    o: &mut Outputs,
+    cur: &mut OutputCursors,
+    obs: &mut dyn Observer,
+) -> Result<(), RunError> {
+    if case.probe_every > 0.0 && sim.time >= cur.next_probe - 1e-12 {
+        let mut row = vec![sim.time];
+        row.extend(sample_probes(case, sim));
+        o.csv.write_row(&row).map_err(ioe(&o.probes_path))?;
+        o.history.rows.push(row);
+        if let Some(w) = o.piston_csv.as_mut() {
+            w.write_row(&o.pistons.row(sim)).map_err(ioe(&o.piston_path))?;
         }
-        if case.output_every > 0.0 && sim.time >= next_frame - 1e-12 {
-            let name = format!("frame_{frame_no:05}.vtu");
-            let path = frames_dir.join(&name);
-            write_frame(sim, &path).map_err(ioe(&path))?;
-            pvd.push(sim.time, &format!("frames/{name}"));
-            pvd.write().map_err(ioe(&pvd_path))?;
-            frame_no += 1;
-            while next_frame <= sim.time + 1e-12 {
-                next_frame += case.output_every;
-            }
-            csv.flush().map_err(ioe(&probes_path))?;
-            if let Some(w) = piston_csv.as_mut() {
-                w.flush().map_err(ioe(&piston_path))?;
-            }
+        while cur.next_probe <= sim.time + 1e-12 {
+            cur.next_probe += case.probe_every;
         }
-        for (it, &t) in case.pictures.times.iter().enumerate() {
-            if !pictures_done[it] && sim.time >= t - 1e-12 {
-                let name = format!("{}_{}.png", pictures::field_name(case.pictures.field), fmt_time(t));
-                let path = out.join("pictures").join(name);
-                pictures::render_snapshot(&path, sim, &case.name, case.pictures.field).map_err(plot_err(&path))?;
-                obs.message(&format!("picture {}", path.display()));
-                pictures_done[it] = true;
-            }
+    }
+    if case.output_every > 0.0 && sim.time >= cur.next_frame - 1e-12 {
+        let name = format!("frame_{:05}.vtu", cur.frame_no);
+        let path = o.frames_dir.join(&name);
+        write_frame(sim, &path).map_err(ioe(&path))?;
+        o.pvd.push(sim.time, &format!("frames/{name}"));
+        o.pvd.write().map_err(ioe(&o.pvd_path))?;
+        cur.frame_no += 1;
+        while cur.next_frame <= sim.time + 1e-12 {
+            cur.next_frame += case.output_every;
         }
-        for (ip, p) in case.probes.iter().enumerate() {
-            if let ProbeKind::Profile { times } = &p.kind {
-                for (it, &t) in times.iter().enumerate() {
-                    if !profile_done[ip][it] && sim.time >= t - 1e-12 {
-                        let path = out.join("profiles").join(format!("{}_{}.csv", p.name, fmt_time(t)));
-                        let rows: Vec<Vec<f64>> = probes::profile(sim).into_iter().map(|[x, z]| vec![x, z]).collect();
-                        io::csv::write_table(&path, &["x".to_string(), "z".to_string()], &rows).map_err(ioe(&path))?;
-                        profile_done[ip][it] = true;
-                    }
+        o.flush(false)?;
+    }
+    for (it, &t) in case.pictures.times.iter().enumerate() {
+        if !cur.pictures_done[it] && sim.time >= t - 1e-12 {
+            let name = format!("{}_{}.png", pictures::field_name(case.pictures.field), fmt_time(t));
+            let path = out.join("pictures").join(name);
+            pictures::render_snapshot(&path, sim, &case.name, case.pictures.field).map_err(plot_err(&path))?;
+            obs.message(&format!("picture {}", path.display()));
+            cur.pictures_done[it] = true;
+        }
+    }
+    for (ip, p) in case.probes.iter().enumerate() {
+        if let ProbeKind::Profile { times } = &p.kind {
+            for (it, &t) in times.iter().enumerate() {
+                if !cur.profiles_done[ip][it] && sim.time >= t - 1e-12 {
+                    let path = out.join("profiles").join(format!("{}_{}.csv", p.name, fmt_time(t)));
+                    let rows: Vec<Vec<f64>> = probes::profile(sim).into_iter().map(|[x, z]| vec![x, z]).collect();
+                    io::csv::write_table(&path, &["x".to_string(), "z".to_string()], &rows).map_err(ioe(&path))?;
+                    cur.profiles_done[ip][it] = true;
                 }
             }
         }
+    }
+    Ok(())
+}
+
+/// Makes the streamed outputs durable, then writes a checkpoint (so a checkpoint never
+/// refers to samples that are not on disk).
+fn write_checkpoint(
+    sim: &Simulation<2>,
+    state: &RunState,
+    o: &mut Outputs,
+    out: &Path,
+    hash: u64,
+    wall_seconds: f64,
+) -> Result<PathBuf, RunError> {
+    o.flush(true)?;
+    let mut st = state.clone();
+    st.stats.wall_seconds_before = wall_seconds;
+    let dir = out.join(CHECKPOINT_DIR);
+    checkpoint::save(&dir, sim, &st, hash).map_err(ioe(&dir))
+}
+
+/// The time loop proper: outputs, checkpoints and steps until the end time, a stop request
+/// or an instability.
+fn time_loop(
+    case: &Case,
+    sim: &mut Simulation<2>,
+    report: &SetupReport,
+    out: &Path,
+    obs: &mut dyn Observer,
+    mut state: RunState,
+    mut o: Outputs,
+) -> Result<Summary, RunError> {
+    let start = Instant::now();
+    let step0 = sim.step;
+    let hash = checkpoint::case_hash(case);
+    let times = &case.checkpoint_times;
+    let checkpoints_on = case.checkpoint_every > 0.0 || !times.is_empty();
+    let mut next_time = times.iter().position(|&t| t > sim.time + 1e-12).unwrap_or(times.len());
+    let mut last_checkpoint = Instant::now();
+    let mut status = "completed".to_string();
+    let mut failure = None;
+    let mut interrupted = None;
+    let mut checkpoint_path = None;
+    loop {
+        write_due_outputs(case, sim, out, &mut o, &mut state.cursors, obs)?;
         if sim.time >= case.end_time - 1e-12 {
+            break;
+        }
+        let stop = obs.stop_requested();
+        let due_time = next_time < times.len() && sim.time >= times[next_time] - 1e-12;
+        let due_clock = case.checkpoint_every > 0.0 && last_checkpoint.elapsed().as_secs_f64() >= case.checkpoint_every;
+        if due_time || due_clock || stop.is_some() {
+            while next_time < times.len() && times[next_time] <= sim.time + 1e-12 {
+                next_time += 1;
+            }
+            let wall = state.stats.wall_seconds_before + start.elapsed().as_secs_f64();
+            checkpoint_path = Some(write_checkpoint(sim, &state, &mut o, out, hash, wall)?);
+            last_checkpoint = Instant::now();
+        }
+        if let Some(sig) = stop {
+            status = format!("interrupted by signal {sig} at t = {:.6} s", sim.time);
+            interrupted = Some(sig);
             break;
         }
         match sim.advance() {
             Ok(info) => {
-                max_dev = max_dev.max(info.max_density_deviation);
-                dt_min = dt_min.min(info.dt);
-                dt_max = dt_max.max(info.dt);
+                let st = &mut state.stats;
+                st.max_density_deviation = st.max_density_deviation.max(info.max_density_deviation);
+                st.dt_min = st.dt_min.min(info.dt);
+                st.dt_max = st.dt_max.max(info.dt);
             }
             Err(e) => {
                 status = e.to_string();
@@ -387,17 +634,19 @@ pub fn run_simulation(
             step: sim.step,
             dt: sim.last.dt,
             elapsed,
-            steps_per_second: sim.step as f64 / elapsed.max(1e-9),
+            steps_per_second: (sim.step - step0) as f64 / elapsed.max(1e-9),
         });
     }
-    csv.flush().map_err(ioe(&probes_path))?;
-    if let Some(w) = piston_csv.as_mut() {
-        w.flush().map_err(ioe(&piston_path))?;
-    }
+    o.flush(false)?;
     let gauges_png = out.join("pictures").join("probes.png");
-    history.render(&gauges_png, case).map_err(plot_err(&gauges_png))?;
-    let wall = start.elapsed().as_secs_f64();
+    o.history.render(&gauges_png, case).map_err(plot_err(&gauges_png))?;
+    let wall = state.stats.wall_seconds_before + start.elapsed().as_secs_f64();
+    if failure.is_none() && interrupted.is_none() && checkpoints_on {
+        // The end state, from which a run with a later end_time can go on.
+        checkpoint_path = Some(write_checkpoint(sim, &state, &mut o, out, hash, wall)?);
+    }
     let n = sim.particles.len();
+    let st = &state.stats;
     let summary = Summary {
         name: case.name.clone(),
         particles: Counts {
@@ -409,13 +658,14 @@ pub fn run_simulation(
         steps: sim.step,
         simulated_time: sim.time,
         wall_seconds: wall,
-        particle_steps_per_second: n as f64 * sim.step as f64 / wall.max(1e-9),
-        max_density_deviation: max_dev,
-        mass_error: (sim.fluid_mass() - m0) / m0,
-        volume_change: (sim.fluid_volume() - v0) / v0,
+        particle_steps_per_second: n as f64 * (sim.step - step0) as f64 / start.elapsed().as_secs_f64().max(1e-9),
+        max_density_deviation: st.max_density_deviation,
+        mass_error: (sim.fluid_mass() - st.initial_mass) / st.initial_mass,
+        volume_change: (sim.fluid_volume() - st.initial_volume) / st.initial_volume,
         sound_speed: sim.params.eos.c0,
-        dt_min: if dt_min.is_finite() { dt_min } else { 0.0 },
-        dt_max,
+        dt_min: if st.dt_min.is_finite() { st.dt_min } else { 0.0 },
+        dt_max: st.dt_max,
+        removed_particles: st.removed,
         status,
     };
     let spath = out.join("summary.json");
@@ -423,7 +673,13 @@ pub fn run_simulation(
     if let Some(e) = failure {
         return Err(RunError::Unstable(e, Box::new(summary)));
     }
-    let _ = Kind::Fluid;
+    if let Some(signal) = interrupted {
+        return Err(RunError::Interrupted {
+            signal,
+            checkpoint: checkpoint_path,
+            summary: Box::new(summary),
+        });
+    }
     Ok(summary)
 }
 

@@ -1,0 +1,240 @@
+//! Checkpoints: round trip, restart bit-identity in-process, refusal of damaged, truncated and
+//! foreign files with a clear message, and a fuzzed reader that never panics.
+
+use plunge::case;
+use plunge::checkpoint::{self, CheckpointError};
+use plunge::schedule::{OutputCursors, RunState, RunStats};
+use plunge::setup;
+use plunge::simulation::Simulation;
+use proptest::prelude::*;
+use std::path::Path;
+
+const CASE: &str = r#"
+[case]
+name = "ckpt"
+end_time = 0.05
+[numerics]
+dx = 0.04
+integrator = "symplectic"
+[turbulence]
+model = "constant"
+eddy_viscosity = 1e-4
+[[fluid]]
+box = { min = [0.0, 0.0], max = [0.4, 0.6] }
+[[wall]]
+polyline = [[0.0, 0.8], [0.0, 0.0], [1.0, 0.0], [1.0, 0.8]]
+[[probe]]
+name = "p"
+kind = "pressure"
+at = [1.0, 0.02]
+[[probe]]
+name = "surface"
+kind = "profile"
+times = [0.01, 0.02]
+"#;
+
+fn case() -> case::Case {
+    case::parse(CASE, Path::new("ckpt.toml")).unwrap()
+}
+
+fn state(c: &case::Case, sim: &Simulation<2>) -> RunState {
+    let mut cursors = OutputCursors::new(c);
+    cursors.next_probe = 0.0123;
+    cursors.frame_no = 7;
+    cursors.profiles_done[1][0] = true;
+    RunState {
+        cursors,
+        stats: RunStats::new(sim.fluid_mass(), sim.fluid_volume()),
+    }
+}
+
+/// Every persistent bit of the state, for comparisons.
+fn bits(sim: &Simulation<2>) -> Vec<u64> {
+    let p = &sim.particles;
+    let mut v = vec![sim.time.to_bits(), sim.step, p.len() as u64];
+    for i in 0..p.len() {
+        v.extend([
+            p.id[i] as u64,
+            p.kind[i] as u64,
+            p.pos[0][i].to_bits(),
+            p.pos[1][i].to_bits(),
+            p.vel[0][i].to_bits(),
+            p.vel[1][i].to_bits(),
+            p.rho[i].to_bits(),
+            p.mass[i].to_bits(),
+            p.k[i].to_bits(),
+            p.eps[i].to_bits(),
+        ]);
+    }
+    v
+}
+
+fn advanced(steps: usize) -> (case::Case, Simulation<2>) {
+    let c = case();
+    let (mut sim, _) = setup::build(&c).unwrap();
+    sim.rebuild_neighbours();
+    sim.evaluate();
+    for _ in 0..steps {
+        sim.advance().unwrap();
+    }
+    (c, sim)
+}
+
+#[test]
+fn round_trip_keeps_every_persistent_field_and_the_run_state() {
+    let (c, sim) = advanced(20);
+    let st = state(&c, &sim);
+    let bytes = checkpoint::encode(&sim, &st, checkpoint::case_hash(&c));
+    let ck = checkpoint::decode::<2>(&bytes, Path::new("x.bin")).unwrap();
+    assert_eq!(ck.state, st);
+    assert_eq!(ck.step, 20);
+    assert_eq!(ck.time.to_bits(), sim.time.to_bits());
+    assert_eq!(ck.last.dt.to_bits(), sim.last.dt.to_bits());
+    assert_eq!(ck.walls.anchor, sim.walls.anchor);
+    assert_eq!(ck.walls.wall, sim.walls.wall);
+    let (mut fresh, _) = setup::build(&c).unwrap();
+    checkpoint::restore(&mut fresh, ck, Path::new("x.bin")).unwrap();
+    assert_eq!(bits(&fresh), bits(&sim));
+}
+
+/// Restart at step 30, run to 60 == run to 60 without stopping, bit for bit.
+#[test]
+fn restart_continues_bit_identically() {
+    let (c, mut sim) = advanced(30);
+    let bytes = checkpoint::encode(&sim, &state(&c, &sim), checkpoint::case_hash(&c));
+    for _ in 0..30 {
+        sim.advance().unwrap();
+    }
+    let (mut resumed, _) = setup::build(&c).unwrap();
+    let ck = checkpoint::decode::<2>(&bytes, Path::new("x.bin")).unwrap();
+    checkpoint::restore(&mut resumed, ck, Path::new("x.bin")).unwrap();
+    resumed.rebuild_neighbours();
+    resumed.evaluate();
+    for _ in 0..30 {
+        resumed.advance().unwrap();
+    }
+    assert_eq!(bits(&resumed), bits(&sim), "restart changed the result");
+}
+
+fn encoded() -> (case::Case, Vec<u8>) {
+    let (c, sim) = advanced(3);
+    let st = state(&c, &sim);
+    let b = checkpoint::encode(&sim, &st, checkpoint::case_hash(&c));
+    (c, b)
+}
+
+#[test]
+fn damaged_truncated_and_foreign_files_are_refused_clearly() {
+    let (c, good) = encoded();
+    let p = Path::new("run/checkpoints/ckpt_0000000003.bin");
+    // Truncated.
+    let e = checkpoint::decode::<2>(&good[..good.len() - 100], p).unwrap_err();
+    assert!(matches!(e, CheckpointError::Truncated { .. }), "{e}");
+    assert!(e.to_string().contains("ckpt_0000000003.bin") && e.to_string().contains("truncated"));
+    // One flipped bit in the particle data.
+    let mut bad = good.clone();
+    let mid = bad.len() / 2;
+    bad[mid] ^= 0x10;
+    let e = checkpoint::decode::<2>(&bad, p).unwrap_err();
+    assert!(matches!(e, CheckpointError::Corrupt { .. }), "{e}");
+    assert!(e.to_string().contains("damaged"));
+    // Not a checkpoint at all.
+    let e = checkpoint::decode::<2>(b"[case]\nname = \"x\"\n", p).unwrap_err();
+    assert!(matches!(e, CheckpointError::NotACheckpoint { .. }), "{e}");
+    // Another format version.
+    let mut v2 = good.clone();
+    v2[8] = 99;
+    let e = checkpoint::decode::<2>(&v2, p).unwrap_err();
+    assert!(matches!(e, CheckpointError::Version { found: 99, .. }), "{e}");
+    // Another case.
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("ckpt_0000000003.bin");
+    std::fs::write(&f, &good).unwrap();
+    let mut other = c.clone();
+    other.numerics.dx = 0.05;
+    let e = checkpoint::read_for_case::<2>(&f, checkpoint::case_hash(&other)).unwrap_err();
+    assert!(matches!(e, CheckpointError::ForeignCase { .. }), "{e}");
+    // end_time may change.
+    let mut longer = c.clone();
+    longer.end_time = 5.0;
+    longer.checkpoint_every = 30.0;
+    assert!(checkpoint::read_for_case::<2>(&f, checkpoint::case_hash(&longer)).is_ok());
+}
+
+#[test]
+fn save_keeps_the_two_newest_and_load_falls_back_past_a_damaged_one() {
+    let (c, mut sim) = advanced(1);
+    let st = state(&c, &sim);
+    let h = checkpoint::case_hash(&c);
+    let dir = tempfile::tempdir().unwrap();
+    let mut written = Vec::new();
+    for _ in 0..4 {
+        sim.advance().unwrap();
+        written.push(checkpoint::save(dir.path(), &sim, &st, h).unwrap());
+    }
+    let kept = checkpoint::list(dir.path());
+    assert_eq!(kept.len(), 2);
+    assert_eq!(kept[0].1, written[3]);
+    assert_eq!(kept[1].1, written[2]);
+    // Damage the newest: the previous one is used, the newest is reported.
+    let mut b = std::fs::read(&written[3]).unwrap();
+    let n = b.len();
+    b.truncate(n - 7);
+    std::fs::write(&written[3], &b).unwrap();
+    let (found, refused) = checkpoint::load_latest::<2>(dir.path(), h);
+    let (path, ck) = found.unwrap();
+    assert_eq!(path, written[2]);
+    assert_eq!(ck.step, 4);
+    assert_eq!(refused.len(), 1);
+    assert!(matches!(refused[0], CheckpointError::Truncated { .. }));
+}
+
+/// A header whose particle count is huge (2⁶⁴ − 1) is refused before any allocation (the count
+/// times the element size must not overflow either).
+#[test]
+fn huge_particle_count_is_refused_without_allocating() {
+    let (_, good) = encoded();
+    let mut body = good[..good.len() - 4].to_vec();
+    // n particles is the u64 after the header's 1-byte limiter code.
+    let at = 8 + 4 + 8 + 4 + 4 + 8 + 8 + 8 + 3 * 8 + 1;
+    body[at..at + 8].copy_from_slice(&u64::MAX.to_le_bytes());
+    let e = checkpoint::decode_unchecked_for_fuzz(&body).unwrap_err();
+    assert!(e.contains("particle count"), "{e}");
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 256, .. ProptestConfig::default() })]
+
+    /// Arbitrary bytes: refused, never a panic.
+    #[test]
+    fn reader_never_panics_on_random_bytes(bytes in proptest::collection::vec(any::<u8>(), 0..400)) {
+        let _ = checkpoint::decode::<2>(&bytes, Path::new("f.bin"));
+        let _ = checkpoint::decode_unchecked_for_fuzz(&bytes);
+    }
+
+    /// A valid checkpoint with bytes overwritten and the checksum recomputed (so the damage
+    /// reaches the content checks), or cut anywhere: refused or accepted, never a panic.
+    #[test]
+    fn reader_never_panics_on_mutated_checkpoints(
+        edits in proptest::collection::vec((any::<prop::sample::Index>(), any::<u8>()), 1..8),
+        cut in any::<prop::sample::Index>(),
+    ) {
+        let (_, good) = encoded_cached();
+        let mut body = good[..good.len() - 4].to_vec();
+        for (i, v) in &edits {
+            let i = i.index(body.len());
+            body[i] = *v;
+        }
+        let _ = checkpoint::decode_unchecked_for_fuzz(&body);
+        let mut whole = body.clone();
+        whole.extend_from_slice(&crc32fast::hash(&body).to_le_bytes());
+        let _ = checkpoint::decode::<2>(&whole, Path::new("f.bin"));
+        let _ = checkpoint::decode::<2>(&good[..cut.index(good.len())], Path::new("f.bin"));
+        let _ = checkpoint::decode_unchecked_for_fuzz(&body[..cut.index(body.len())]);
+    }
+}
+
+fn encoded_cached() -> &'static (case::Case, Vec<u8>) {
+    static E: std::sync::OnceLock<(case::Case, Vec<u8>)> = std::sync::OnceLock::new();
+    E.get_or_init(encoded)
+}
