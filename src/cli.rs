@@ -1,4 +1,4 @@
-//! The command line: `plunge run | check`. Parses arguments (clap), loads the case, drives
+//! The command line: `plunge run | check | bench`. Parses arguments (clap), loads the case, drives
 //! [`crate::run`], shows progress (indicatif on a terminal, log lines otherwise) and maps
 //! errors to exit statuses: 0 success, 1 I/O failure, 2 bad input, 3 instability.
 
@@ -38,6 +38,21 @@ pub enum Command {
         /// Plain log lines instead of a progress bar, even on a terminal.
         #[arg(long)]
         quiet: bool,
+    },
+    /// Run the standard benchmark problems without output and print their speed.
+    Bench {
+        /// Number of threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// One JSON object per problem (one per line) instead of text.
+        #[arg(long)]
+        json: bool,
+        /// Timed steps per problem (default: each problem's own).
+        #[arg(long)]
+        steps: Option<u64>,
+        /// Run only the named problem (repeatable): dam_break, dam_break_1e5, dam_break_1e6, flume.
+        #[arg(long)]
+        only: Vec<String>,
     },
     /// Validate a case and print particle counts, time step, memory and run-time estimates.
     Check {
@@ -193,6 +208,12 @@ pub fn main_with(cli: Cli) -> ExitCode {
                 }
             }
         }
+        Command::Bench {
+            threads,
+            json,
+            steps,
+            only,
+        } => bench_command(threads, json, steps, &only),
         Command::Check { case: path, set } => {
             let c = match load_case(&path, &set) {
                 Ok(c) => c,
@@ -213,6 +234,55 @@ pub fn main_with(cli: Cli) -> ExitCode {
             }
         }
     }
+}
+
+/// `plunge bench`: exit status 2 for a bad argument, 3 if a problem fails.
+fn bench_command(threads: Option<usize>, json: bool, steps: Option<u64>, only: &[String]) -> ExitCode {
+    let all = crate::bench::problems();
+    for o in only {
+        if !all.iter().any(|p| p.name == o) {
+            let names: Vec<&str> = all.iter().map(|p| p.name).collect();
+            eprintln!("error: --only {o}: no such problem; valid: {}", names.join(", "));
+            return ExitCode::from(2);
+        }
+    }
+    if steps == Some(0) {
+        eprintln!("error: --steps 0: the step count must be at least 1");
+        return ExitCode::from(2);
+    }
+    let mut pool = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = threads {
+        if n == 0 {
+            eprintln!("error: --threads 0: the thread count must be at least 1");
+            return ExitCode::from(2);
+        }
+        pool = pool.num_threads(n);
+    }
+    let pool = match pool.build() {
+        Ok(p) => p,
+        Err(e) => {
+            eprintln!("error: could not set up the thread pool: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    let mut status = ExitCode::SUCCESS;
+    for p in all.iter().filter(|p| {
+        if only.is_empty() {
+            p.default
+        } else {
+            only.iter().any(|o| o == p.name)
+        }
+    }) {
+        match pool.install(|| crate::bench::run_problem(p, steps)) {
+            Ok(r) if json => println!("{}", crate::bench::to_json(&r)),
+            Ok(r) => print!("{}", crate::bench::to_text(&r)),
+            Err(e) => {
+                eprintln!("error: {e}");
+                status = ExitCode::from(3);
+            }
+        }
+    }
+    status
 }
 
 /// Bytes of memory per particle of the solver's arrays (2D, f64 fields, with the grid).

@@ -4,6 +4,7 @@
 //!
 //! Units are SI throughout (m, s, kg, Pa); 2D quantities are per unit width.
 
+pub mod bench;
 pub mod case;
 pub mod cli;
 pub mod geometry;
@@ -11,6 +12,7 @@ pub mod io;
 pub mod kernel;
 pub mod neighbours;
 pub mod particles;
+pub mod phases;
 pub mod physics;
 pub mod pictures;
 pub mod piston_record;

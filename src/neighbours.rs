@@ -2,7 +2,7 @@
 //! sorted by cell so that the neighbours of a particle are contiguous in memory.
 //!
 //! Build: bounding box → cell index per particle → stable counting sort (cost linear in the
-//! particle count) → the permutation is applied to every particle array (see
+//! particle count, parallel over chunks) → the permutation is applied to every particle array (see
 //! [`crate::particles::Particles::permute`]) → `cell_start` (CSR offsets). In 2D, cells are
 //! numbered row by row (`c = cz·nx + cx`), so the three cells of a neighbouring row are one
 //! contiguous range of particles.
@@ -16,6 +16,15 @@
 //! minimum image.
 
 use crate::particles::{Particles, PermuteScratch};
+
+/// Smallest number of particles per parallel task in the rebuild.
+const MIN_CHUNK: usize = 4096;
+
+/// Raw pointer for the disjoint writes of the parallel scatter.
+#[derive(Clone, Copy)]
+struct SyncPtr(*mut u32);
+unsafe impl Send for SyncPtr {}
+unsafe impl Sync for SyncPtr {}
 
 /// The cell list.
 #[derive(Clone, Debug)]
@@ -51,6 +60,12 @@ impl<const D: usize> CellGrid<D> {
             perm: Vec::new(),
             scratch: PermuteScratch::default(),
         }
+    }
+
+    /// Bytes of heap memory held by the cell list (offsets, per-chunk counts, permutation,
+    /// reorder scratch).
+    pub fn heap_bytes(&self) -> usize {
+        (self.cell_start.capacity() + self.counts.capacity() + self.perm.capacity()) * 4 + self.scratch.heap_bytes()
     }
 
     /// Total number of cells.
@@ -109,7 +124,14 @@ impl<const D: usize> CellGrid<D> {
 
     /// Rebuilds the grid around the current particle positions and reorders the particles by
     /// cell (stable, so the order is deterministic). Periodic coordinates must be wrapped.
+    ///
+    /// Parallel and allocation-free once the buffers have grown: the bounding box is a
+    /// parallel min/max, the cell keys a parallel map, and the stable counting sort runs on
+    /// `T` contiguous chunks (one histogram row per chunk, offsets cell-major then
+    /// chunk-minor, scatter per chunk). A stable sort by key has one result, so the order does
+    /// not depend on `T` (the thread count).
     pub fn rebuild(&mut self, p: &mut Particles<D>) {
+        use rayon::prelude::*;
         let n = p.len();
         // Bounding box.
         for d in 0..D {
@@ -121,11 +143,14 @@ impl<const D: usize> CellGrid<D> {
                     self.origin[d] = lo;
                 }
                 None => {
-                    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-                    for &x in &p.pos[d] {
-                        lo = lo.min(x);
-                        hi = hi.max(x);
-                    }
+                    let (mut lo, mut hi) = p.pos[d]
+                        .par_iter()
+                        .with_min_len(MIN_CHUNK)
+                        .fold(|| (f64::INFINITY, f64::NEG_INFINITY), |(l, h), &x| (l.min(x), h.max(x)))
+                        .reduce(
+                            || (f64::INFINITY, f64::NEG_INFINITY),
+                            |a, b| (a.0.min(b.0), a.1.max(b.1)),
+                        );
                     if !lo.is_finite() || !hi.is_finite() {
                         lo = 0.0;
                         hi = 0.0;
@@ -137,34 +162,57 @@ impl<const D: usize> CellGrid<D> {
             }
         }
         let nc = self.n_cells();
-        // Cell index per particle, counting sort.
+        // Cell key per particle.
         p.cell.resize(n, 0);
-        for i in 0..n {
-            p.cell[i] = self.cell_of(p.position(i)) as u32;
+        {
+            let (pos, cell) = (&p.pos, &mut p.cell);
+            let grid = &*self;
+            cell.par_iter_mut()
+                .with_min_len(MIN_CHUNK)
+                .enumerate()
+                .for_each(|(i, c)| {
+                    *c = grid.cell_of(std::array::from_fn(|d| pos[d][i])) as u32;
+                });
         }
+        // Stable counting sort on `t` chunks.
+        let t = rayon::current_num_threads().min(n / MIN_CHUNK).max(1);
+        let chunk = n.div_ceil(t).max(1);
+        let keys = &p.cell;
         self.counts.clear();
-        self.counts.resize(nc + 1, 0);
-        for &c in &p.cell {
-            self.counts[c as usize + 1] += 1;
-        }
-        for c in 0..nc {
-            self.counts[c + 1] += self.counts[c];
-        }
+        self.counts.resize(t * nc, 0);
+        self.counts.par_chunks_mut(nc).enumerate().for_each(|(c, hist)| {
+            for &k in &keys[(c * chunk).min(n)..((c + 1) * chunk).min(n)] {
+                hist[k as usize] += 1;
+            }
+        });
         self.cell_start.clear();
-        self.cell_start.extend_from_slice(&self.counts);
+        self.cell_start.resize(nc + 1, 0);
+        let mut run = 0u32;
+        for cell in 0..nc {
+            self.cell_start[cell] = run;
+            for c in 0..t {
+                let slot = &mut self.counts[c * nc + cell];
+                let h = *slot;
+                *slot = run;
+                run += h;
+            }
+        }
+        self.cell_start[nc] = run;
         self.perm.clear();
         self.perm.resize(n, 0);
-        for i in 0..n {
-            let c = p.cell[i] as usize;
-            self.perm[self.counts[c] as usize] = i as u32;
-            self.counts[c] += 1;
-        }
+        let out = SyncPtr(self.perm.as_mut_ptr());
+        self.counts.par_chunks_mut(nc).enumerate().for_each(|(c, offset)| {
+            let out = out;
+            for i in (c * chunk).min(n)..((c + 1) * chunk).min(n) {
+                let k = keys[i] as usize;
+                // SAFETY: the offsets of the chunks and cells partition 0..n, so every slot
+                // is written exactly once, by one chunk.
+                unsafe { *out.0.add(offset[k] as usize) = i as u32 };
+                offset[k] += 1;
+            }
+        });
+        // Reorder every array, the cell keys included (they were computed before the sort).
         p.permute(&self.perm, &mut self.scratch);
-        // Cells of the sorted particles.
-        for c in 0..nc {
-            let (s, e) = (self.cell_start[c] as usize, self.cell_start[c + 1] as usize);
-            p.cell[s..e].fill(c as u32);
-        }
     }
 
     /// The permutation applied at the last rebuild: new index `i` was old index `perm()[i]`.
@@ -191,6 +239,7 @@ impl<const D: usize> CellGrid<D> {
             cc[d] = rem % self.dims[d];
             rem /= self.dims[d];
         }
+        let any_periodic = self.periodic.iter().any(Option::is_some);
         // Iterate over the 3^(D-1) rows; along dimension 0 take the contiguous range.
         let rows = 3usize.pow(D as u32 - 1);
         for row in 0..rows {
@@ -229,6 +278,23 @@ impl<const D: usize> CellGrid<D> {
             let mut visit = |c0: usize, c1: usize| {
                 let s = self.cell_start[base + c0] as usize;
                 let e = self.cell_start[base + c1 + 1] as usize;
+                if !any_periodic {
+                    // Fast path: contiguous slices, no minimum image, no bounds checks.
+                    let cols: [&[f64]; D] = std::array::from_fn(|d| &pos[d][s..e]);
+                    for j in 0..e - s {
+                        let mut r = [0.0; D];
+                        let mut r2 = 0.0;
+                        for d in 0..D {
+                            let v = x[d] - cols[d][j];
+                            r[d] = v;
+                            r2 += v * v;
+                        }
+                        if r2 < radius2 {
+                            f(s + j, r, r2);
+                        }
+                    }
+                    return;
+                }
                 for b in s..e {
                     let mut r = [0.0; D];
                     let mut r2 = 0.0;

@@ -142,9 +142,8 @@ impl<const D: usize> Particles<D> {
         std::array::from_fn(|d| self.vel[d][i])
     }
 
-    /// Reorders the persistent fields so that new index `i` holds old index `perm[i]`.
-    /// Derived fields are left as they are (they are recomputed before use), except `cell`,
-    /// which the caller sets.
+    /// Reorders the persistent fields and the cell keys so that new index `i` holds old index
+    /// `perm[i]`. Derived fields are left as they are (they are recomputed before use).
     pub fn permute(&mut self, perm: &[u32], scratch: &mut PermuteScratch) {
         debug_assert_eq!(perm.len(), self.len());
         for d in 0..D {
@@ -156,7 +155,59 @@ impl<const D: usize> Particles<D> {
         gather(&mut self.k, perm, &mut scratch.r);
         gather(&mut self.eps, perm, &mut scratch.r);
         gather(&mut self.id, perm, &mut scratch.u);
+        gather(&mut self.cell, perm, &mut scratch.u);
         gather(&mut self.kind, perm, &mut scratch.kind);
+    }
+
+    /// Releases the spare capacity of every array (after setup: `push` grows them by
+    /// doubling, and the time loop never grows them again).
+    pub fn shrink_to_fit(&mut self) {
+        for d in 0..D {
+            self.pos[d].shrink_to_fit();
+            self.vel[d].shrink_to_fit();
+            self.acc[d].shrink_to_fit();
+        }
+        for v in [
+            &mut self.rho,
+            &mut self.mass,
+            &mut self.k,
+            &mut self.eps,
+            &mut self.p,
+            &mut self.drho,
+            &mut self.nu_t,
+            &mut self.strain,
+            &mut self.dk,
+            &mut self.deps,
+        ] {
+            v.shrink_to_fit();
+        }
+        self.kind.shrink_to_fit();
+        self.id.shrink_to_fit();
+        self.cell.shrink_to_fit();
+    }
+
+    /// Bytes of heap memory held by the particle arrays (from the `Vec` capacities).
+    pub fn heap_bytes(&self) -> usize {
+        fn b<T>(v: &Vec<T>) -> usize {
+            v.capacity() * std::mem::size_of::<T>()
+        }
+        let mut n = 0;
+        for d in 0..D {
+            n += b(&self.pos[d]) + b(&self.vel[d]) + b(&self.acc[d]);
+        }
+        n + b(&self.rho)
+            + b(&self.mass)
+            + b(&self.kind)
+            + b(&self.id)
+            + b(&self.k)
+            + b(&self.eps)
+            + b(&self.p)
+            + b(&self.drho)
+            + b(&self.nu_t)
+            + b(&self.strain)
+            + b(&self.dk)
+            + b(&self.deps)
+            + b(&self.cell)
     }
 
     /// Number of particles of each kind: (fluid, edge, dummy).
@@ -214,6 +265,16 @@ pub struct PermuteScratch {
     kind: Vec<Kind>,
 }
 
+impl PermuteScratch {
+    /// Bytes of heap memory held by the buffers.
+    pub fn heap_bytes(&self) -> usize {
+        self.f.capacity() * 8
+            + self.r.capacity() * std::mem::size_of::<Real>()
+            + self.u.capacity() * 4
+            + self.kind.capacity()
+    }
+}
+
 fn gather<T: Copy + Send + Sync>(v: &mut Vec<T>, perm: &[u32], scratch: &mut Vec<T>) {
     use rayon::prelude::*;
     scratch.clear();
@@ -245,6 +306,13 @@ impl<const D: usize> WallTable<D> {
     /// True if there are no wall particles.
     pub fn is_empty(&self) -> bool {
         self.anchor.is_empty()
+    }
+    /// Bytes of heap memory held by the table.
+    pub fn heap_bytes(&self) -> usize {
+        self.anchor.capacity() * std::mem::size_of::<[f64; D]>()
+            + self.normal.capacity() * std::mem::size_of::<[f64; D]>()
+            + self.wall.capacity() * 2
+            + self.depth.capacity() * 8
     }
 }
 

@@ -16,6 +16,7 @@
 use crate::kernel::{Kernel, SphKernel};
 use crate::neighbours::CellGrid;
 use crate::particles::{Kind, Particles, Real, WallTable};
+use crate::phases::{Phase, PhaseTimes};
 use crate::physics::continuity::continuity_term;
 use crate::physics::equation_of_state::{equation_of_state, Tait};
 use crate::physics::momentum::{momentum_coefficient, pressure_over_rho2, viscous_pi};
@@ -23,6 +24,7 @@ use crate::physics::motion::WallMotion;
 use crate::physics::time_step::{Limiter, StepLimits};
 use crate::with_kernel;
 use rayon::prelude::*;
+use std::time::Instant;
 
 pub use crate::case::schema::{Integrator, KernelKind, TimeStep, TurbulenceModel};
 
@@ -137,7 +139,11 @@ pub struct Simulation<const D: usize> {
     pub last: StepInfo,
     /// Number of wall particles (ids `0..n_wall`).
     pub n_wall: usize,
+    /// Wall-clock seconds per phase of the step since the start (or the last reset).
+    pub phases: PhaseTimes,
     backup: Backup<D>,
+    /// Displacement and velocity of each `[[wall]]` at the current time (reused buffer).
+    wall_kinematics: Vec<(f64, f64)>,
 }
 
 /// Raw pointer for disjoint parallel writes: every index is written by exactly one task.
@@ -160,6 +166,8 @@ impl Out {
 impl<const D: usize> Simulation<D> {
     /// Assembles a simulation from its particles (walls first: ids `0..n_wall`).
     pub fn new(params: Params<D>, particles: Particles<D>, walls: WallTable<D>, motions: Vec<WallMotion>) -> Self {
+        let mut particles = particles;
+        particles.shrink_to_fit();
         let reach = params.support() * 1.1;
         let grid = CellGrid::new(reach, params.periodic);
         let n_wall = walls.len();
@@ -173,7 +181,9 @@ impl<const D: usize> Simulation<D> {
             step: 0,
             last: StepInfo::default(),
             n_wall,
+            phases: PhaseTimes::default(),
             backup: Backup::default(),
+            wall_kinematics: Vec::new(),
         };
         s.set_turbulence_fields();
         s
@@ -189,11 +199,9 @@ impl<const D: usize> Simulation<D> {
         if self.motions.iter().all(|m| matches!(m, WallMotion::Fixed)) {
             return;
         }
-        let disp: Vec<(f64, f64)> = self
-            .motions
-            .iter()
-            .map(|m| (m.displacement(t), m.velocity(t)))
-            .collect();
+        let mut disp = std::mem::take(&mut self.wall_kinematics);
+        disp.clear();
+        disp.extend(self.motions.iter().map(|m| (m.displacement(t), m.velocity(t))));
         let p = &mut self.particles;
         let walls = &self.walls;
         let n = p.len();
@@ -214,6 +222,7 @@ impl<const D: usize> Simulation<D> {
                 p.vel[d][i] = 0.0;
             }
         }
+        self.wall_kinematics = disp;
     }
 
     /// Rebuilds the cell list and sorts the particles by cell.
@@ -234,21 +243,36 @@ impl<const D: usize> Simulation<D> {
     /// dρ/dt and du/dt for every particle. Returns the largest |f| of fluid particles and the
     /// largest diffusivity (for the time step).
     pub fn evaluate(&mut self) -> (f64, f64) {
+        let t0 = Instant::now();
         equation_of_state(&self.params.eos, &self.particles.rho, &mut self.particles.p);
+        let t1 = self.phases.add(Phase::Interactions, t0);
         self.turbulence();
-        with_kernel!(self.params.kernel, K => self.interactions::<K, true, true>())
+        let t2 = self.phases.add(Phase::Turbulence, t1);
+        let r = with_kernel!(self.params.kernel, K => self.interactions::<K, true, true>());
+        self.phases.add(Phase::Interactions, t2);
+        self.phases.evaluations += 1;
+        r
     }
 
     /// Only the momentum part of the evaluation (pressure, eddy viscosity, du/dt).
     fn evaluate_momentum(&mut self) -> (f64, f64) {
+        let t0 = Instant::now();
         equation_of_state(&self.params.eos, &self.particles.rho, &mut self.particles.p);
+        let t1 = self.phases.add(Phase::Interactions, t0);
         self.turbulence();
-        with_kernel!(self.params.kernel, K => self.interactions::<K, true, false>())
+        let t2 = self.phases.add(Phase::Turbulence, t1);
+        let r = with_kernel!(self.params.kernel, K => self.interactions::<K, true, false>());
+        self.phases.add(Phase::Interactions, t2);
+        self.phases.evaluations += 1;
+        r
     }
 
     /// Only the continuity part of the evaluation (dρ/dt) at the current velocities.
     fn evaluate_continuity(&mut self) {
+        let t0 = Instant::now();
         with_kernel!(self.params.kernel, K => self.interactions::<K, false, true>());
+        self.phases.add(Phase::Interactions, t0);
+        self.phases.evaluations += 1;
     }
 
     /// Step 4: the closure's eddy viscosity. Only the algebraic closures exist so far.
@@ -364,12 +388,15 @@ impl<const D: usize> Simulation<D> {
 
     /// Advances the simulation by one time step.
     pub fn advance(&mut self) -> Result<StepInfo, SimError> {
+        let t0 = Instant::now();
         self.move_walls(self.time);
         self.rebuild_neighbours();
+        self.phases.add(Phase::Neighbours, t0);
         let (fmax, nu_max) = match self.params.integrator {
             Integrator::Euler => self.evaluate_momentum(),
             Integrator::Symplectic => self.evaluate(),
         };
+        let (t2, timed) = (Instant::now(), self.phases.total());
         let (dt, lim) = self.choose_dt(fmax, nu_max);
         if !(dt.is_finite() && dt >= self.params.min_time_step) {
             return Err(self.unstable(format!(
@@ -385,7 +412,11 @@ impl<const D: usize> Simulation<D> {
         self.step += 1;
         self.move_walls(self.time);
         self.wrap_periodic();
-        let info = self.watch(dt, lim)?;
+        let info = self.watch(dt, lim);
+        // Integration: everything since the evaluation, less the evaluations nested in it.
+        let nested = self.phases.total() - timed;
+        self.phases.seconds[Phase::Integration as usize] += (t2.elapsed().as_secs_f64() - nested).max(0.0);
+        let info = info?;
         self.last = info;
         Ok(info)
     }
@@ -560,6 +591,19 @@ impl<const D: usize> Simulation<D> {
             what,
             particles,
         }
+    }
+
+    /// Bytes of heap memory held by the solver state (particle arrays, integrator backup,
+    /// cell list and reorder scratch), from the `Vec` capacities.
+    pub fn heap_bytes(&self) -> usize {
+        let b = &self.backup;
+        let backup = b.pos.iter().map(|v| v.capacity() * 8).sum::<usize>()
+            + b.vel
+                .iter()
+                .map(|v| v.capacity() * std::mem::size_of::<Real>())
+                .sum::<usize>()
+            + b.rho.capacity() * std::mem::size_of::<Real>();
+        self.particles.heap_bytes() + backup + self.grid.heap_bytes() + self.walls.heap_bytes()
     }
 
     /// Total momentum Σ m u of fluid particles (kg m/s per unit width), summed in index order.
