@@ -273,7 +273,7 @@ mod tests {
         };
         let r = run_problem(&p, None).unwrap();
         assert_eq!(r.steps, 3);
-        assert_eq!(r.evaluations, 3, "euler: one evaluation per step");
+        assert_eq!(r.evaluations, 3, "verlet: one evaluation per step");
         assert_eq!(r.particles, r.fluid + r.wall);
         assert_eq!(r.fluid, 20 * 40);
         let expect = r.particles as f64 * 3.0 / r.wall_seconds;

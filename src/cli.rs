@@ -314,7 +314,7 @@ pub fn check_report(
             (dt, format!("adaptive, initially limited by {l:?}"))
         }
     };
-    let evals = if matches!(p.integrator, case::schema::Integrator::Symplectic) {
+    let evals = if p.integrator == case::schema::Integrator::Symplectic {
         2.0
     } else {
         1.0

@@ -67,6 +67,10 @@ pub struct Particles<const D: usize> {
     pub deps: Vec<Real>,
     /// Cell index of each particle at the last rebuild (see `neighbours`).
     pub cell: Vec<u32>,
+    /// Velocity at step n−1 (m/s), kept by the `verlet` integrator only (empty otherwise).
+    pub vel_prev: [Vec<Real>; D],
+    /// Density at step n−1 (kg/m³), kept by the `verlet` integrator only (empty otherwise).
+    pub rho_prev: Vec<Real>,
 }
 
 impl<const D: usize> Default for Particles<D> {
@@ -95,6 +99,8 @@ impl<const D: usize> Particles<D> {
             dk: Vec::new(),
             deps: Vec::new(),
             cell: Vec::new(),
+            vel_prev: std::array::from_fn(|_| Vec::new()),
+            rho_prev: Vec::new(),
         }
     }
 
@@ -149,6 +155,12 @@ impl<const D: usize> Particles<D> {
         for d in 0..D {
             gather(&mut self.pos[d], perm, &mut scratch.f);
             gather(&mut self.vel[d], perm, &mut scratch.r);
+            if !self.vel_prev[d].is_empty() {
+                gather(&mut self.vel_prev[d], perm, &mut scratch.r);
+            }
+        }
+        if !self.rho_prev.is_empty() {
+            gather(&mut self.rho_prev, perm, &mut scratch.r);
         }
         gather(&mut self.rho, perm, &mut scratch.r);
         gather(&mut self.mass, perm, &mut scratch.r);
@@ -193,7 +205,7 @@ impl<const D: usize> Particles<D> {
         }
         let mut n = 0;
         for d in 0..D {
-            n += b(&self.pos[d]) + b(&self.vel[d]) + b(&self.acc[d]);
+            n += b(&self.pos[d]) + b(&self.vel[d]) + b(&self.acc[d]) + b(&self.vel_prev[d]);
         }
         n + b(&self.rho)
             + b(&self.mass)
@@ -208,6 +220,7 @@ impl<const D: usize> Particles<D> {
             + b(&self.dk)
             + b(&self.deps)
             + b(&self.cell)
+            + b(&self.rho_prev)
     }
 
     /// Number of particles of each kind: (fluid, edge, dummy).
@@ -239,7 +252,9 @@ impl<const D: usize> Particles<D> {
             filt(&mut self.pos[d], keep);
             filt(&mut self.vel[d], keep);
             filt(&mut self.acc[d], keep);
+            filt(&mut self.vel_prev[d], keep);
         }
+        filt(&mut self.rho_prev, keep);
         filt(&mut self.rho, keep);
         filt(&mut self.mass, keep);
         filt(&mut self.kind, keep);

@@ -87,6 +87,10 @@ pub enum SimError {
     },
 }
 
+/// The `verlet` integrator takes an Euler step every this many steps (DualSPHysics'
+/// `VerletSteps`, default 40), which binds its two interleaved leapfrog sequences.
+pub const VERLET_EULER_EVERY: u64 = 40;
+
 /// Statistics of the last step.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct StepInfo {
@@ -144,6 +148,8 @@ pub struct Simulation<const D: usize> {
     backup: Backup<D>,
     /// Displacement and velocity of each `[[wall]]` at the current time (reused buffer).
     wall_kinematics: Vec<(f64, f64)>,
+    /// Steps taken by the `verlet` integrator since its last Euler step.
+    verlet_count: u64,
 }
 
 /// Raw pointer for disjoint parallel writes: every index is written by exactly one task.
@@ -184,6 +190,7 @@ impl<const D: usize> Simulation<D> {
             phases: PhaseTimes::default(),
             backup: Backup::default(),
             wall_kinematics: Vec::new(),
+            verlet_count: 0,
         };
         s.set_turbulence_fields();
         s
@@ -407,6 +414,7 @@ impl<const D: usize> Simulation<D> {
         match self.params.integrator {
             Integrator::Euler => self.euler(dt),
             Integrator::Symplectic => self.symplectic(dt),
+            Integrator::Verlet => self.verlet(dt),
         }
         self.time += dt;
         self.step += 1;
@@ -461,6 +469,54 @@ impl<const D: usize> Simulation<D> {
             .par_iter_mut()
             .zip(p.drho.par_iter())
             .for_each(|(r, &dr)| *r += dtr * dr);
+    }
+
+    /// DualSPHysics' Verlet scheme, one evaluation per step (Monaghan 1994 form):
+    /// `u^{n+1} = u^{n−1} + 2δt f^n`, `x^{n+1} = x^n + δt u^n + ½δt² f^n`,
+    /// `ρ^{n+1} = ρ^{n−1} + 2δt (dρ/dt)^n`; at the first step and every
+    /// [`VERLET_EULER_EVERY`] steps an Euler step `u^{n+1} = u^n + δt f^n`,
+    /// `ρ^{n+1} = ρ^n + δt (dρ/dt)^n` (same position update) instead. Walls keep their
+    /// prescribed kinematics; their density follows the same scheme.
+    fn verlet(&mut self, dt: f64) {
+        let p = &mut self.particles;
+        let n = p.len();
+        let euler = self.verlet_count == 0 || p.rho_prev.len() != n;
+        if p.rho_prev.len() != n {
+            p.rho_prev.clone_from(&p.rho);
+            for d in 0..D {
+                p.vel_prev[d].clone_from(&p.vel[d]);
+            }
+        }
+        self.verlet_count = (self.verlet_count + 1) % VERLET_EULER_EVERY;
+        // Euler: advance from level n by δt; Verlet: from level n−1 by 2δt.
+        let step = (if euler { dt } else { 2.0 * dt }) as Real;
+        let half_dt2 = 0.5 * dt * dt;
+        let kind = &p.kind;
+        for d in 0..D {
+            let (pos, vel, prev, acc) = (&mut p.pos[d], &mut p.vel[d], &mut p.vel_prev[d], &p.acc[d]);
+            pos.par_iter_mut()
+                .zip(vel.par_iter_mut())
+                .zip(prev.par_iter_mut())
+                .enumerate()
+                .for_each(|(i, ((x, u), um))| {
+                    let un = *u;
+                    if kind[i] == Kind::Fluid {
+                        let base = if euler { un } else { *um };
+                        *x += dt * un as f64 + half_dt2 * acc[i] as f64;
+                        *u = base + step * acc[i];
+                    }
+                    *um = un;
+                });
+        }
+        p.rho
+            .par_iter_mut()
+            .zip(p.rho_prev.par_iter_mut())
+            .zip(p.drho.par_iter())
+            .for_each(|((r, rm), &dr)| {
+                let rn = *r;
+                *r = if euler { rn } else { *rm } + step * dr;
+                *rm = rn;
+            });
     }
 
     /// Symplectic predictor–corrector (second order; Monaghan 2005, as in DualSPHysics):
@@ -636,5 +692,59 @@ impl<const D: usize> Simulation<D> {
             .filter(|&i| p.kind[i] == Kind::Fluid)
             .map(|i| (p.mass[i] / p.rho[i]) as f64)
             .sum()
+    }
+}
+
+#[cfg(test)]
+mod verlet_tests {
+    use super::*;
+    use crate::physics::time_step::StepLimits;
+
+    /// With constant rates f and dρ/dt the Verlet scheme (its Euler start, leapfrog steps and
+    /// the periodic Euler steps) is exact: x = ½ f t², u = f t, ρ = ρ0 + (dρ/dt) t.
+    #[test]
+    fn verlet_is_exact_for_constant_rates() {
+        let params = Params::<2> {
+            dx: 0.01,
+            h: 0.013,
+            kernel: KernelKind::Wendland2,
+            eos: Tait::new(1000.0, 20.0, 7.0),
+            gravity: [0.0, 0.0],
+            viscosity: 0.0,
+            eddy_viscosity: 0.0,
+            turbulence: TurbulenceModel::None,
+            integrator: Integrator::Verlet,
+            time_step: TimeStep::Fixed(1e-3),
+            limits: StepLimits {
+                cfl: 0.2,
+                force: 0.25,
+                viscous: 0.125,
+            },
+            min_time_step: 1e-12,
+            periodic: [None, None],
+        };
+        let mut p = Particles::<2>::new();
+        p.push([0.0, 0.0], [0.0, 0.0], 1000.0, 0.1, Kind::Fluid, 0);
+        let mut s = Simulation::new(params, p, WallTable::default(), Vec::new());
+        let (f, c, dt) = ([1.5 as Real, -9.81 as Real], 3.0 as Real, 1e-3);
+        let steps = 2 * VERLET_EULER_EVERY + 7;
+        for _ in 0..steps {
+            s.particles.acc[0][0] = f[0];
+            s.particles.acc[1][0] = f[1];
+            s.particles.drho[0] = c;
+            s.verlet(dt);
+        }
+        let t = steps as f64 * dt;
+        let p = &s.particles;
+        for d in 0..2 {
+            let x = 0.5 * f[d] as f64 * t * t;
+            assert!((p.pos[d][0] - x).abs() < 1e-12, "x[{d}] {} vs {x}", p.pos[d][0]);
+            let u = f[d] as f64 * t;
+            assert!((p.vel[d][0] as f64 - u).abs() < 1e-10, "u[{d}] {} vs {u}", p.vel[d][0]);
+        }
+        let rho = 1000.0 + c as f64 * t;
+        assert!((p.rho[0] as f64 - rho).abs() < 1e-9, "rho {} vs {rho}", p.rho[0]);
+        // The state at n−1 is kept for the next leapfrog step.
+        assert!((p.rho_prev[0] as f64 - (rho - c as f64 * dt)).abs() < 1e-9);
     }
 }

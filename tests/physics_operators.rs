@@ -207,7 +207,7 @@ fn pair_forces_conserve_momentum_to_round_off() {
             );
         }
     }
-    for integ in [Integrator::Euler, Integrator::Symplectic] {
+    for integ in [Integrator::Euler, Integrator::Symplectic, Integrator::Verlet] {
         let mut prm = params(KernelKind::Quartic, 1e-2, [0.0, 0.0]);
         prm.integrator = integ;
         let mut s = sim(p.clone(), prm);

@@ -148,6 +148,12 @@ pub enum Integrator {
     Euler,
     /// Second-order symplectic position-Verlet (`"symplectic"`).
     Symplectic,
+    /// DualSPHysics' Verlet scheme (`"verlet"`): one evaluation per step,
+    /// `u^{n+1} = u^{n−1} + 2δt f^n`, `x^{n+1} = x^n + δt u^n + ½δt² f^n`,
+    /// `ρ^{n+1} = ρ^{n−1} + 2δt (dρ/dt)^n`, with an Euler step every
+    /// [`crate::simulation::VERLET_EULER_EVERY`] steps (and at the first) to bind the two
+    /// interleaved sequences.
+    Verlet,
 }
 
 /// Time step choice (`numerics.time_step`): `"adaptive"` or a positive number of seconds.

@@ -314,7 +314,11 @@ fn numerics(t: &Tbl) -> Result<Numerics, CaseError> {
     let integrator = t.choice_or(
         "integrator",
         Integrator::Symplectic,
-        &[("euler", Integrator::Euler), ("symplectic", Integrator::Symplectic)],
+        &[
+            ("euler", Integrator::Euler),
+            ("symplectic", Integrator::Symplectic),
+            ("verlet", Integrator::Verlet),
+        ],
         "integrator",
     )?;
     let time_step = match t.get("time_step") {
