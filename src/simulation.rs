@@ -401,7 +401,7 @@ impl<const D: usize> Simulation<D> {
         self.phases.add(Phase::Neighbours, t0);
         let (fmax, nu_max) = match self.params.integrator {
             Integrator::Euler => self.evaluate_momentum(),
-            Integrator::Symplectic => self.evaluate(),
+            Integrator::Symplectic | Integrator::Verlet => self.evaluate(),
         };
         let (t2, timed) = (Instant::now(), self.phases.total());
         let (dt, lim) = self.choose_dt(fmax, nu_max);
