@@ -25,6 +25,13 @@ const MIN_CHUNK: usize = 4096;
 struct SyncPtr(*mut u32);
 unsafe impl Send for SyncPtr {}
 unsafe impl Sync for SyncPtr {}
+impl SyncPtr {
+    /// Pointer to element `i` (a method, so closures capture the `Send` wrapper whole).
+    #[inline(always)]
+    fn at(self, i: usize) -> *mut u32 {
+        self.0.wrapping_add(i)
+    }
+}
 
 /// The cell list.
 #[derive(Clone, Debug)]
@@ -202,12 +209,11 @@ impl<const D: usize> CellGrid<D> {
         self.perm.resize(n, 0);
         let out = SyncPtr(self.perm.as_mut_ptr());
         self.counts.par_chunks_mut(nc).enumerate().for_each(|(c, offset)| {
-            let out = out;
             for i in (c * chunk).min(n)..((c + 1) * chunk).min(n) {
                 let k = keys[i] as usize;
                 // SAFETY: the offsets of the chunks and cells partition 0..n, so every slot
                 // is written exactly once, by one chunk.
-                unsafe { *out.0.add(offset[k] as usize) = i as u32 };
+                unsafe { *out.at(offset[k] as usize) = i as u32 };
                 offset[k] += 1;
             }
         });
