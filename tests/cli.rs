@@ -22,7 +22,10 @@ fn check(text: &str, name: &str) -> (i32, String) {
     let f = d.join("case.toml");
     std::fs::write(&f, text).unwrap();
     let out = Command::new(BIN).arg("check").arg(&f).output().unwrap();
-    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stderr).into_owned())
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
 }
 
 #[test]
@@ -31,23 +34,40 @@ fn bad_inputs_exit_2_with_the_key_named() {
     let cases: Vec<(&str, String, &str)> = vec![
         ("syntax", "[case\nname = \"x\"".to_string(), "invalid TOML"),
         ("unknown_key", ex.replace("dx = 0.01 ", "dxx = 0.01 "), "numerics.dxx"),
-        ("negative_dx", ex.replace("dx = 0.01 ", "dx = -0.01 "), "numerics.dx = -0.01"),
+        (
+            "negative_dx",
+            ex.replace("dx = 0.01 ", "dx = -0.01 "),
+            "numerics.dx = -0.01",
+        ),
         (
             "outside",
-            ex.replace("box = { min = [0.0, 0.0], max = [0.6, 1.2] }", "box = { min = [5.0, 0.0], max = [5.6, 1.2] }"),
+            ex.replace(
+                "box = { min = [0.0, 0.0], max = [0.6, 1.2] }",
+                "box = { min = [5.0, 0.0], max = [5.6, 1.2] }",
+            ),
             "fluid[0]",
         ),
         ("no_position", ex.replace("at = [1.6, 0.02]", ""), "probe[1].at"),
-        ("bad_kernel", ex.replace("kernel = \"quartic\"", "kernel = \"gauss\""), "cubic"),
+        (
+            "bad_kernel",
+            ex.replace("kernel = \"quartic\"", "kernel = \"gauss\""),
+            "cubic",
+        ),
     ];
     for (name, text, needle) in cases {
         let (code, err) = check(&text, name);
         assert_eq!(code, 2, "{name}: exit status {code}, stderr: {err}");
         assert!(err.contains(needle), "{name}: message does not name `{needle}`: {err}");
-        assert!(err.contains("case.toml"), "{name}: message does not name the file: {err}");
+        assert!(
+            err.contains("case.toml"),
+            "{name}: message does not name the file: {err}"
+        );
         assert!(!err.contains("panicked"), "{name}: panic: {err}");
     }
-    let out = Command::new(BIN).args(["check", "/definitely/not/here.toml"]).output().unwrap();
+    let out = Command::new(BIN)
+        .args(["check", "/definitely/not/here.toml"])
+        .output()
+        .unwrap();
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("/definitely/not/here.toml"));
 }
@@ -62,7 +82,14 @@ fn a_run_writes_every_output() {
         .replace("dx = 0.01 ", "dx = 0.05 ");
     std::fs::write(&f, text).unwrap();
     let out_dir = d.join("out");
-    let out = Command::new(BIN).arg("run").arg(&f).arg("--out").arg(&out_dir).args(["--threads", "2"]).output().unwrap();
+    let out = Command::new(BIN)
+        .arg("run")
+        .arg(&f)
+        .arg("--out")
+        .arg(&out_dir)
+        .args(["--threads", "2"])
+        .output()
+        .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let probes = std::fs::read_to_string(out_dir.join("probes.csv")).unwrap();
     assert_eq!(probes.lines().next().unwrap(), "t,front,p_wall,h_dam");
