@@ -67,6 +67,10 @@ pub struct Particles<const D: usize> {
     pub deps: Vec<Real>,
     /// Cell index of each particle at the last rebuild (see `neighbours`).
     pub cell: Vec<u32>,
+    /// Velocity at step n−1 (m/s), kept by the `verlet` integrator only (empty otherwise).
+    pub vel_prev: [Vec<Real>; D],
+    /// Density at step n−1 (kg/m³), kept by the `verlet` integrator only (empty otherwise).
+    pub rho_prev: Vec<Real>,
 }
 
 impl<const D: usize> Default for Particles<D> {
@@ -95,6 +99,8 @@ impl<const D: usize> Particles<D> {
             dk: Vec::new(),
             deps: Vec::new(),
             cell: Vec::new(),
+            vel_prev: std::array::from_fn(|_| Vec::new()),
+            rho_prev: Vec::new(),
         }
     }
 
@@ -142,21 +148,79 @@ impl<const D: usize> Particles<D> {
         std::array::from_fn(|d| self.vel[d][i])
     }
 
-    /// Reorders the persistent fields so that new index `i` holds old index `perm[i]`.
-    /// Derived fields are left as they are (they are recomputed before use), except `cell`,
-    /// which the caller sets.
+    /// Reorders the persistent fields and the cell keys so that new index `i` holds old index
+    /// `perm[i]`. Derived fields are left as they are (they are recomputed before use).
     pub fn permute(&mut self, perm: &[u32], scratch: &mut PermuteScratch) {
         debug_assert_eq!(perm.len(), self.len());
         for d in 0..D {
             gather(&mut self.pos[d], perm, &mut scratch.f);
             gather(&mut self.vel[d], perm, &mut scratch.r);
+            if !self.vel_prev[d].is_empty() {
+                gather(&mut self.vel_prev[d], perm, &mut scratch.r);
+            }
+        }
+        if !self.rho_prev.is_empty() {
+            gather(&mut self.rho_prev, perm, &mut scratch.r);
         }
         gather(&mut self.rho, perm, &mut scratch.r);
         gather(&mut self.mass, perm, &mut scratch.r);
         gather(&mut self.k, perm, &mut scratch.r);
         gather(&mut self.eps, perm, &mut scratch.r);
         gather(&mut self.id, perm, &mut scratch.u);
+        gather(&mut self.cell, perm, &mut scratch.u);
         gather(&mut self.kind, perm, &mut scratch.kind);
+    }
+
+    /// Releases the spare capacity of every array (after setup: `push` grows them by
+    /// doubling, and the time loop never grows them again).
+    pub fn shrink_to_fit(&mut self) {
+        for d in 0..D {
+            self.pos[d].shrink_to_fit();
+            self.vel[d].shrink_to_fit();
+            self.acc[d].shrink_to_fit();
+        }
+        for v in [
+            &mut self.rho,
+            &mut self.mass,
+            &mut self.k,
+            &mut self.eps,
+            &mut self.p,
+            &mut self.drho,
+            &mut self.nu_t,
+            &mut self.strain,
+            &mut self.dk,
+            &mut self.deps,
+        ] {
+            v.shrink_to_fit();
+        }
+        self.kind.shrink_to_fit();
+        self.id.shrink_to_fit();
+        self.cell.shrink_to_fit();
+    }
+
+    /// Bytes of heap memory held by the particle arrays (from the `Vec` capacities).
+    pub fn heap_bytes(&self) -> usize {
+        fn b<T>(v: &Vec<T>) -> usize {
+            v.capacity() * std::mem::size_of::<T>()
+        }
+        let mut n = 0;
+        for d in 0..D {
+            n += b(&self.pos[d]) + b(&self.vel[d]) + b(&self.acc[d]) + b(&self.vel_prev[d]);
+        }
+        n + b(&self.rho)
+            + b(&self.mass)
+            + b(&self.kind)
+            + b(&self.id)
+            + b(&self.k)
+            + b(&self.eps)
+            + b(&self.p)
+            + b(&self.drho)
+            + b(&self.nu_t)
+            + b(&self.strain)
+            + b(&self.dk)
+            + b(&self.deps)
+            + b(&self.cell)
+            + b(&self.rho_prev)
     }
 
     /// Number of particles of each kind: (fluid, edge, dummy).
@@ -188,7 +252,9 @@ impl<const D: usize> Particles<D> {
             filt(&mut self.pos[d], keep);
             filt(&mut self.vel[d], keep);
             filt(&mut self.acc[d], keep);
+            filt(&mut self.vel_prev[d], keep);
         }
+        filt(&mut self.rho_prev, keep);
         filt(&mut self.rho, keep);
         filt(&mut self.mass, keep);
         filt(&mut self.kind, keep);
@@ -212,6 +278,16 @@ pub struct PermuteScratch {
     r: Vec<Real>,
     u: Vec<u32>,
     kind: Vec<Kind>,
+}
+
+impl PermuteScratch {
+    /// Bytes of heap memory held by the buffers.
+    pub fn heap_bytes(&self) -> usize {
+        self.f.capacity() * 8
+            + self.r.capacity() * std::mem::size_of::<Real>()
+            + self.u.capacity() * 4
+            + self.kind.capacity()
+    }
 }
 
 fn gather<T: Copy + Send + Sync>(v: &mut Vec<T>, perm: &[u32], scratch: &mut Vec<T>) {
@@ -245,6 +321,13 @@ impl<const D: usize> WallTable<D> {
     /// True if there are no wall particles.
     pub fn is_empty(&self) -> bool {
         self.anchor.is_empty()
+    }
+    /// Bytes of heap memory held by the table.
+    pub fn heap_bytes(&self) -> usize {
+        self.anchor.capacity() * std::mem::size_of::<[f64; D]>()
+            + self.normal.capacity() * std::mem::size_of::<[f64; D]>()
+            + self.wall.capacity() * 2
+            + self.depth.capacity() * 8
     }
 }
 

@@ -16,6 +16,7 @@
 use crate::kernel::{Kernel, SphKernel};
 use crate::neighbours::CellGrid;
 use crate::particles::{Kind, Particles, Real, WallTable};
+use crate::phases::{Phase, PhaseTimes};
 use crate::physics::continuity::continuity_term;
 use crate::physics::equation_of_state::{equation_of_state, Tait};
 use crate::physics::momentum::{momentum_coefficient, pressure_over_rho2, viscous_pi};
@@ -23,6 +24,7 @@ use crate::physics::motion::WallMotion;
 use crate::physics::time_step::{Limiter, StepLimits};
 use crate::with_kernel;
 use rayon::prelude::*;
+use std::time::Instant;
 
 pub use crate::case::schema::{Integrator, KernelKind, TimeStep, TurbulenceModel};
 
@@ -85,6 +87,10 @@ pub enum SimError {
     },
 }
 
+/// The `verlet` integrator takes an Euler step every this many steps (DualSPHysics'
+/// `VerletSteps`, default 40), which binds its two interleaved leapfrog sequences.
+pub const VERLET_EULER_EVERY: u64 = 40;
+
 /// Statistics of the last step.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct StepInfo {
@@ -137,7 +143,13 @@ pub struct Simulation<const D: usize> {
     pub last: StepInfo,
     /// Number of wall particles (ids `0..n_wall`).
     pub n_wall: usize,
+    /// Wall-clock seconds per phase of the step since the start (or the last reset).
+    pub phases: PhaseTimes,
     backup: Backup<D>,
+    /// Displacement and velocity of each `[[wall]]` at the current time (reused buffer).
+    wall_kinematics: Vec<(f64, f64)>,
+    /// Steps taken by the `verlet` integrator since its last Euler step.
+    verlet_count: u64,
 }
 
 /// Raw pointer for disjoint parallel writes: every index is written by exactly one task.
@@ -160,6 +172,8 @@ impl Out {
 impl<const D: usize> Simulation<D> {
     /// Assembles a simulation from its particles (walls first: ids `0..n_wall`).
     pub fn new(params: Params<D>, particles: Particles<D>, walls: WallTable<D>, motions: Vec<WallMotion>) -> Self {
+        let mut particles = particles;
+        particles.shrink_to_fit();
         let reach = params.support() * 1.1;
         let grid = CellGrid::new(reach, params.periodic);
         let n_wall = walls.len();
@@ -173,7 +187,10 @@ impl<const D: usize> Simulation<D> {
             step: 0,
             last: StepInfo::default(),
             n_wall,
+            phases: PhaseTimes::default(),
             backup: Backup::default(),
+            wall_kinematics: Vec::new(),
+            verlet_count: 0,
         };
         s.set_turbulence_fields();
         s
@@ -189,11 +206,9 @@ impl<const D: usize> Simulation<D> {
         if self.motions.iter().all(|m| matches!(m, WallMotion::Fixed)) {
             return;
         }
-        let disp: Vec<(f64, f64)> = self
-            .motions
-            .iter()
-            .map(|m| (m.displacement(t), m.velocity(t)))
-            .collect();
+        let mut disp = std::mem::take(&mut self.wall_kinematics);
+        disp.clear();
+        disp.extend(self.motions.iter().map(|m| (m.displacement(t), m.velocity(t))));
         let p = &mut self.particles;
         let walls = &self.walls;
         let n = p.len();
@@ -214,6 +229,7 @@ impl<const D: usize> Simulation<D> {
                 p.vel[d][i] = 0.0;
             }
         }
+        self.wall_kinematics = disp;
     }
 
     /// Rebuilds the cell list and sorts the particles by cell.
@@ -234,21 +250,36 @@ impl<const D: usize> Simulation<D> {
     /// dρ/dt and du/dt for every particle. Returns the largest |f| of fluid particles and the
     /// largest diffusivity (for the time step).
     pub fn evaluate(&mut self) -> (f64, f64) {
+        let t0 = Instant::now();
         equation_of_state(&self.params.eos, &self.particles.rho, &mut self.particles.p);
+        let t1 = self.phases.add(Phase::Interactions, t0);
         self.turbulence();
-        with_kernel!(self.params.kernel, K => self.interactions::<K, true, true>())
+        let t2 = self.phases.add(Phase::Turbulence, t1);
+        let r = with_kernel!(self.params.kernel, K => self.interactions::<K, true, true>());
+        self.phases.add(Phase::Interactions, t2);
+        self.phases.evaluations += 1;
+        r
     }
 
     /// Only the momentum part of the evaluation (pressure, eddy viscosity, du/dt).
     fn evaluate_momentum(&mut self) -> (f64, f64) {
+        let t0 = Instant::now();
         equation_of_state(&self.params.eos, &self.particles.rho, &mut self.particles.p);
+        let t1 = self.phases.add(Phase::Interactions, t0);
         self.turbulence();
-        with_kernel!(self.params.kernel, K => self.interactions::<K, true, false>())
+        let t2 = self.phases.add(Phase::Turbulence, t1);
+        let r = with_kernel!(self.params.kernel, K => self.interactions::<K, true, false>());
+        self.phases.add(Phase::Interactions, t2);
+        self.phases.evaluations += 1;
+        r
     }
 
     /// Only the continuity part of the evaluation (dρ/dt) at the current velocities.
     fn evaluate_continuity(&mut self) {
+        let t0 = Instant::now();
         with_kernel!(self.params.kernel, K => self.interactions::<K, false, true>());
+        self.phases.add(Phase::Interactions, t0);
+        self.phases.evaluations += 1;
     }
 
     /// Step 4: the closure's eddy viscosity. Only the algebraic closures exist so far.
@@ -364,12 +395,15 @@ impl<const D: usize> Simulation<D> {
 
     /// Advances the simulation by one time step.
     pub fn advance(&mut self) -> Result<StepInfo, SimError> {
+        let t0 = Instant::now();
         self.move_walls(self.time);
         self.rebuild_neighbours();
+        self.phases.add(Phase::Neighbours, t0);
         let (fmax, nu_max) = match self.params.integrator {
             Integrator::Euler => self.evaluate_momentum(),
-            Integrator::Symplectic => self.evaluate(),
+            Integrator::Symplectic | Integrator::Verlet => self.evaluate(),
         };
+        let (t2, timed) = (Instant::now(), self.phases.total());
         let (dt, lim) = self.choose_dt(fmax, nu_max);
         if !(dt.is_finite() && dt >= self.params.min_time_step) {
             return Err(self.unstable(format!(
@@ -380,12 +414,17 @@ impl<const D: usize> Simulation<D> {
         match self.params.integrator {
             Integrator::Euler => self.euler(dt),
             Integrator::Symplectic => self.symplectic(dt),
+            Integrator::Verlet => self.verlet(dt),
         }
         self.time += dt;
         self.step += 1;
         self.move_walls(self.time);
         self.wrap_periodic();
-        let info = self.watch(dt, lim)?;
+        let info = self.watch(dt, lim);
+        // Integration: everything since the evaluation, less the evaluations nested in it.
+        let nested = self.phases.total() - timed;
+        self.phases.seconds[Phase::Integration as usize] += (t2.elapsed().as_secs_f64() - nested).max(0.0);
+        let info = info?;
         self.last = info;
         Ok(info)
     }
@@ -430,6 +469,54 @@ impl<const D: usize> Simulation<D> {
             .par_iter_mut()
             .zip(p.drho.par_iter())
             .for_each(|(r, &dr)| *r += dtr * dr);
+    }
+
+    /// DualSPHysics' Verlet scheme, one evaluation per step (Monaghan 1994 form):
+    /// `u^{n+1} = u^{n−1} + 2δt f^n`, `x^{n+1} = x^n + δt u^n + ½δt² f^n`,
+    /// `ρ^{n+1} = ρ^{n−1} + 2δt (dρ/dt)^n`; at the first step and every
+    /// [`VERLET_EULER_EVERY`] steps an Euler step `u^{n+1} = u^n + δt f^n`,
+    /// `ρ^{n+1} = ρ^n + δt (dρ/dt)^n` (same position update) instead. Walls keep their
+    /// prescribed kinematics; their density follows the same scheme.
+    fn verlet(&mut self, dt: f64) {
+        let p = &mut self.particles;
+        let n = p.len();
+        let euler = self.verlet_count == 0 || p.rho_prev.len() != n;
+        if p.rho_prev.len() != n {
+            p.rho_prev.clone_from(&p.rho);
+            for d in 0..D {
+                p.vel_prev[d].clone_from(&p.vel[d]);
+            }
+        }
+        self.verlet_count = (self.verlet_count + 1) % VERLET_EULER_EVERY;
+        // Euler: advance from level n by δt; Verlet: from level n−1 by 2δt.
+        let step = (if euler { dt } else { 2.0 * dt }) as Real;
+        let half_dt2 = 0.5 * dt * dt;
+        let kind = &p.kind;
+        for d in 0..D {
+            let (pos, vel, prev, acc) = (&mut p.pos[d], &mut p.vel[d], &mut p.vel_prev[d], &p.acc[d]);
+            pos.par_iter_mut()
+                .zip(vel.par_iter_mut())
+                .zip(prev.par_iter_mut())
+                .enumerate()
+                .for_each(|(i, ((x, u), um))| {
+                    let un = *u;
+                    if kind[i] == Kind::Fluid {
+                        let base = if euler { un } else { *um };
+                        *x += dt * un as f64 + half_dt2 * acc[i] as f64;
+                        *u = base + step * acc[i];
+                    }
+                    *um = un;
+                });
+        }
+        p.rho
+            .par_iter_mut()
+            .zip(p.rho_prev.par_iter_mut())
+            .zip(p.drho.par_iter())
+            .for_each(|((r, rm), &dr)| {
+                let rn = *r;
+                *r = if euler { rn } else { *rm } + step * dr;
+                *rm = rn;
+            });
     }
 
     /// Symplectic predictor–corrector (second order; Monaghan 2005, as in DualSPHysics):
@@ -562,6 +649,19 @@ impl<const D: usize> Simulation<D> {
         }
     }
 
+    /// Bytes of heap memory held by the solver state (particle arrays, integrator backup,
+    /// cell list and reorder scratch), from the `Vec` capacities.
+    pub fn heap_bytes(&self) -> usize {
+        let b = &self.backup;
+        let backup = b.pos.iter().map(|v| v.capacity() * 8).sum::<usize>()
+            + b.vel
+                .iter()
+                .map(|v| v.capacity() * std::mem::size_of::<Real>())
+                .sum::<usize>()
+            + b.rho.capacity() * std::mem::size_of::<Real>();
+        self.particles.heap_bytes() + backup + self.grid.heap_bytes() + self.walls.heap_bytes()
+    }
+
     /// Total momentum Σ m u of fluid particles (kg m/s per unit width), summed in index order.
     pub fn momentum(&self) -> [f64; D] {
         let p = &self.particles;
@@ -592,5 +692,59 @@ impl<const D: usize> Simulation<D> {
             .filter(|&i| p.kind[i] == Kind::Fluid)
             .map(|i| (p.mass[i] / p.rho[i]) as f64)
             .sum()
+    }
+}
+
+#[cfg(test)]
+mod verlet_tests {
+    use super::*;
+    use crate::physics::time_step::StepLimits;
+
+    /// With constant rates f and dρ/dt the Verlet scheme (its Euler start, leapfrog steps and
+    /// the periodic Euler steps) is exact: x = ½ f t², u = f t, ρ = ρ0 + (dρ/dt) t.
+    #[test]
+    fn verlet_is_exact_for_constant_rates() {
+        let params = Params::<2> {
+            dx: 0.01,
+            h: 0.013,
+            kernel: KernelKind::Wendland2,
+            eos: Tait::new(1000.0, 20.0, 7.0),
+            gravity: [0.0, 0.0],
+            viscosity: 0.0,
+            eddy_viscosity: 0.0,
+            turbulence: TurbulenceModel::None,
+            integrator: Integrator::Verlet,
+            time_step: TimeStep::Fixed(1e-3),
+            limits: StepLimits {
+                cfl: 0.2,
+                force: 0.25,
+                viscous: 0.125,
+            },
+            min_time_step: 1e-12,
+            periodic: [None, None],
+        };
+        let mut p = Particles::<2>::new();
+        p.push([0.0, 0.0], [0.0, 0.0], 1000.0, 0.1, Kind::Fluid, 0);
+        let mut s = Simulation::new(params, p, WallTable::default(), Vec::new());
+        let (f, c, dt) = ([1.5 as Real, -9.81 as Real], 3.0 as Real, 1e-3);
+        let steps = 2 * VERLET_EULER_EVERY + 7;
+        for _ in 0..steps {
+            s.particles.acc[0][0] = f[0];
+            s.particles.acc[1][0] = f[1];
+            s.particles.drho[0] = c;
+            s.verlet(dt);
+        }
+        let t = steps as f64 * dt;
+        let p = &s.particles;
+        for d in 0..2 {
+            let x = 0.5 * f[d] as f64 * t * t;
+            assert!((p.pos[d][0] - x).abs() < 1e-12, "x[{d}] {} vs {x}", p.pos[d][0]);
+            let u = f[d] as f64 * t;
+            assert!((p.vel[d][0] as f64 - u).abs() < 1e-10, "u[{d}] {} vs {u}", p.vel[d][0]);
+        }
+        let rho = 1000.0 + c as f64 * t;
+        assert!((p.rho[0] as f64 - rho).abs() < 1e-9, "rho {} vs {rho}", p.rho[0]);
+        // The state at n−1 is kept for the next leapfrog step.
+        assert!((p.rho_prev[0] as f64 - (rho - c as f64 * dt)).abs() < 1e-9);
     }
 }
