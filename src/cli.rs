@@ -232,10 +232,10 @@ pub fn check_report(
     let p = &sim.params;
     let gmag = (p.gravity[0].powi(2) + p.gravity[1].powi(2)).sqrt();
     let nu = p.viscosity
-        + if matches!(p.turbulence, case::schema::TurbulenceModel::None) {
-            0.0
+        + if matches!(p.turbulence.model, case::schema::TurbulenceModel::Constant) {
+            p.turbulence.eddy_viscosity
         } else {
-            p.eddy_viscosity
+            0.0
         };
     let (dt, lim) = match p.time_step {
         case::schema::TimeStep::Fixed(dt) => (dt, "fixed".to_string()),

@@ -189,6 +189,13 @@ pub fn write_frame(sim: &Simulation<2>, path: &Path) -> std::io::Result<()> {
         f64s(&p.eps),
         f64s(&p.strain),
     );
+    // Friction velocity u* of the wall functions (wall particles; 0 for fluid and without them).
+    let u_star: Vec<f64> = (0..n)
+        .map(|i| match p.kind[i] {
+            Kind::Fluid => 0.0,
+            _ => sim.turb.u_star.get(p.id[i] as usize).map_or(0.0, |&u| u as f64),
+        })
+        .collect();
     use io::vtk::{Field, FieldValues};
     let fields = [
         Field {
@@ -237,6 +244,13 @@ pub fn write_frame(sim: &Simulation<2>, path: &Path) -> std::io::Result<()> {
             name: "strain_rate",
             values: FieldValues::F64 {
                 data: &s,
+                components: 1,
+            },
+        },
+        Field {
+            name: "u_star",
+            values: FieldValues::F64 {
+                data: &u_star,
                 components: 1,
             },
         },
@@ -423,7 +437,6 @@ pub fn run_simulation(
     if let Some(e) = failure {
         return Err(RunError::Unstable(e, Box::new(summary)));
     }
-    let _ = Kind::Fluid;
     Ok(summary)
 }
 

@@ -8,8 +8,11 @@ use crate::case::schema::{Case, FluidSide, Motion, Shape, TurbulenceModel};
 use crate::geometry::{self, WallLine, P2};
 use crate::particles::{Kind, Particles, Real, WallTable};
 use crate::physics::equation_of_state::Tait;
+use crate::physics::log_law::LogLaw;
 use crate::physics::motion::{SinePiston, SolitaryPiston, TableMotion, WallMotion};
 use crate::physics::time_step::StepLimits;
+use crate::physics::turbulence::TurbulenceParams;
+use crate::physics::wall_functions::WallFunctionParams;
 use crate::simulation::{Params, Simulation};
 
 /// A problem with the case's geometry or derived parameters.
@@ -280,8 +283,7 @@ pub fn build(case: &Case) -> Result<(Simulation<2>, SetupReport), SetupError> {
         eos,
         gravity: g,
         viscosity: case.physics.viscosity,
-        eddy_viscosity: case.turbulence.eddy_viscosity,
-        turbulence: case.turbulence.model,
+        turbulence: turbulence_params(case)?,
         integrator: case.numerics.integrator,
         time_step: case.numerics.time_step,
         limits: StepLimits {
@@ -304,10 +306,53 @@ pub fn build(case: &Case) -> Result<(Simulation<2>, SetupReport), SetupError> {
             ));
         }
     }
-    let _ = TurbulenceModel::None;
     let mut sim = Simulation::new(params, particles, walls, motions);
+    if case.turbulence.model != TurbulenceModel::None {
+        let (k0, e0) = (
+            case.turbulence.initial_k as Real,
+            case.turbulence.initial_epsilon as Real,
+        );
+        sim.particles.k.iter_mut().for_each(|k| *k = k0);
+        sim.particles.eps.iter_mut().for_each(|e| *e = e0);
+    }
     sim.move_walls(0.0);
     Ok((sim, report))
+}
+
+/// The resolved turbulence closure and wall functions of a case.
+fn turbulence_params(case: &Case) -> Result<TurbulenceParams, SetupError> {
+    let dx = case.numerics.dx;
+    let wf = &case.wall_functions;
+    let wall_functions = if wf.enabled {
+        let distance = wf.distance_or_default(dx);
+        if distance <= 0.5 * dx {
+            return Err(err(
+                "wall_functions.distance",
+                format!(
+                    "Δ = {distance} m puts the sampling point M behind the wall line, which lies dx/2 = {} m in \
+                     front of the edge particles: give a distance above dx/2 (the default is 2 dx = {} m)",
+                    0.5 * dx,
+                    2.0 * dx
+                ),
+            ));
+        }
+        Some(WallFunctionParams {
+            distance,
+            edge_offset: wf.edge_offset_or_default(dx),
+            edge_depth: 0.5 * dx,
+            law: LogLaw {
+                kappa: case.turbulence.kappa,
+                b_smooth: wf.b_smooth,
+                d_rough: wf.d_rough,
+            },
+            roughness: case.walls.iter().map(|w| w.roughness).collect(),
+            viscosity: case.physics.viscosity,
+            c_mu: case.turbulence.c_mu,
+        })
+    } else {
+        None
+    };
+    Ok(TurbulenceParams::from_case(&case.turbulence, wall_functions))
 }
 
 /// Largest speed (m/s) a wall motion reaches before `end` (s), sampled finely.

@@ -3,8 +3,8 @@
 //! 1. wall motion (prescribed positions and velocities of moving walls),
 //! 2. neighbour search (rebuild the cell list, particles sorted by cell),
 //! 3. `equation_of_state` (eq. 24),
-//! 4. `turbulence` (strain rate eq. 26 and the eddy viscosity of the chosen closure),
-//! 5. `wall_functions` (section 6; edge velocities and Dirichlet k),
+//! 4. `wall_functions` (section 6; wall particles' slip velocity, Dirichlet k and ε),
+//! 5. `turbulence` (strain rate eq. 26 and the eddy viscosity of the chosen closure),
 //! 6. one fused neighbour pass for `continuity` (eq. 20), `momentum` (eq. 21–23) and the
 //!    transport of k (eq. 28),
 //! 7. `time_step` (eq. 32–35), then the integrator (Euler or symplectic).
@@ -21,6 +21,7 @@ use crate::physics::equation_of_state::{equation_of_state, Tait};
 use crate::physics::momentum::{momentum_coefficient, pressure_over_rho2, viscous_pi};
 use crate::physics::motion::WallMotion;
 use crate::physics::time_step::{Limiter, StepLimits};
+use crate::physics::turbulence::{self, TurbulenceParams, TurbulenceState};
 use crate::with_kernel;
 use rayon::prelude::*;
 
@@ -41,10 +42,8 @@ pub struct Params<const D: usize> {
     pub gravity: [f64; D],
     /// Molecular kinematic viscosity ν (m²/s).
     pub viscosity: f64,
-    /// Constant eddy viscosity ν_T (m²/s) of the `constant` closure.
-    pub eddy_viscosity: f64,
-    /// Turbulence closure.
-    pub turbulence: TurbulenceModel,
+    /// Turbulence closure and wall functions.
+    pub turbulence: TurbulenceParams,
     /// Integrator.
     pub integrator: Integrator,
     /// Fixed or adaptive step.
@@ -104,6 +103,8 @@ struct Backup<const D: usize> {
     pos: [Vec<f64>; D],
     vel: [Vec<Real>; D],
     rho: Vec<Real>,
+    k: Vec<Real>,
+    eps: Vec<Real>,
 }
 
 impl<const D: usize> Default for Backup<D> {
@@ -112,6 +113,8 @@ impl<const D: usize> Default for Backup<D> {
             pos: std::array::from_fn(|_| Vec::new()),
             vel: std::array::from_fn(|_| Vec::new()),
             rho: Vec::new(),
+            k: Vec::new(),
+            eps: Vec::new(),
         }
     }
 }
@@ -137,6 +140,10 @@ pub struct Simulation<const D: usize> {
     pub last: StepInfo,
     /// Number of wall particles (ids `0..n_wall`).
     pub n_wall: usize,
+    /// Turbulence scratch and per-particle data (mixing length, wall distance, u*).
+    pub turb: TurbulenceState<D>,
+    /// Time (s) of the last wall placement, the wall velocity the wall functions use.
+    pub wall_time: f64,
     backup: Backup<D>,
 }
 
@@ -173,9 +180,11 @@ impl<const D: usize> Simulation<D> {
             step: 0,
             last: StepInfo::default(),
             n_wall,
+            turb: TurbulenceState::default(),
+            wall_time: 0.0,
             backup: Backup::default(),
         };
-        s.set_turbulence_fields();
+        s.turbulence_closure();
         s
     }
 
@@ -186,6 +195,7 @@ impl<const D: usize> Simulation<D> {
 
     /// Places every moving wall particle at its prescribed position and velocity at time `t`.
     pub fn move_walls(&mut self, t: f64) {
+        self.wall_time = t;
         if self.motions.iter().all(|m| matches!(m, WallMotion::Fixed)) {
             return;
         }
@@ -221,20 +231,12 @@ impl<const D: usize> Simulation<D> {
         self.grid.rebuild(&mut self.particles);
     }
 
-    /// Sets ν_T per particle for the algebraic closures (`none`, `constant`).
-    fn set_turbulence_fields(&mut self) {
-        let nu = match self.params.turbulence {
-            TurbulenceModel::None => 0.0,
-            _ => self.params.eddy_viscosity,
-        };
-        self.particles.nu_t.iter_mut().for_each(|v| *v = nu as Real);
-    }
-
     /// Evaluates the right-hand sides at the current state: pressure, eddy viscosity,
-    /// dρ/dt and du/dt for every particle. Returns the largest |f| of fluid particles and the
-    /// largest diffusivity (for the time step).
+    /// dρ/dt, du/dt, dk/dt and dε/dt for every particle. Returns the largest |f| of fluid
+    /// particles and the largest ν_T (for the time step).
     pub fn evaluate(&mut self) -> (f64, f64) {
         equation_of_state(&self.params.eos, &self.particles.rho, &mut self.particles.p);
+        self.apply_wall_functions();
         self.turbulence();
         with_kernel!(self.params.kernel, K => self.interactions::<K, true, true>())
     }
@@ -242,6 +244,7 @@ impl<const D: usize> Simulation<D> {
     /// Only the momentum part of the evaluation (pressure, eddy viscosity, du/dt).
     fn evaluate_momentum(&mut self) -> (f64, f64) {
         equation_of_state(&self.params.eos, &self.particles.rho, &mut self.particles.p);
+        self.apply_wall_functions();
         self.turbulence();
         with_kernel!(self.params.kernel, K => self.interactions::<K, true, false>())
     }
@@ -251,13 +254,13 @@ impl<const D: usize> Simulation<D> {
         with_kernel!(self.params.kernel, K => self.interactions::<K, false, true>());
     }
 
-    /// Step 4: the closure's eddy viscosity. Only the algebraic closures exist so far.
+    /// Step 5: strain rate (eq. 26) and the closure's eddy viscosity (`physics::turbulence`).
     fn turbulence(&mut self) {
-        self.set_turbulence_fields();
+        self.turbulence_closure();
     }
 
     /// Step 6: the fused neighbour pass: `continuity` (eq. 20) when `CONTINUITY`, `momentum`
-    /// (eq. 21–23) when `MOMENTUM`. Returns the largest |du/dt| of fluid particles and the
+    /// (eq. 21–23) and the transport of k and ε (eq. 28) when `MOMENTUM`. Returns the largest |du/dt| of fluid particles and the
     /// largest diffusivity.
     fn interactions<K: SphKernel, const MOMENTUM: bool, const CONTINUITY: bool>(&mut self) -> (f64, f64) {
         let kern = Kernel::<K>::new(self.params.h, D);
@@ -270,10 +273,21 @@ impl<const D: usize> Simulation<D> {
         let grid = &self.grid;
         let (pos, vel, rho, pres, mass, kind, nu_t, cell) =
             (&p.pos, &p.vel, &p.rho, &p.p, &p.mass, &p.kind, &p.nu_t, &p.cell);
+        let tp = &self.params.turbulence;
+        let transport = tp.transports_k();
+        let (dk_out, deps_out) = (Out::new(&mut p.dk), Out::new(&mut p.deps));
         let drho_out = Out::new(&mut p.drho);
         let acc_out: [Out; D] = {
             let mut it = p.acc.iter_mut();
             std::array::from_fn(|_| Out::new(it.next().unwrap()))
+        };
+        let tv = turbulence::TransportView {
+            k: &p.k,
+            eps: &p.eps,
+            nu_t: &p.nu_t,
+            mass: &p.mass,
+            rho: &p.rho,
+            kind: &p.kind,
         };
         let support2 = kern.support2;
         let fmax = (0..n)
@@ -288,6 +302,7 @@ impl<const D: usize> Simulation<D> {
                 let nu_a = nu_t[a] + nu_mol;
                 let mut drho: Real = 0.0;
                 let mut acc = [0.0 as Real; D];
+                let mut dke: (Real, Real) = (0.0, 0.0);
                 grid.for_each_neighbour(pos, xa, cell[a] as usize, support2, |b, r, r2| {
                     if b == a {
                         return;
@@ -314,6 +329,10 @@ impl<const D: usize> Simulation<D> {
                         for d in 0..D {
                             acc[d] -= c * r[d] as Real;
                         }
+                        // transport of k and ε (eq. 28)
+                        if transport {
+                            turbulence::k_eps_transport(tp, &tv, a, b, r2, fw, eta2, &mut dke);
+                        }
                     }
                 });
                 let mut f2 = 0.0;
@@ -331,6 +350,8 @@ impl<const D: usize> Simulation<D> {
                         drho_out.set(a, drho);
                     }
                     if MOMENTUM {
+                        dk_out.set(a, dke.0);
+                        deps_out.set(a, dke.1);
                         for d in 0..D {
                             acc_out[d].set(a, acc[d]);
                         }
@@ -340,15 +361,22 @@ impl<const D: usize> Simulation<D> {
             })
             .reduce(|| 0.0, f64::max)
             .sqrt();
-        let nu_max = p.nu_t.par_iter().map(|&v| v as f64).reduce(|| 0.0, f64::max) + self.params.viscosity;
-        (fmax, nu_max)
+        let nu_t_max = p.nu_t.par_iter().map(|&v| v as f64).reduce(|| 0.0, f64::max);
+        (fmax, nu_t_max)
     }
 
-    /// The time step for the current right-hand sides.
-    fn choose_dt(&self, fmax: f64, nu_max: f64) -> (f64, Limiter) {
-        match self.params.time_step {
+    /// The time step for the current right-hand sides (`nu_t_max`: the largest ν_T).
+    fn choose_dt(&self, fmax: f64, nu_t_max: f64) -> (f64, Limiter) {
+        let p = &self.params;
+        match p.time_step {
             TimeStep::Fixed(dt) => (dt, Limiter::Fixed),
-            TimeStep::Adaptive => self.params.limits.step(self.params.h, self.params.eos.c0, fmax, nu_max),
+            TimeStep::Adaptive => p.limits.step_with_diffusion(
+                p.h,
+                p.eos.c0,
+                fmax,
+                nu_t_max + p.viscosity,
+                p.turbulence.diffusivity_max(nu_t_max),
+            ),
         }
     }
 
@@ -430,6 +458,7 @@ impl<const D: usize> Simulation<D> {
             .par_iter_mut()
             .zip(p.drho.par_iter())
             .for_each(|(r, &dr)| *r += dtr * dr);
+        turbulence::integrate_k_eps(&self.params.turbulence, p, None, dt);
     }
 
     /// Symplectic predictor–corrector (second order; Monaghan 2005, as in DualSPHysics):
@@ -447,6 +476,10 @@ impl<const D: usize> Simulation<D> {
                 b.vel[d].clone_from(&p.vel[d]);
             }
             b.rho.clone_from(&p.rho);
+            if self.params.turbulence.transports_k() {
+                b.k.clone_from(&p.k);
+                b.eps.clone_from(&p.eps);
+            }
         }
         // Predictor: state n+½.
         {
@@ -469,6 +502,7 @@ impl<const D: usize> Simulation<D> {
                 .par_iter_mut()
                 .zip(p.drho.par_iter())
                 .for_each(|(r, &dr)| *r += h * dr);
+            turbulence::integrate_k_eps(&self.params.turbulence, p, None, half);
         }
         self.move_walls(self.time + half);
         self.wrap_periodic();
@@ -501,6 +535,7 @@ impl<const D: usize> Simulation<D> {
                 let eps = -dr * dtr / *r;
                 *r = rho0[i] * (2.0 - eps) / (2.0 + eps);
             });
+        turbulence::integrate_k_eps(&self.params.turbulence, p, Some((&b.k, &b.eps)), dt);
     }
 
     /// The per-step instability watch: non-finite values and particles outrunning the cell

@@ -1,9 +1,10 @@
 //! Equation tests: each fails if a sign, a factor or an index of eq. 20–24 is wrong.
 
-use plunge::case::schema::{Integrator, KernelKind, TimeStep, TurbulenceModel};
+use plunge::case::schema::{Integrator, KernelKind, TimeStep};
 use plunge::particles::{Kind, Particles, WallTable};
 use plunge::physics::equation_of_state::Tait;
 use plunge::physics::time_step::StepLimits;
+use plunge::physics::turbulence::TurbulenceParams;
 use plunge::simulation::{Params, Simulation};
 
 fn params(kernel: KernelKind, nu: f64, gravity: [f64; 2]) -> Params<2> {
@@ -15,8 +16,7 @@ fn params(kernel: KernelKind, nu: f64, gravity: [f64; 2]) -> Params<2> {
         eos: Tait::new(1000.0, 20.0, 7.0),
         gravity,
         viscosity: nu,
-        eddy_viscosity: 0.0,
-        turbulence: TurbulenceModel::None,
+        turbulence: TurbulenceParams::none(),
         integrator: Integrator::Euler,
         time_step: TimeStep::Adaptive,
         limits: StepLimits {

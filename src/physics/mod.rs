@@ -10,3 +10,5 @@ pub mod log_law;
 pub mod momentum;
 pub mod motion;
 pub mod time_step;
+pub mod turbulence;
+pub mod wall_functions;

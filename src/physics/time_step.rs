@@ -29,6 +29,8 @@ pub enum Limiter {
     Forces,
     /// eq. 35
     Viscous,
+    /// eq. 35 with the diffusivity of k or ε (`ν_T/σ_k`, `ν_T/σ_ε`)
+    Diffusion,
     /// fixed by the case
     Fixed,
 }
@@ -55,6 +57,20 @@ impl StepLimits {
         }
         (dt, lim)
     }
+
+    /// [`StepLimits::step`] with a further diffusion bound `C_ν h² / diff_max` for the k and ε
+    /// equations (`diff_max`: their largest diffusivity, m²/s; 0 for none).
+    pub fn step_with_diffusion(&self, h: f64, c0: f64, f_max: f64, nu_max: f64, diff_max: f64) -> (f64, Limiter) {
+        let (mut dt, mut lim) = self.step(h, c0, f_max, nu_max);
+        if diff_max > 0.0 {
+            let t = self.viscous * h * h / diff_max;
+            if t < dt {
+                dt = t;
+                lim = Limiter::Diffusion;
+            }
+        }
+        (dt, lim)
+    }
 }
 
 #[cfg(test)]
@@ -76,5 +92,11 @@ mod tests {
         let (dt, lim) = l.step(0.013, 35.0, 0.0, 1.0);
         assert_eq!(lim, Limiter::Viscous);
         assert!((dt - 0.125 * 0.013 * 0.013).abs() < 1e-15);
+        // k diffusion with σ_k < 1 is more restrictive than the momentum viscosity.
+        let (dt, lim) = l.step_with_diffusion(0.013, 35.0, 0.0, 1.0, 1.0 / 0.7);
+        assert_eq!(lim, Limiter::Diffusion);
+        assert!((dt - 0.125 * 0.013 * 0.013 * 0.7).abs() < 1e-15);
+        let (_, lim) = l.step_with_diffusion(0.013, 35.0, 0.0, 1.0, 0.5);
+        assert_eq!(lim, Limiter::Viscous);
     }
 }

@@ -1,0 +1,849 @@
+//! Eddy-viscosity turbulence closures (model.md section 3, eq. 25–31, and the k-ε extension).
+//!
+//! ```text
+//! (∂u_i/∂x_j)_a = −(1/ρ_a) Σ_b m_b (u_ab)_i (∇_a w_ab)_j                       (26)
+//! s_ij = ½ (∂u_i/∂x_j + ∂u_j/∂x_i),   S = sqrt(2 s_ij s_ij)
+//! constant:       ν_T given
+//! mixing length:  ν_T = L_m² S                                                   (25)
+//! k:              ν_T = C_μ k²/ε (27),  ε = C_μ^{3/4} k^{3/2} / L_m (31)
+//!                 dk/dt = Σ_b (m_b/ρ_b) (ν_T,a+ν_T,b)/σ_k k_ab (r_ab·∇_a w_ab)/(r²+η²) + P − ε  (28)
+//!                 P = ν_T S² (29, standard),  P = min(ν_T S², √C_μ k S) (30, limited)
+//! k-ε:            ν_T = C_μ k²/ε, the same k equation and
+//!                 dε/dt = Σ_b (m_b/ρ_b) (ν_T,a+ν_T,b)/σ_ε ε_ab (r_ab·∇_a w_ab)/(r²+η²) + (ε/k)(C_ε1 P − C_ε2 ε)
+//! ```
+//!
+//! **Velocity gradient.** Eq. 26 is evaluated for fluid particles over every neighbour, fluid
+//! and wall (wall particles carry their prescribed velocity, or the wall-function slip velocity
+//! of `wall_functions`), and then *renormalised* by the inverse of the same sum applied to the
+//! position, `M_a = −(1/ρ_a) Σ_b m_b r_ab ⊗ ∇_a w_ab` (Bonet & Lok 1999): the gradient used is
+//! `G_a M_a⁻¹`. In a full kernel `M_a ≈ I` and this is eq. 26; where the kernel is truncated
+//! (free surface) eq. 26 alone underestimates the gradient by up to a half, which would put a
+//! spurious jump of S, P and ν_T at the surface. The renormalised gradient is exact for any
+//! linear velocity field, at any particle whose neighbours span the space. When `det M_a` is
+//! below [`MIN_RENORMALISATION_DET`] (a particle with too few neighbours, a droplet) the raw
+//! eq. 26 is used. Wall particles get `S = 0`: they carry no closure of their own.
+//!
+//! **Free surface.** The trace of `M_a` is the SPH divergence of position `∇·r`, `d` in the
+//! bulk (fluid and wall neighbours both count, so walls are not a free surface). A fluid
+//! particle is a free-surface particle when `∇·r < surface_divergence · d`, default 0.75 (1.5
+//! in 2D, the threshold of `numerics.shifting.surface_threshold`).
+//!
+//! **Wall distance.** `y_a`, the distance of a fluid particle to the nearest wall line, is
+//! computed every evaluation from the edge particles' positions: the nearest edge particle
+//! `e` (Euclidean distance, minimum image across a periodic boundary) gives
+//! `y_a = n_e · (x_a − x_e) − depth_e`, `n_e` its normal into the fluid, `depth_e = dx/2`
+//! the edge particle's distance behind the wall line (exact for straight walls). The search
+//! runs over a bucket grid of edge particles ([`EdgeGrid`]).
+//!
+//! **Channel mixing length.** `L_m = κ y √(1 − y/h)` with `h = y + (z_top + dx/2 − z)` the
+//! local water depth above the particle's wall foot, `z_top` the highest fluid particle in
+//! the particle's vertical column (width dx, with the columns either side).
+//!
+//! **Positivity.** k and ε are integrated explicitly like ρ; after every update
+//! (predictor and corrector) they are clipped from below at [`K_FLOOR`] and [`EPS_FLOOR`].
+//! The k model's ε and the k-ε model's ν_T are computed from the clipped values, so ν_T ≥ 0
+//! and finite always.
+//!
+//! **Wall particles.** They do not evolve k or ε. Without wall functions they take no part in
+//! the k and ε diffusion (zero flux through the wall) and have ν_T = 0 (the closures apply to
+//! the fluid; molecular viscosity still acts at the wall). With wall functions on, they carry
+//! the Dirichlet k (and ε) and the eddy viscosity set by `wall_functions`, and enter the
+//! diffusion sums. The `constant` closure gives every particle, wall or fluid, the same ν_T.
+
+
+// `as Real` / `as f64` casts are kept so that `Real` can become f32; index loops over the
+// dimensions mirror the tensor notation of eq. 26.
+#![allow(clippy::unnecessary_cast, clippy::needless_range_loop)]
+use crate::case::schema::{MixingLength, Production, Turbulence, TurbulenceModel};
+use crate::kernel::{Kernel, SphKernel};
+use crate::particles::{Kind, Particles, Real, WallTable};
+use crate::physics::wall_functions::{WallFunctionParams, WallValues};
+use crate::simulation::Simulation;
+use crate::with_kernel;
+use rayon::prelude::*;
+
+/// Floor of the turbulent kinetic energy k (m²/s²): k is clipped to it after every update.
+pub const K_FLOOR: Real = 1e-12;
+/// Floor of the dissipation rate ε (m²/s³): ε is clipped to it after every update.
+pub const EPS_FLOOR: Real = 1e-16;
+/// Smallest `det M_a` (dimensionless, `d`-th power of the bulk value 1) for which the
+/// velocity gradient is renormalised; below it the raw eq. 26 is used.
+pub const MIN_RENORMALISATION_DET: f64 = 0.05;
+
+/// Resolved turbulence parameters of a run (SI units).
+#[derive(Clone, Debug)]
+pub struct TurbulenceParams {
+    /// The closure.
+    pub model: TurbulenceModel,
+    /// ν_T of the `constant` closure (m²/s).
+    pub eddy_viscosity: f64,
+    /// The mixing length of the mixing-length and k closures.
+    pub mixing_length: MixingLength,
+    /// Production form of the k equation.
+    pub production: Production,
+    /// Impose k = [`K_FLOOR`] (i.e. 0) on free-surface particles.
+    pub free_surface_k_zero: bool,
+    /// C_μ (-).
+    pub c_mu: f64,
+    /// σ_k (-).
+    pub sigma_k: f64,
+    /// C_ε1 (-).
+    pub c_eps1: f64,
+    /// C_ε2 (-).
+    pub c_eps2: f64,
+    /// σ_ε (-).
+    pub sigma_eps: f64,
+    /// von Kármán constant κ (-).
+    pub kappa: f64,
+    /// Free-surface threshold on `∇·r / d` (-), default 0.75.
+    pub surface_divergence: f64,
+    /// Wall functions (section 6), `None` when off.
+    pub wall_functions: Option<WallFunctionParams>,
+}
+
+impl TurbulenceParams {
+    /// No closure at all (laminar runs, operator tests).
+    pub fn none() -> Self {
+        TurbulenceParams {
+            model: TurbulenceModel::None,
+            eddy_viscosity: 0.0,
+            mixing_length: MixingLength::WallDistance { max: f64::INFINITY },
+            production: Production::Standard,
+            free_surface_k_zero: false,
+            c_mu: 0.09,
+            sigma_k: 1.0,
+            c_eps1: 1.44,
+            c_eps2: 1.92,
+            sigma_eps: 1.3,
+            kappa: 0.41,
+            surface_divergence: 0.75,
+            wall_functions: None,
+        }
+    }
+
+    /// From the case's `[turbulence]` table; `wall_functions` resolved by the caller.
+    pub fn from_case(t: &Turbulence, wall_functions: Option<WallFunctionParams>) -> Self {
+        TurbulenceParams {
+            model: t.model,
+            eddy_viscosity: t.eddy_viscosity,
+            mixing_length: t.mixing_length,
+            production: t.production,
+            free_surface_k_zero: t.free_surface_k_zero,
+            c_mu: t.c_mu,
+            sigma_k: t.sigma_k,
+            c_eps1: t.c_eps1,
+            c_eps2: t.c_eps2,
+            sigma_eps: t.sigma_eps,
+            kappa: t.kappa,
+            surface_divergence: 0.75,
+            wall_functions,
+        }
+    }
+
+    /// True for the closures that transport k (k, k-ε).
+    pub fn transports_k(&self) -> bool {
+        matches!(self.model, TurbulenceModel::K | TurbulenceModel::KEpsilon)
+    }
+
+    /// True for the k-ε closure.
+    pub fn transports_eps(&self) -> bool {
+        self.model == TurbulenceModel::KEpsilon
+    }
+
+    /// True when the closure needs the mixing length L_m (mixing length, k).
+    pub fn needs_mixing_length(&self) -> bool {
+        matches!(self.model, TurbulenceModel::MixingLength | TurbulenceModel::K)
+    }
+
+    /// The largest diffusivity (m²/s) of the k and ε equations for a largest ν_T `nu_t_max`:
+    /// `ν_T/σ_k` (and `ν_T/σ_ε` for k-ε); 0 for closures without transport.
+    pub fn diffusivity_max(&self, nu_t_max: f64) -> f64 {
+        let mut d = 0.0;
+        if self.transports_k() {
+            d = nu_t_max / self.sigma_k;
+        }
+        if self.transports_eps() {
+            d = f64::max(d, nu_t_max / self.sigma_eps);
+        }
+        d
+    }
+}
+
+// ---------------------------------------------------------------- per-particle formulas
+
+/// Strain rate `S = sqrt(2 s_ij s_ij)` (1/s) of a velocity gradient `g[i][j] = ∂u_i/∂x_j`.
+#[inline]
+pub fn strain_rate<const D: usize>(g: &[[f64; D]; D]) -> f64 {
+    let mut s2 = 0.0;
+    for i in 0..D {
+        for j in 0..D {
+            let s = 0.5 * (g[i][j] + g[j][i]);
+            s2 += s * s;
+        }
+    }
+    (2.0 * s2).sqrt()
+}
+
+/// Production of k (m²/s³): eq. 29 (`standard`, `ν_T S²`) or eq. 30 (`limited`,
+/// `min(ν_T S², √C_μ k S)`).
+#[inline]
+pub fn production(form: Production, nu_t: f64, s: f64, k: f64, c_mu: f64) -> f64 {
+    let p = nu_t * s * s;
+    match form {
+        Production::Standard => p,
+        Production::Limited => p.min(c_mu.sqrt() * k * s),
+    }
+}
+
+/// The k model's dissipation, eq. 31: `ε = C_μ^{3/4} k^{3/2} / L_m` (m²/s³).
+#[inline]
+pub fn k_model_dissipation(k: f64, l_m: f64, c_mu: f64) -> f64 {
+    if l_m <= 0.0 {
+        return 0.0;
+    }
+    c_mu.powf(0.75) * k.max(0.0).powf(1.5) / l_m
+}
+
+/// The k model's eddy viscosity, eq. 27 with eq. 31: `ν_T = C_μ k²/ε = C_μ^{1/4} √k L_m` (m²/s).
+#[inline]
+pub fn k_model_eddy_viscosity(k: f64, l_m: f64, c_mu: f64) -> f64 {
+    c_mu.powf(0.25) * k.max(0.0).sqrt() * l_m.max(0.0)
+}
+
+/// The k-ε eddy viscosity, eq. 27: `ν_T = C_μ k²/ε` (m²/s), with ε floored at [`EPS_FLOOR`].
+#[inline]
+pub fn k_epsilon_eddy_viscosity(k: f64, eps: f64, c_mu: f64) -> f64 {
+    c_mu * k * k / eps.max(EPS_FLOOR as f64)
+}
+
+/// Source of the k equation, `P − ε` (m²/s³).
+#[inline]
+pub fn k_source(p: f64, eps: f64) -> f64 {
+    p - eps
+}
+
+/// Source of the ε equation, `(ε/k)(C_ε1 P − C_ε2 ε)` (m²/s⁴), with k floored at [`K_FLOOR`].
+#[inline]
+pub fn eps_source(p: f64, k: f64, eps: f64, c_eps1: f64, c_eps2: f64) -> f64 {
+    eps / k.max(K_FLOOR as f64) * (c_eps1 * p - c_eps2 * eps)
+}
+
+/// Mixing length `min(κ y, L_max)` (m).
+#[inline]
+pub fn wall_mixing_length(y: f64, kappa: f64, l_max: f64) -> f64 {
+    (kappa * y.max(0.0)).min(l_max)
+}
+
+/// The channel mixing length `κ y √(1 − y/h)` (m), 0 at and above the surface `y ≥ h`.
+#[inline]
+pub fn channel_mixing_length(y: f64, h: f64, kappa: f64) -> f64 {
+    let y = y.max(0.0);
+    if h <= 0.0 {
+        return 0.0;
+    }
+    kappa * y * (1.0 - y / h).max(0.0).sqrt()
+}
+
+/// The diffusion pair term of eq. 28 for a quantity `φ` (k or ε):
+/// `(m_b/ρ_b) (ν_T,a + ν_T,b)/σ φ_ab (r_ab · ∇_a w_ab)/(r² + η²)`, with
+/// `r_ab · ∇_a w_ab = F(r) r²` (`grad_factor = F`). Units of `φ` per second.
+#[inline(always)]
+pub fn diffusion_pair(
+    m_b: Real,
+    rho_b: Real,
+    nu_sum_over_sigma: Real,
+    phi_ab: Real,
+    r2: Real,
+    grad_factor: Real,
+    eta2: Real,
+) -> Real {
+    m_b / rho_b * nu_sum_over_sigma * phi_ab * grad_factor * r2 / (r2 + eta2)
+}
+
+/// The particle fields the k and ε transport reads, borrowed apart from the rates it writes.
+#[derive(Clone, Copy)]
+pub struct TransportView<'a> {
+    /// k per particle (m²/s²).
+    pub k: &'a [Real],
+    /// ε per particle (m²/s³).
+    pub eps: &'a [Real],
+    /// ν_T per particle (m²/s).
+    pub nu_t: &'a [Real],
+    /// Mass per particle (kg).
+    pub mass: &'a [Real],
+    /// Density per particle (kg/m³).
+    pub rho: &'a [Real],
+    /// Kind per particle.
+    pub kind: &'a [Kind],
+}
+
+/// Transport terms of k (eq. 28) and ε between fluid particle `a` and neighbour `b` (see
+/// [`diffusion_pair`]), added to `acc = (dk/dt, dε/dt)`. `b` takes part if it is fluid, or a
+/// wall particle when wall functions are on (Dirichlet values); otherwise the wall is a
+/// zero-flux boundary.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub fn k_eps_transport(
+    tp: &TurbulenceParams,
+    v: &TransportView<'_>,
+    a: usize,
+    b: usize,
+    r2: f64,
+    grad_factor: Real,
+    eta2: Real,
+    acc: &mut (Real, Real),
+) {
+    if v.kind[b] != Kind::Fluid && tp.wall_functions.is_none() {
+        return;
+    }
+    let nu = v.nu_t[a] + v.nu_t[b];
+    let (m_b, rho_b, r2) = (v.mass[b], v.rho[b], r2 as Real);
+    acc.0 += diffusion_pair(
+        m_b,
+        rho_b,
+        nu / tp.sigma_k as Real,
+        v.k[a] - v.k[b],
+        r2,
+        grad_factor,
+        eta2,
+    );
+    if tp.transports_eps() {
+        acc.1 += diffusion_pair(
+            m_b,
+            rho_b,
+            nu / tp.sigma_eps as Real,
+            v.eps[a] - v.eps[b],
+            r2,
+            grad_factor,
+            eta2,
+        );
+    }
+}
+
+// ---------------------------------------------------------------- wall distance
+
+/// Edge particles bucketed on a uniform grid, for the distance to the nearest wall.
+#[derive(Clone, Debug)]
+pub struct EdgeGrid<const D: usize> {
+    cell: f64,
+    lo: [f64; D],
+    dims: [usize; D],
+    start: Vec<u32>,
+    items: Vec<u32>,
+    scratch: Vec<u32>,
+    fill: Vec<u32>,
+}
+
+impl<const D: usize> Default for EdgeGrid<D> {
+    fn default() -> Self {
+        EdgeGrid {
+            cell: 1.0,
+            lo: [0.0; D],
+            dims: [0; D],
+            start: Vec::new(),
+            items: Vec::new(),
+            scratch: Vec::new(),
+            fill: Vec::new(),
+        }
+    }
+}
+
+impl<const D: usize> EdgeGrid<D> {
+    /// Buckets the edge particles of `p` in cells of size `cell` (m).
+    pub fn rebuild(&mut self, p: &Particles<D>, cell: f64) {
+        self.cell = cell;
+        let mut lo = [f64::INFINITY; D];
+        let mut hi = [f64::NEG_INFINITY; D];
+        self.scratch.clear();
+        for i in 0..p.len() {
+            if p.kind[i] == Kind::Edge {
+                self.scratch.push(i as u32);
+                for d in 0..D {
+                    lo[d] = lo[d].min(p.pos[d][i]);
+                    hi[d] = hi[d].max(p.pos[d][i]);
+                }
+            }
+        }
+        if self.scratch.is_empty() {
+            self.dims = [0; D];
+            self.start.clear();
+            self.items.clear();
+            return;
+        }
+        self.lo = lo;
+        let mut n = 1;
+        for d in 0..D {
+            self.dims[d] = ((hi[d] - lo[d]) / cell).floor() as usize + 1;
+            n *= self.dims[d];
+        }
+        self.start.clear();
+        self.start.resize(n + 1, 0);
+        for &i in &self.scratch {
+            let c = self.cell_index(p.position(i as usize));
+            self.start[c + 1] += 1;
+        }
+        for c in 0..n {
+            self.start[c + 1] += self.start[c];
+        }
+        self.items.clear();
+        self.items.resize(self.scratch.len(), 0);
+        self.fill.clear();
+        self.fill.extend_from_slice(&self.start[..n]);
+        for j in 0..self.scratch.len() {
+            let i = self.scratch[j];
+            let c = self.cell_index(p.position(i as usize));
+            self.items[self.fill[c] as usize] = i;
+            self.fill[c] += 1;
+        }
+    }
+
+    fn coords(&self, x: [f64; D]) -> [i64; D] {
+        std::array::from_fn(|d| ((x[d] - self.lo[d]) / self.cell).floor() as i64)
+    }
+
+    fn cell_index(&self, x: [f64; D]) -> usize {
+        let c = self.coords(x);
+        let mut idx = 0;
+        for d in (0..D).rev() {
+            idx = idx * self.dims[d] + (c[d].clamp(0, self.dims[d] as i64 - 1) as usize);
+        }
+        idx
+    }
+
+    /// The distance (m) from `x` to the wall line of the nearest edge particle:
+    /// `n_e · (x − x_e) − depth_e` (≥ 0), with `relative(x, x_e)` the minimum-image separation.
+    /// Searches out to `y_cap` (m) and returns `f64::INFINITY` if no edge particle is closer.
+    pub fn distance(
+        &self,
+        p: &Particles<D>,
+        walls: &WallTable<D>,
+        relative: impl Fn([f64; D], [f64; D]) -> [f64; D],
+        x: [f64; D],
+        y_cap: f64,
+    ) -> f64 {
+        if self.items.is_empty() {
+            return f64::INFINITY;
+        }
+        let c = self.coords(x);
+        // Largest ring that still meets the grid.
+        let mut r_max = 0i64;
+        #[allow(clippy::needless_range_loop)]
+        for d in 0..D {
+            r_max = r_max.max(c[d].abs()).max((c[d] - self.dims[d] as i64 + 1).abs());
+        }
+        let r_cap = (y_cap / self.cell).ceil() + 2.0;
+        if r_cap < r_max as f64 {
+            r_max = r_cap as i64;
+        }
+        let mut best2 = f64::INFINITY;
+        let mut best_e = usize::MAX;
+        for r in 0..=r_max {
+            // Cells with Chebyshev distance exactly r from c.
+            let side = (2 * r + 1) as usize;
+            let total = side.pow(D as u32);
+            for code in 0..total {
+                let mut rem = code;
+                let mut off = [0i64; D];
+                let mut on_shell = false;
+                for o in off.iter_mut() {
+                    *o = (rem % side) as i64 - r;
+                    rem /= side;
+                    on_shell |= o.abs() == r;
+                }
+                if !on_shell {
+                    continue;
+                }
+                let mut idx = 0usize;
+                let mut inside = true;
+                for d in (0..D).rev() {
+                    let q = c[d] + off[d];
+                    if q < 0 || q >= self.dims[d] as i64 {
+                        inside = false;
+                        break;
+                    }
+                    idx = idx * self.dims[d] + q as usize;
+                }
+                if !inside {
+                    continue;
+                }
+                for &e in &self.items[self.start[idx] as usize..self.start[idx + 1] as usize] {
+                    let e = e as usize;
+                    let rel = relative(x, p.position(e));
+                    let d2: f64 = rel.iter().map(|v| v * v).sum();
+                    if d2 < best2 || (d2 == best2 && e < best_e) {
+                        best2 = d2;
+                        best_e = e;
+                    }
+                }
+            }
+            // Every cell of ring r+1 lies at least r cells away.
+            if best2.sqrt() <= r as f64 * self.cell {
+                break;
+            }
+        }
+        if best_e == usize::MAX || best2.sqrt() > y_cap + self.cell {
+            return f64::INFINITY;
+        }
+        let id = p.id[best_e] as usize;
+        let rel = relative(x, p.position(best_e));
+        let n = walls.normal[id];
+        let mut y = -walls.depth[id];
+        for d in 0..D {
+            y += n[d] * rel[d];
+        }
+        y.max(0.0)
+    }
+}
+
+/// Scratch and per-particle turbulence data that are not particle fields of the restart
+/// state. Indexed by particle index (valid between an evaluation and the integration that
+/// follows it) except `u_star`, indexed by wall particle id.
+#[derive(Clone, Debug, Default)]
+pub struct TurbulenceState<const D: usize> {
+    /// Mixing length L_m (m) per particle (0 for walls and closures without it).
+    pub mixing_length: Vec<Real>,
+    /// Distance to the nearest wall line y (m) per fluid particle (∞ when not computed).
+    pub wall_distance: Vec<f64>,
+    /// Free-surface flag per particle (fluid only).
+    pub free_surface: Vec<bool>,
+    /// Divergence of position ∇·r per particle (-).
+    pub div_r: Vec<Real>,
+    /// Friction velocity u* (m/s) per wall particle id, from the wall functions.
+    pub u_star: Vec<Real>,
+    /// Edge particles bucketed for the wall distance.
+    pub edges: EdgeGrid<D>,
+    /// Column tops for the channel mixing length: highest fluid z per column of width dx.
+    pub column_top: Vec<f64>,
+    /// Scratch of the wall-function pass: the values of each wall particle.
+    pub wall_values: Vec<(usize, WallValues<D>)>,
+    /// Scratch of the wall-function pass: each wall's velocity (m/s).
+    pub wall_speed: Vec<f64>,
+}
+
+impl<const D: usize> Simulation<D> {
+    /// Step 4: the velocity gradient, strain rate and free-surface flags (one neighbour pass),
+    /// then the eddy viscosity of the chosen closure for every particle.
+    pub(crate) fn turbulence_closure(&mut self) {
+        let n = self.particles.len();
+        let tp = &self.params.turbulence;
+        let st = &mut self.turb;
+        st.mixing_length.resize(n, 0.0);
+        st.wall_distance.resize(n, f64::INFINITY);
+        st.free_surface.resize(n, false);
+        st.div_r.resize(n, 0.0);
+        if tp.model == TurbulenceModel::None {
+            self.particles.nu_t.iter_mut().for_each(|v| *v = 0.0);
+            self.particles.strain.iter_mut().for_each(|v| *v = 0.0);
+            return;
+        }
+        with_kernel!(self.params.kernel, K => self.strain_pass::<K>());
+        let tp = self.params.turbulence.clone();
+        if tp.model == TurbulenceModel::Constant {
+            let nu = tp.eddy_viscosity as Real;
+            self.particles.nu_t.iter_mut().for_each(|v| *v = nu);
+            return;
+        }
+        if tp.free_surface_k_zero && tp.transports_k() {
+            let p = &mut self.particles;
+            for i in 0..n {
+                if self.turb.free_surface[i] {
+                    p.k[i] = K_FLOOR;
+                }
+            }
+        }
+        if tp.needs_mixing_length() {
+            self.mixing_lengths();
+        }
+        let p = &mut self.particles;
+        let st = &self.turb;
+        let c_mu = tp.c_mu;
+        let (kind, k, strain, l_m) = (&p.kind, &p.k, &p.strain, &st.mixing_length);
+        let eps_keps = &p.eps;
+        match tp.model {
+            TurbulenceModel::MixingLength => {
+                p.nu_t.par_iter_mut().enumerate().for_each(|(i, nu)| {
+                    *nu = if kind[i] == Kind::Fluid {
+                        (l_m[i] * l_m[i] * strain[i]) as Real
+                    } else {
+                        0.0
+                    };
+                });
+            }
+            TurbulenceModel::K => {
+                p.nu_t.par_iter_mut().enumerate().for_each(|(i, nu)| {
+                    *nu = if kind[i] == Kind::Fluid {
+                        k_model_eddy_viscosity(k[i] as f64, l_m[i] as f64, c_mu) as Real
+                    } else {
+                        0.0
+                    };
+                });
+                // ε of eq. 31 (diagnostic field, and the sink of the k equation).
+                p.eps.par_iter_mut().enumerate().for_each(|(i, e)| {
+                    if kind[i] == Kind::Fluid {
+                        *e = k_model_dissipation(k[i] as f64, l_m[i] as f64, c_mu) as Real;
+                    }
+                });
+            }
+            TurbulenceModel::KEpsilon => {
+                p.nu_t.par_iter_mut().enumerate().for_each(|(i, nu)| {
+                    *nu = if kind[i] == Kind::Fluid {
+                        k_epsilon_eddy_viscosity(k[i] as f64, eps_keps[i] as f64, c_mu) as Real
+                    } else {
+                        0.0
+                    };
+                });
+            }
+            TurbulenceModel::None | TurbulenceModel::Constant => {}
+        }
+    }
+
+    /// The neighbour pass of eq. 26: renormalised velocity gradient → S, and ∇·r → the
+    /// free-surface flag, for every fluid particle (walls get S = 0).
+    fn strain_pass<K: SphKernel>(&mut self) {
+        let kern = Kernel::<K>::new(self.params.h, D);
+        let threshold = self.params.turbulence.surface_divergence * D as f64;
+        let p = &mut self.particles;
+        let grid = &self.grid;
+        let (pos, vel, rho, mass, kind, cell) = (&p.pos, &p.vel, &p.rho, &p.mass, &p.kind, &p.cell);
+        let support2 = kern.support2;
+        let st = &mut self.turb;
+        p.strain
+            .par_iter_mut()
+            .zip(st.div_r.par_iter_mut())
+            .zip(st.free_surface.par_iter_mut())
+            .enumerate()
+            .with_min_len(512)
+            .for_each(|(a, ((s_out, div_out), fs_out))| {
+                if kind[a] != Kind::Fluid {
+                    *s_out = 0.0;
+                    *div_out = 0.0;
+                    *fs_out = false;
+                    return;
+                }
+                let xa: [f64; D] = std::array::from_fn(|d| pos[d][a]);
+                let ua: [Real; D] = std::array::from_fn(|d| vel[d][a]);
+                let mut g = [[0.0f64; D]; D];
+                let mut m = [[0.0f64; D]; D];
+                grid.for_each_neighbour(pos, xa, cell[a] as usize, support2, |b, r, r2| {
+                    if b == a {
+                        return;
+                    }
+                    let fw = kern.grad_factor(r2.sqrt());
+                    let mb = mass[b] as f64;
+                    for i in 0..D {
+                        let du = (ua[i] - vel[i][b]) as f64;
+                        for j in 0..D {
+                            g[i][j] += mb * du * fw * r[j];
+                            m[i][j] += mb * r[i] * fw * r[j];
+                        }
+                    }
+                });
+                let inv_rho = -1.0 / rho[a] as f64;
+                let mut trace = 0.0;
+                for i in 0..D {
+                    for j in 0..D {
+                        g[i][j] *= inv_rho;
+                        m[i][j] *= inv_rho;
+                    }
+                    trace += m[i][i];
+                }
+                let grad = match invert(&m) {
+                    Some(mi) if determinant(&m) >= MIN_RENORMALISATION_DET => {
+                        let mut out = [[0.0; D]; D];
+                        for i in 0..D {
+                            for j in 0..D {
+                                for k in 0..D {
+                                    out[i][j] += g[i][k] * mi[k][j];
+                                }
+                            }
+                        }
+                        out
+                    }
+                    _ => g,
+                };
+                *s_out = strain_rate(&grad) as Real;
+                *div_out = trace as Real;
+                *fs_out = trace < threshold;
+            });
+    }
+
+    /// L_m per fluid particle for the mixing-length and k closures.
+    fn mixing_lengths(&mut self) {
+        let tp = &self.params.turbulence;
+        let kappa = tp.kappa;
+        let ml = tp.mixing_length;
+        let p = &self.particles;
+        let n = p.len();
+        let st = &mut self.turb;
+        if let MixingLength::Constant { value } = ml {
+            for i in 0..n {
+                st.mixing_length[i] = if p.kind[i] == Kind::Fluid { value as Real } else { 0.0 };
+            }
+            return;
+        }
+        // Wall distance for every fluid particle.
+        let y_cap = match ml {
+            MixingLength::WallDistance { max } if max.is_finite() => max / kappa,
+            _ => f64::INFINITY,
+        };
+        let support = self.params.support();
+        st.edges.rebuild(p, 2.0 * support);
+        let grid = &self.grid;
+        let walls = &self.walls;
+        let edges = &st.edges;
+        st.wall_distance
+            .par_iter_mut()
+            .enumerate()
+            .with_min_len(256)
+            .for_each(|(i, y)| {
+                *y = if p.kind[i] == Kind::Fluid {
+                    edges.distance(p, walls, |a, b| grid.relative(a, b), p.position(i), y_cap)
+                } else {
+                    f64::INFINITY
+                };
+            });
+        match ml {
+            MixingLength::WallDistance { max } => {
+                for i in 0..n {
+                    st.mixing_length[i] = if p.kind[i] == Kind::Fluid {
+                        wall_mixing_length(st.wall_distance[i], kappa, max) as Real
+                    } else {
+                        0.0
+                    };
+                }
+            }
+            MixingLength::Channel => {
+                let dx = self.params.dx;
+                let vz = D - 1;
+                let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+                for i in 0..n {
+                    if p.kind[i] == Kind::Fluid {
+                        lo = lo.min(p.pos[0][i]);
+                        hi = hi.max(p.pos[0][i]);
+                    }
+                }
+                if !lo.is_finite() {
+                    return;
+                }
+                let nc = ((hi - lo) / dx).floor() as usize + 1;
+                st.column_top.clear();
+                st.column_top.resize(nc, f64::NEG_INFINITY);
+                let col = |x: f64| (((x - lo) / dx).floor() as usize).min(nc - 1);
+                for i in 0..n {
+                    if p.kind[i] == Kind::Fluid {
+                        let c = col(p.pos[0][i]);
+                        st.column_top[c] = st.column_top[c].max(p.pos[vz][i]);
+                    }
+                }
+                for i in 0..n {
+                    if p.kind[i] != Kind::Fluid {
+                        st.mixing_length[i] = 0.0;
+                        continue;
+                    }
+                    let c = col(p.pos[0][i]);
+                    let top = st.column_top[c.saturating_sub(1)..=(c + 1).min(nc - 1)]
+                        .iter()
+                        .cloned()
+                        .fold(f64::NEG_INFINITY, f64::max);
+                    let y = st.wall_distance[i];
+                    let h = y + (top + 0.5 * dx - p.pos[vz][i]).max(0.0);
+                    st.mixing_length[i] = channel_mixing_length(y, h, kappa) as Real;
+                }
+            }
+            MixingLength::Constant { .. } => {}
+        }
+    }
+}
+
+/// Integrates k (and ε for k-ε) of fluid particles over `dt` (s) with the rates of the last
+/// evaluation: `φ = φ_base + dt (transport + source)`, `φ_base` the current value
+/// (`base = None`: Euler step, symplectic predictor) or the saved state of the step's start
+/// (symplectic corrector); then clipped at the floors. Wall particles keep their values.
+pub fn integrate_k_eps<const D: usize>(
+    tp: &TurbulenceParams,
+    p: &mut Particles<D>,
+    base: Option<(&[Real], &[Real])>,
+    dt: f64,
+) {
+    if !tp.transports_k() {
+        return;
+    }
+    let keps = tp.transports_eps();
+    let (c_mu, c1, c2, form) = (tp.c_mu, tp.c_eps1, tp.c_eps2, tp.production);
+    let dtr = dt as Real;
+    let Particles {
+        kind,
+        nu_t,
+        strain,
+        dk,
+        deps,
+        k,
+        eps,
+        ..
+    } = p;
+    let (kind, nu_t, strain, dk, deps) = (&*kind, &*nu_t, &*strain, &*dk, &*deps);
+    k.par_iter_mut()
+        .zip(eps.par_iter_mut())
+        .enumerate()
+        .with_min_len(1024)
+        .for_each(|(i, (kv, ev))| {
+            if kind[i] != Kind::Fluid {
+                return;
+            }
+            // Both rates from the evaluated state (k, ε, ν_T, S of the last evaluation).
+            let (ki, ei) = (*kv as f64, *ev as f64);
+            let prod = production(form, nu_t[i] as f64, strain[i] as f64, ki, c_mu);
+            let rk = dk[i] as f64 + k_source(prod, ei);
+            let kb = base.map_or(*kv, |(kb, _)| kb[i]);
+            *kv = (kb + dtr * rk as Real).max(K_FLOOR);
+            if keps {
+                let re = deps[i] as f64 + eps_source(prod, ki, ei, c1, c2);
+                let eb = base.map_or(*ev, |(_, eb)| eb[i]);
+                *ev = (eb + dtr * re as Real).max(EPS_FLOOR);
+            }
+        });
+}
+
+fn determinant<const D: usize>(m: &[[f64; D]; D]) -> f64 {
+    match D {
+        1 => m[0][0],
+        2 => m[0][0] * m[1][1] - m[0][1] * m[1][0],
+        3 => {
+            m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+                + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+        }
+        _ => f64::NAN,
+    }
+}
+
+/// Inverse of a small matrix by Gauss–Jordan elimination with partial pivoting.
+fn invert<const D: usize>(m: &[[f64; D]; D]) -> Option<[[f64; D]; D]> {
+    let mut a = *m;
+    let mut inv = [[0.0; D]; D];
+    for (i, row) in inv.iter_mut().enumerate() {
+        row[i] = 1.0;
+    }
+    for col in 0..D {
+        let piv = (col..D).max_by(|&x, &y| a[x][col].abs().total_cmp(&a[y][col].abs()))?;
+        if a[piv][col].abs() < 1e-300 {
+            return None;
+        }
+        a.swap(col, piv);
+        inv.swap(col, piv);
+        let d = a[col][col];
+        for j in 0..D {
+            a[col][j] /= d;
+            inv[col][j] /= d;
+        }
+        for r in 0..D {
+            if r != col {
+                let f = a[r][col];
+                for j in 0..D {
+                    a[r][j] -= f * a[col][j];
+                    inv[r][j] -= f * inv[col][j];
+                }
+            }
+        }
+    }
+    Some(inv)
+}

@@ -1,0 +1,226 @@
+//! Turbulent wall functions at the wall particles (model.md section 6, eq. 37–42), for every
+//! wall, fixed or moving.
+//!
+//! For a wall particle `w` with unit normal `n` (into the fluid) and the wall's own velocity
+//! `V` (its prescribed motion; 0 for fixed walls):
+//!
+//! 1. `M = x_w + (Δ + depth_w − dx/2) n`: the point at distance `Δ` along the normal from the
+//!    edge particle in front of `w` (`depth_w` is `w`'s distance behind the wall line, `dx/2`
+//!    for edge particles, so edge and dummy particles of one normal share one `M`).
+//! 2. `u_M = Σ_b V_b u_b w(r_Mb) / Σ_b V_b w(r_Mb)` over fluid particles `b` (eq. 37, Shepard
+//!    normalised: `M` sits within a kernel support of the wall, where the plain sum of eq. 37
+//!    is short of fluid by up to a half and would bias `u_M` low). Its tangential part
+//!    relative to the wall, `u_t = (u_M − V) − ((u_M − V)·n) n`, gives the direction `e`.
+//!    If `Σ V_b w < 0.1` (dry) there is no shear: `u* = 0`.
+//! 3. `u*` from the log law at `y_M = Δ − dx/2`, the distance of `M` from the **wall line**
+//!    (in plunge the edge particles lie `dx/2` behind the wall line, `COMMON.md`): smooth
+//!    walls eq. 38 (iterated by [`LogLaw::friction_velocity_smooth`], which switches to the
+//!    viscous sublayer `u⁺ = y⁺` below the crossover and returns 0 for `u_M → 0`), rough walls
+//!    eq. 39 with the wall's `roughness` ξ (direct, [`LogLaw::friction_velocity_rough`]).
+//! 4. The wall particle's velocity is `V + u_δ e`, `u_δ` the log law at `y = δ`
+//!    (`wall_functions.edge_offset`, default dx/10; eq. 40 smooth, eq. 41 rough). The normal
+//!    component stays the wall's own (no penetration). **Rough walls with `δ < 0.0462 ξ`**
+//!    (the paper's flume: δ = 0.25 mm, ξ = 1 cm, δ/ξ = 0.025): eq. 41 gives a negative `u⁺`
+//!    ((1/κ) ln 0.025 + 8.5 = −0.50); `log_law.rs` floors it at
+//!    [`ROUGH_U_PLUS_FLOOR`](crate::physics::log_law::ROUGH_U_PLUS_FLOOR) = 1, so the wall
+//!    particles slide at `u_δ = u*` in the direction of the flow.
+//! 5. `k_w = u*²/√C_μ` (eq. 42); for k-ε `ε_w = u*³/(κ y₁)` and the wall particles' eddy
+//!    viscosity `ν_T,w = C_μ k_w²/ε_w = κ u* y₁`, all at `y₁ = dx/2`, the first fluid layer's
+//!    distance from the wall line: these values enter only the pairs of wall particles with the
+//!    first fluid layers, for which they are the log-layer equilibrium. (The `constant`
+//!    closure keeps its ν_T on walls.)
+//!
+//! `u*` is stored per wall particle id in `TurbulenceState::u_star` and written to the frames.
+//! Edge and dummy particles are treated alike (a dummy would otherwise stand still under a
+//! slipping edge particle, halving the slip the fluid sees).
+
+
+// `as Real` / `as f64` casts are kept so that `Real` can become f32; index loops over the
+// dimensions mirror the tensor notation of eq. 26.
+#![allow(clippy::unnecessary_cast, clippy::needless_range_loop)]
+use crate::kernel::{Kernel, SphKernel};
+use crate::particles::{Kind, Real};
+use crate::physics::log_law::{wall_epsilon, wall_k, LogLaw};
+use crate::simulation::{Simulation, TurbulenceModel};
+use crate::with_kernel;
+use rayon::prelude::*;
+
+/// Fluid kernel sum at `M` below which the sampling point is dry (no wall shear).
+pub const DRY_SUM: f64 = 0.1;
+
+/// Resolved wall-function parameters (SI units).
+#[derive(Clone, Debug)]
+pub struct WallFunctionParams {
+    /// Δ: distance from an edge particle to its sampling point M along the normal (m).
+    pub distance: f64,
+    /// δ: distance from the wall line at which the wall particles' velocity is evaluated (m).
+    pub edge_offset: f64,
+    /// Distance of the edge particles behind the wall line (m), dx/2.
+    pub edge_depth: f64,
+    /// Log-law constants κ, B, D.
+    pub law: LogLaw,
+    /// Roughness ξ (m) per `[[wall]]`, `None` for a smooth wall.
+    pub roughness: Vec<Option<f64>>,
+    /// Molecular viscosity ν (m²/s), for the smooth law.
+    pub viscosity: f64,
+    /// C_μ (-) for the Dirichlet k.
+    pub c_mu: f64,
+}
+
+impl WallFunctionParams {
+    /// `y_M = Δ − dx/2`: the distance (m) of `M` from the wall line.
+    pub fn y_m(&self) -> f64 {
+        self.distance - self.edge_depth
+    }
+
+    /// The friction velocity `u*` (m/s) for a tangential speed `u_m` at `y_M` on wall `wall`.
+    pub fn friction_velocity(&self, wall: usize, u_m: f64) -> f64 {
+        match self.roughness.get(wall).copied().flatten() {
+            Some(xi) => self.law.friction_velocity_rough(u_m, self.y_m(), xi),
+            None => self.law.friction_velocity_smooth(u_m, self.y_m(), self.viscosity),
+        }
+    }
+
+    /// The wall particles' tangential slip speed (m/s) at `y = δ` for a friction velocity
+    /// `u_star` (eq. 40 smooth, eq. 41 rough).
+    pub fn edge_velocity(&self, wall: usize, u_star: f64) -> f64 {
+        match self.roughness.get(wall).copied().flatten() {
+            Some(xi) => self.law.edge_velocity_rough(u_star, self.edge_offset, xi),
+            None => self.law.edge_velocity_smooth(u_star, self.edge_offset, self.viscosity),
+        }
+    }
+}
+
+/// What the wall function gives one wall particle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WallValues<const D: usize> {
+    /// u* (m/s).
+    pub u_star: f64,
+    /// Velocity of the wall particle (m/s): wall motion plus tangential slip.
+    pub velocity: [f64; D],
+    /// Dirichlet k (m²/s²), eq. 42.
+    pub k: f64,
+    /// Dirichlet ε (m²/s³) at y₁ = dx/2.
+    pub eps: f64,
+    /// Eddy viscosity of the wall particle κ u* y₁ (m²/s).
+    pub nu_t: f64,
+}
+
+/// Steps 2–5 for one wall particle of wall `wall`: from the interpolated fluid velocity at M
+/// (`u_m`, with `dry` true when M has no fluid), the wall normal `n` and the wall's velocity
+/// `v_wall`.
+pub fn wall_values<const D: usize>(
+    wf: &WallFunctionParams,
+    wall: usize,
+    u_m: [f64; D],
+    dry: bool,
+    n: [f64; D],
+    v_wall: [f64; D],
+) -> WallValues<D> {
+    let y1 = wf.edge_depth;
+    let mut rel = [0.0; D];
+    let mut un = 0.0;
+    for d in 0..D {
+        rel[d] = u_m[d] - v_wall[d];
+        un += rel[d] * n[d];
+    }
+    let mut ut2 = 0.0;
+    for d in 0..D {
+        rel[d] -= un * n[d];
+        ut2 += rel[d] * rel[d];
+    }
+    let ut = ut2.sqrt();
+    if dry || ut == 0.0 || !ut.is_finite() {
+        return WallValues {
+            u_star: 0.0,
+            velocity: v_wall,
+            k: 0.0,
+            eps: 0.0,
+            nu_t: 0.0,
+        };
+    }
+    let u_star = wf.friction_velocity(wall, ut);
+    let slip = wf.edge_velocity(wall, u_star);
+    let velocity = std::array::from_fn(|d| v_wall[d] + slip * rel[d] / ut);
+    WallValues {
+        u_star,
+        velocity,
+        k: wall_k(u_star, wf.c_mu),
+        eps: wall_epsilon(u_star, wf.law.kappa, y1),
+        nu_t: wf.law.kappa * u_star * y1,
+    }
+}
+
+impl<const D: usize> Simulation<D> {
+    /// Step 5 (run before the closure so that the velocity gradient sees this evaluation's
+    /// wall velocities): the wall functions at every wall particle. No-op when off.
+    pub(crate) fn apply_wall_functions(&mut self) {
+        if self.params.turbulence.wall_functions.is_none() {
+            return;
+        }
+        with_kernel!(self.params.kernel, K => self.wall_function_pass::<K>());
+    }
+
+    fn wall_function_pass<K: SphKernel>(&mut self) {
+        let Some(wf) = self.params.turbulence.wall_functions.clone() else {
+            return;
+        };
+        let kern = Kernel::<K>::new(self.params.h, D);
+        let model = self.params.turbulence.model;
+        let n_wall = self.n_wall;
+        let t = self.wall_time;
+        let st = &mut self.turb;
+        st.wall_speed.clear();
+        st.wall_speed.extend(self.motions.iter().map(|m| m.velocity(t)));
+        st.u_star.resize(n_wall, 0.0);
+        let v_walls = &st.wall_speed;
+        let p = &mut self.particles;
+        let grid = &self.grid;
+        let walls = &self.walls;
+        let (pos, vel, rho, mass, kind, id) = (&p.pos, &p.vel, &p.rho, &p.mass, &p.kind, &p.id);
+        let support2 = kern.support2;
+        // One gather per wall particle, written to its own slot.
+        st.wall_values.clear();
+        let iter = (0..p.len())
+            .into_par_iter()
+            .with_min_len(256)
+            .filter(|&i| kind[i] != Kind::Fluid)
+            .map(|i| {
+                let wid = id[i] as usize;
+                let nrm = walls.normal[wid];
+                let iw = walls.wall[wid] as usize;
+                let reach = wf.distance + walls.depth[wid] - wf.edge_depth;
+                let xm: [f64; D] = std::array::from_fn(|d| grid.wrap(d, pos[d][i] + reach * nrm[d]));
+                let mut s = 0.0;
+                let mut su = [0.0; D];
+                grid.for_each_neighbour(pos, xm, grid.cell_of(xm), support2, |b, _r, r2| {
+                    if kind[b] != Kind::Fluid {
+                        return;
+                    }
+                    let v = mass[b] as f64 / rho[b] as f64 * kern.w(r2.sqrt());
+                    s += v;
+                    for d in 0..D {
+                        su[d] += v * vel[d][b] as f64;
+                    }
+                });
+                let dry = s < DRY_SUM;
+                let u_m: [f64; D] = std::array::from_fn(|d| if dry { 0.0 } else { su[d] / s });
+                let mut v_wall = [0.0; D];
+                v_wall[0] = v_walls[iw];
+                (i, wall_values(&wf, iw, u_m, dry, nrm, v_wall))
+            });
+        st.wall_values.par_extend(iter);
+        let keeps_constant = model == TurbulenceModel::Constant;
+        for &(i, v) in &st.wall_values {
+            for d in 0..D {
+                p.vel[d][i] = v.velocity[d] as Real;
+            }
+            p.k[i] = v.k as Real;
+            p.eps[i] = v.eps as Real;
+            if !keeps_constant {
+                p.nu_t[i] = v.nu_t as Real;
+            }
+            st.u_star[id[i] as usize] = v.u_star as Real;
+        }
+    }
+}

@@ -1,0 +1,458 @@
+//! Turbulence closures and wall functions (model.md sections 3 and 6): each test fails if a
+//! sign, a factor or an index is wrong.
+
+use plunge::case;
+use plunge::case::schema::{Integrator, KernelKind, MixingLength, Production, TimeStep, TurbulenceModel};
+use plunge::particles::{Kind, Particles, WallTable};
+use plunge::physics::equation_of_state::Tait;
+use plunge::physics::log_law::LogLaw;
+use plunge::physics::time_step::StepLimits;
+use plunge::physics::turbulence::{self as turb, TurbulenceParams};
+use plunge::physics::wall_functions::{wall_values, WallFunctionParams};
+use plunge::setup;
+use plunge::simulation::{Params, Simulation};
+use std::path::Path;
+
+const DX: f64 = 0.01;
+
+fn params(kernel: KernelKind, tp: TurbulenceParams) -> Params<2> {
+    Params {
+        dx: DX,
+        h: 1.3 * DX,
+        kernel,
+        eos: Tait::new(1000.0, 20.0, 7.0),
+        gravity: [0.0, 0.0],
+        viscosity: 0.0,
+        turbulence: tp,
+        integrator: Integrator::Euler,
+        time_step: TimeStep::Adaptive,
+        limits: StepLimits {
+            cfl: 0.2,
+            force: 0.25,
+            viscous: 0.125,
+        },
+        min_time_step: 1e-12,
+        periodic: [None, None],
+    }
+}
+
+fn lattice(n: usize, vel: impl Fn(f64, f64) -> [f64; 2], k: impl Fn(f64, f64) -> f64) -> Particles<2> {
+    let mut p = Particles::<2>::new();
+    let mut id = 0;
+    for j in 0..n {
+        for i in 0..n {
+            let (x, z) = (i as f64 * DX, j as f64 * DX);
+            p.push([x, z], vel(x, z), 1000.0, 1000.0 * DX * DX, Kind::Fluid, id);
+            p.k[id as usize] = k(x, z);
+            id += 1;
+        }
+    }
+    p
+}
+
+fn evaluated(p: Particles<2>, params: Params<2>) -> Simulation<2> {
+    let mut s = Simulation::new(params, p, WallTable::default(), Vec::new());
+    s.rebuild_neighbours();
+    s.evaluate();
+    s
+}
+
+fn model(m: TurbulenceModel) -> TurbulenceParams {
+    TurbulenceParams {
+        model: m,
+        eddy_viscosity: 1e-3,
+        mixing_length: MixingLength::Constant { value: 0.02 },
+        ..TurbulenceParams::none()
+    }
+}
+
+/// eq. 26: a linear field u = A x has ∂u_i/∂x_j = A_ij, so S = sqrt(2 s:s) with s the
+/// symmetric part of A, exactly (round-off) at every particle whose neighbours span the plane
+/// (the gradient is renormalised), interior and edges of the block alike; S = 0 for a
+/// rotation. Without the renormalisation the interior value would be off by the lattice
+/// moment (~1 %), the edges by up to 50 %.
+#[test]
+fn strain_rate_of_a_linear_field_is_exact() {
+    let a = [[0.3, 0.7], [-0.2, -0.1]];
+    let s_ij = [[0.3, 0.25], [0.25, -0.1]];
+    let s_exact = (2.0f64 * (0.09 + 2.0 * 0.0625 + 0.01)).sqrt();
+    let _ = s_ij;
+    for kernel in [KernelKind::Quartic, KernelKind::Cubic, KernelKind::Wendland2] {
+        let s = evaluated(
+            lattice(
+                15,
+                |x, z| [a[0][0] * x + a[0][1] * z, a[1][0] * x + a[1][1] * z],
+                |_, _| 0.0,
+            ),
+            params(kernel, model(TurbulenceModel::MixingLength)),
+        );
+        let p = &s.particles;
+        let mut n_interior = 0;
+        for i in 0..p.len() {
+            let rel = (p.strain[i] - s_exact).abs() / s_exact;
+            assert!(
+                rel < 1e-12,
+                "{kernel:?}: S = {} vs {s_exact} at {:?}",
+                p.strain[i],
+                p.position(i)
+            );
+            let (x, z) = (p.pos[0][i], p.pos[1][i]);
+            if x > 0.04 && x < 0.10 && z > 0.04 && z < 0.10 {
+                n_interior += 1;
+                assert!(!s.turb.free_surface[i], "interior particle flagged free surface");
+                // The lattice moment: 1.948 for the quartic kernel at h = 1.3 dx.
+                assert!((s.turb.div_r[i] - 2.0).abs() < 0.1, "∇·r = {}", s.turb.div_r[i]);
+            }
+        }
+        assert!(n_interior > 20);
+        // Block corners and sides are free surface (∇·r < 1.5).
+        let corner = (0..p.len())
+            .find(|&i| p.pos[0][i] == 0.0 && p.pos[1][i] == 0.0)
+            .unwrap();
+        assert!(s.turb.free_surface[corner]);
+        // Mixing length: ν_T = L_m² S with the constant L_m = 0.02 m.
+        assert!((p.nu_t[corner] - 0.02 * 0.02 * s_exact).abs() < 1e-15);
+    }
+    // A rigid rotation has no strain.
+    let s = evaluated(
+        lattice(12, |x, z| [-0.5 * z, 0.5 * x], |_, _| 0.0),
+        params(KernelKind::Quartic, model(TurbulenceModel::MixingLength)),
+    );
+    assert!(s.particles.strain.iter().all(|&v| v.abs() < 1e-12));
+}
+
+/// The k-equation diffusion (eq. 28) conserves Σ (m/ρ) k without sources: the pair term is
+/// antisymmetric. It lowers a peak, raises its neighbours, and approximates ∇·(ν_T/σ_k ∇k):
+/// for k = x² with constant ν_T, dk/dt = 2 ν_T/σ_k in the interior (to the lattice Laplacian,
+/// 0.91 of the continuum for the quartic kernel at h = 1.3 dx).
+#[test]
+fn k_diffusion_conserves_total_and_has_the_right_sign_and_size() {
+    let mut tp = model(TurbulenceModel::K);
+    tp.sigma_k = 0.8;
+    // Random-ish k, ν_T from the k model (varying in space).
+    let kf = |x: f64, z: f64| 0.01 + 0.005 * ((37.0 * x).sin() * (53.0 * z).cos()).abs() + 0.002 * x;
+    let s = evaluated(
+        lattice(14, |_, _| [0.0, 0.0], kf),
+        params(KernelKind::Quartic, tp.clone()),
+    );
+    let p = &s.particles;
+    let (mut total, mut size) = (0.0, 0.0);
+    for i in 0..p.len() {
+        let v = p.mass[i] / p.rho[i] * p.dk[i];
+        total += v;
+        size += v.abs();
+    }
+    assert!(size > 1e-12, "no diffusion at all");
+    assert!(total.abs() < 1e-12 * size, "Σ V dk/dt = {total:e} (Σ|.| = {size:e})");
+
+    // A peak spreads.
+    let s = evaluated(
+        lattice(
+            11,
+            |_, _| [0.0, 0.0],
+            |x, z| if x == 0.05 && z == 0.05 { 0.1 } else { 0.01 },
+        ),
+        params(KernelKind::Quartic, tp.clone()),
+    );
+    let p = &s.particles;
+    let c = (0..p.len())
+        .find(|&i| p.pos[0][i] == 0.05 && p.pos[1][i] == 0.05)
+        .unwrap();
+    let nb = (0..p.len())
+        .find(|&i| p.pos[0][i] == 0.06 && p.pos[1][i] == 0.05)
+        .unwrap();
+    assert!(p.dk[c] < 0.0 && p.dk[nb] > 0.0);
+
+    // Size: constant L_m and uniform k would give uniform ν_T; use the constant closure's ν
+    // through a k field x² whose ν_T variation we remove by a huge floor of k: instead take
+    // k = k0 + α x², small α, so ν_T ≈ C_μ^¼ √k0 L_m.
+    let (k0, alpha) = (0.04, 0.05);
+    let s = evaluated(
+        lattice(15, |_, _| [0.0, 0.0], |x, _| k0 + alpha * (x - 0.07).powi(2)),
+        params(KernelKind::Quartic, tp.clone()),
+    );
+    let p = &s.particles;
+    let nu = turb::k_model_eddy_viscosity(k0, 0.02, 0.09);
+    let c = (0..p.len())
+        .find(|&i| p.pos[0][i] == 0.07 && p.pos[1][i] == 0.07)
+        .unwrap();
+    let expect = nu / 0.8 * 2.0 * alpha;
+    let ratio = p.dk[c] / expect;
+    assert!(
+        (0.85..1.0).contains(&ratio),
+        "dk/dt = {} vs {expect} (ratio {ratio})",
+        p.dk[c]
+    );
+}
+
+/// Production (eq. 29, 30), the k model's ε and ν_T (eq. 31, 27) and the k-ε sources
+/// against hand values.
+#[test]
+fn production_and_sources_against_hand_values() {
+    // ν_T = 0.01, S = 2, k = 0.05, C_μ = 0.09.
+    assert!((turb::production(Production::Standard, 0.01, 2.0, 0.05, 0.09) - 0.04).abs() < 1e-15);
+    // limited: min(0.04, 0.3 · 0.05 · 2 = 0.03)
+    assert!((turb::production(Production::Limited, 0.01, 2.0, 0.05, 0.09) - 0.03).abs() < 1e-15);
+    assert!((turb::production(Production::Limited, 0.001, 2.0, 0.05, 0.09) - 0.004).abs() < 1e-15);
+    // eq. 31: ε = 0.09^¾ 0.04^{3/2}/0.1 = 0.164316767 · 0.008 / 0.1
+    let e = turb::k_model_dissipation(0.04, 0.1, 0.09);
+    assert!((e - 0.164_316_767_251_549_8 * 0.08).abs() < 1e-12, "{e}");
+    // eq. 27 with 31: ν_T = C_μ k²/ε
+    let nu = turb::k_model_eddy_viscosity(0.04, 0.1, 0.09);
+    assert!((nu - 0.09 * 0.04 * 0.04 / e).abs() < 1e-15);
+    assert!((nu - 0.547_722_557_505_166 * 0.2 * 0.1).abs() < 1e-12);
+    // k-ε: ν_T = C_μ k²/ε
+    assert!((turb::k_epsilon_eddy_viscosity(0.05, 0.02, 0.09) - 0.09 * 0.0025 / 0.02).abs() < 1e-15);
+    // sources: P = 0.04, k = 0.05, ε = 0.02
+    assert!((turb::k_source(0.04, 0.02) - 0.02).abs() < 1e-15);
+    let se = turb::eps_source(0.04, 0.05, 0.02, 1.44, 1.92);
+    assert!((se - 0.4 * (1.44 * 0.04 - 1.92 * 0.02)).abs() < 1e-15);
+    assert!((se - 0.00768).abs() < 1e-12);
+    // Mixing lengths.
+    assert!((turb::wall_mixing_length(0.1, 0.41, 0.02) - 0.02).abs() < 1e-15);
+    assert!((turb::wall_mixing_length(0.01, 0.41, 0.02) - 0.0041).abs() < 1e-15);
+    assert!((turb::channel_mixing_length(0.25, 1.0, 0.41) - 0.41 * 0.25 * 0.75f64.sqrt()).abs() < 1e-15);
+    assert_eq!(turb::channel_mixing_length(1.2, 1.0, 0.41), 0.0);
+}
+
+/// The integration of k and ε: one fluid particle, hand-set rates; Euler step
+/// `k ← k + δt (dk_transport + P − ε)`, `ε ← ε + δt (dε_transport + (ε/k)(C1 P − C2 ε))`;
+/// floors when a step would make them negative.
+#[test]
+fn k_epsilon_integration_uses_sources_and_keeps_positivity() {
+    let tp = model(TurbulenceModel::KEpsilon);
+    let mut p = Particles::<2>::new();
+    p.push([0.0, 0.0], [0.0, 0.0], 1000.0, 0.1, Kind::Fluid, 0);
+    p.push([1.0, 0.0], [0.0, 0.0], 1000.0, 0.1, Kind::Edge, 1);
+    p.k[0] = 0.05;
+    p.eps[0] = 0.02;
+    p.nu_t[0] = 0.01;
+    p.strain[0] = 2.0;
+    p.dk[0] = 0.001;
+    p.deps[0] = -0.002;
+    p.k[1] = 7.0;
+    let dt = 0.01;
+    turb::integrate_k_eps(&tp, &mut p, None, dt);
+    assert!((p.k[0] - (0.05 + dt * (0.001 + 0.04 - 0.02))).abs() < 1e-15);
+    assert!((p.eps[0] - (0.02 + dt * (-0.002 + 0.00768))).abs() < 1e-15);
+    assert_eq!(p.k[1], 7.0, "wall particles keep their k");
+    // From a saved base (symplectic corrector).
+    let (kb, eb) = (vec![0.1, 0.0], vec![0.03, 0.0]);
+    p.k[0] = 0.05;
+    p.eps[0] = 0.02;
+    turb::integrate_k_eps(&tp, &mut p, Some((&kb, &eb)), dt);
+    assert!((p.k[0] - (0.1 + dt * 0.021)).abs() < 1e-15);
+    // Positivity.
+    p.k[0] = 1e-6;
+    p.eps[0] = 1e-3;
+    p.dk[0] = -1.0;
+    p.deps[0] = -10.0;
+    p.strain[0] = 0.0;
+    turb::integrate_k_eps(&tp, &mut p, None, dt);
+    assert_eq!(p.k[0], turb::K_FLOOR);
+    assert_eq!(p.eps[0], turb::EPS_FLOOR);
+}
+
+fn build(text: &str) -> Simulation<2> {
+    let c = case::parse(text, Path::new("test.toml")).expect("case parses");
+    setup::build(&c).expect("case builds").0
+}
+
+/// The wall distance computed from the edge particles equals the analytic distance to the
+/// wall lines of a tank with a flat bottom and a 1:2 sloping side; the channel mixing length
+/// uses the local depth.
+#[test]
+fn wall_distance_field_matches_analytic_distances() {
+    let text = r#"
+[case]
+name = "dist"
+end_time = 0.1
+[numerics]
+dx = 0.01
+[physics]
+viscosity = 1e-6
+[turbulence]
+model = "mixing_length"
+mixing_length = { kind = "wall_distance" }
+[[fluid]]
+polygon = [[0.0, 0.0], [0.6, 0.0], [0.6, 0.3], [0.0, 0.3]]
+[[wall]]
+polyline = [[-0.2, 0.5], [0.0, 0.0], [0.6, 0.0], [0.6, 0.5]]
+"#;
+    let mut s = build(text);
+    s.rebuild_neighbours();
+    s.evaluate();
+    let p = &s.particles;
+    // Distances to the three segments.
+    let slope = |x: f64, z: f64| {
+        // line through (0,0) and (-0.2,0.5): normal into the fluid.
+        let (tx, tz) = (-0.2f64, 0.5f64);
+        let l = (tx * tx + tz * tz).sqrt();
+        (x * tz - z * tx).abs() / l
+    };
+    let mut checked = 0;
+    for i in 0..p.len() {
+        if p.kind[i] != Kind::Fluid {
+            continue;
+        }
+        let (x, z) = (p.pos[0][i], p.pos[1][i]);
+        let d = [z, 0.6 - x, slope(x, z)];
+        let exact = d.iter().cloned().fold(f64::INFINITY, f64::min);
+        // Away from the corners (where two walls are equally near).
+        let mut sorted = d;
+        sorted.sort_by(f64::total_cmp);
+        if sorted[1] - sorted[0] < 0.03 {
+            continue;
+        }
+        let y = s.turb.wall_distance[i];
+        // Straight walls: exact for the flat ones, within the edge spacing along the slope.
+        let tol = if exact == d[2] { 0.1 * DX } else { 1e-9 };
+        assert!((y - exact).abs() < tol, "y = {y} vs {exact} at ({x}, {z})");
+        assert!((s.turb.mixing_length[i] - 0.41 * y).abs() < 1e-12);
+        checked += 1;
+    }
+    assert!(checked > 500, "{checked}");
+
+    // Channel form: flat bed, depth H = 0.2 m.
+    let text = r#"
+[case]
+name = "chan"
+end_time = 0.1
+[domain]
+periodic_x = [0.0, 0.2]
+[numerics]
+dx = 0.01
+[physics]
+viscosity = 1e-6
+[turbulence]
+model = "mixing_length"
+mixing_length = { kind = "channel" }
+[[fluid]]
+box = { min = [0.0, 0.0], max = [0.2, 0.2] }
+[[wall]]
+polyline = [[-0.1, 0.0], [0.3, 0.0]]
+fluid_side = "left"
+"#;
+    let mut s = build(text);
+    s.rebuild_neighbours();
+    s.evaluate();
+    let p = &s.particles;
+    let mut n = 0;
+    for i in 0..p.len() {
+        if p.kind[i] == Kind::Fluid {
+            let z = p.pos[1][i];
+            assert!(
+                (s.turb.wall_distance[i] - z).abs() < 1e-9,
+                "y = {} at z = {z}",
+                s.turb.wall_distance[i]
+            );
+            let lm = 0.41 * z * (1.0 - z / 0.2).sqrt();
+            assert!(
+                (s.turb.mixing_length[i] - lm).abs() < 1e-9,
+                "L_m = {} vs {lm}",
+                s.turb.mixing_length[i]
+            );
+            n += 1;
+        }
+    }
+    assert_eq!(n, 400);
+}
+
+fn wf_params(roughness: Option<f64>) -> WallFunctionParams {
+    WallFunctionParams {
+        distance: 2.0 * DX,
+        edge_offset: DX / 10.0,
+        edge_depth: DX / 2.0,
+        law: LogLaw::default(),
+        roughness: vec![roughness],
+        viscosity: 1e-6,
+        c_mu: 0.09,
+    }
+}
+
+/// Wall functions against hand values: rough wall ξ = 1 mm, u_M = 1 m/s at y_M = Δ − dx/2 =
+/// 0.015 m: u⁺ = ln(15)/0.41 + 8.5 = 15.10499, u* = 0.0662034 m/s; at δ = 1 mm
+/// (= ξ, u⁺ = 8.5) the slip is 8.5 u*; k = u*²/0.3. Smooth wall: u* from an independent
+/// fixed-point iteration of eq. 38. Then the same through the solver path: a uniform stream
+/// over a rough bed, read back at the edge particles.
+#[test]
+fn wall_function_friction_velocity_and_edge_velocity() {
+    let mut wf = wf_params(Some(0.001));
+    wf.edge_offset = 0.001;
+    let v = wall_values::<2>(&wf, 0, [1.0, 0.3], false, [0.0, 1.0], [0.0, 0.0]);
+    let u_plus = 15.0f64.ln() / 0.41 + 8.5;
+    let us = 1.0 / u_plus;
+    assert!((v.u_star - us).abs() < 1e-12, "{} vs {us}", v.u_star);
+    assert!((us - 0.066_203_3).abs() < 2e-7, "{us}");
+    assert!((v.velocity[0] - 8.5 * us).abs() < 1e-12 && v.velocity[1] == 0.0);
+    assert!((v.k - us * us / 0.3).abs() < 1e-14);
+    // Flow the other way and a moving wall: slip relative to the wall, same direction as u_M − V.
+    let v2 = wall_values::<2>(&wf, 0, [-0.5, 0.0], false, [0.0, 1.0], [0.5, 0.0]);
+    assert!((v2.u_star - us).abs() < 1e-12);
+    assert!((v2.velocity[0] - (0.5 - 8.5 * us)).abs() < 1e-12);
+    // Paper-like δ/ξ = 0.025: u⁺ floored at 1, slip = u*.
+    let mut wfp = wf_params(Some(0.01));
+    wfp.edge_offset = 0.00025;
+    let v3 = wall_values::<2>(&wfp, 0, [1.0, 0.0], false, [0.0, 1.0], [0.0, 0.0]);
+    assert!((v3.velocity[0] - v3.u_star).abs() < 1e-15);
+    // Dry point: no shear.
+    let v4 = wall_values::<2>(&wf, 0, [1.0, 0.0], true, [0.0, 1.0], [0.0, 0.0]);
+    assert_eq!(v4.u_star, 0.0);
+
+    // Smooth: u_M = 0.5 m/s at 0.015 m, ν = 1e-6: fixed point u* = u_M / (ln(y u*/ν)/κ + B).
+    let wfs = wf_params(None);
+    let mut u: f64 = 0.02;
+    for _ in 0..200 {
+        u = 0.5 / ((0.015 * u / 1e-6).ln() / 0.41 + 5.2);
+    }
+    let vs = wall_values::<2>(&wfs, 0, [0.5, 0.0], false, [0.0, 1.0], [0.0, 0.0]);
+    assert!((vs.u_star - u).abs() < 1e-12 * u, "{} vs {u}", vs.u_star);
+    let yplus = 0.001 * u / 1e-6;
+    let expect = if yplus < 11.0623 {
+        u * yplus
+    } else {
+        u * (yplus.ln() / 0.41 + 5.2)
+    };
+    assert!(
+        (vs.velocity[0] - expect).abs() < 1e-12,
+        "{} vs {expect}",
+        vs.velocity[0]
+    );
+
+    // Through the solver: uniform u = 0.4 m/s over a rough bed (ξ = 1 mm), periodic.
+    let text = r#"
+[case]
+name = "wf"
+end_time = 0.1
+[domain]
+periodic_x = [0.0, 0.2]
+[numerics]
+dx = 0.01
+[turbulence]
+model = "k"
+[wall_functions]
+edge_offset = 0.001
+[[fluid]]
+box = { min = [0.0, 0.0], max = [0.2, 0.2] }
+velocity = [0.4, 0.0]
+[[wall]]
+polyline = [[-0.1, 0.0], [0.3, 0.0]]
+fluid_side = "left"
+roughness = 0.001
+"#;
+    let mut s = build(text);
+    s.rebuild_neighbours();
+    s.evaluate();
+    let p = &s.particles;
+    let mut n = 0;
+    for i in 0..p.len() {
+        if p.kind[i] != Kind::Fluid {
+            let ustar = s.turb.u_star[p.id[i] as usize];
+            assert!((ustar - 0.4 * us).abs() < 1e-9, "u* = {ustar} vs {}", 0.4 * us);
+            assert!((p.vel[0][i] - 8.5 * 0.4 * us).abs() < 1e-9);
+            assert!((p.k[i] - (0.4 * us).powi(2) / 0.3).abs() < 1e-9);
+            n += 1;
+        }
+    }
+    assert_eq!(n, 80, "20 wall particles per layer, edge + 3 dummy layers");
+}
