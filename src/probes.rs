@@ -15,7 +15,11 @@
 //!   `Σ_b V_b w` equals 0.5 (half a kernel of fluid), found by scanning down from the top of the
 //!   fluid column near `x` and refining by bisection. NaN when no fluid is near `x`.
 //! * `velocity`: Shepard-interpolated velocity at a point (0 when dry).
+//! * `line`: fields at evenly spaced points of a segment ([`line`]): `u`, `w`, `rho`, `k`,
+//!   `epsilon`, `nu_t`, `S` Shepard-interpolated over fluid particles, `p` as the `pressure`
+//!   probe; NaN for every field at a dry point (fluid kernel sum below [`DRY_THRESHOLD`]).
 
+use crate::case::schema::LineField;
 use crate::kernel::{Kernel, SphKernel};
 use crate::particles::Kind;
 use crate::simulation::Simulation;
@@ -251,4 +255,73 @@ pub fn runup(sim: &Simulation<2>) -> f64 {
         }
     }
     best
+}
+
+/// Shepard sums over fluid particles at a point of `[Σ V w, Σ V w φ …]` for
+/// φ = u, w, ρ, k, ε, ν_T, S.
+fn field_sums<K: SphKernel>(sim: &Simulation<2>, x: [f64; 2]) -> [f64; 8] {
+    let k = Kernel::<K>::new(sim.params.h, 2);
+    let p = &sim.particles;
+    let cell = sim.grid.cell_of(x);
+    let mut s = [0.0; 8];
+    sim.grid.for_each_neighbour(&p.pos, x, cell, k.support2, |b, _, r2| {
+        if p.kind[b] != Kind::Fluid {
+            return;
+        }
+        let v = p.mass[b] as f64 / p.rho[b] as f64 * k.w(r2.sqrt());
+        let f = [
+            1.0,
+            p.vel[0][b] as f64,
+            p.vel[1][b] as f64,
+            p.rho[b] as f64,
+            p.k[b] as f64,
+            p.eps[b] as f64,
+            p.nu_t[b] as f64,
+            p.strain[b] as f64,
+        ];
+        for (si, fi) in s.iter_mut().zip(f) {
+            *si += v * fi;
+        }
+    });
+    s
+}
+
+/// The requested fields at a point (SI units), NaN when the point is dry.
+pub fn fields_at(sim: &Simulation<2>, x: [f64; 2], fields: &[LineField]) -> Vec<f64> {
+    let x = [sim.grid.wrap(0, x[0]), x[1]];
+    let s = with_kernel!(sim.params.kernel, K => field_sums::<K>(sim, x));
+    let dry = s[0] < DRY_THRESHOLD;
+    fields
+        .iter()
+        .map(|f| {
+            if dry {
+                return f64::NAN;
+            }
+            match f {
+                LineField::U => s[1] / s[0],
+                LineField::W => s[2] / s[0],
+                LineField::P => pressure(sim, x),
+                LineField::Rho => s[3] / s[0],
+                LineField::K => s[4] / s[0],
+                LineField::Epsilon => s[5] / s[0],
+                LineField::NuT => s[6] / s[0],
+                LineField::S => s[7] / s[0],
+            }
+        })
+        .collect()
+}
+
+/// A line probe: rows `[x, z, fields…]` at `points` evenly spaced points from `from` to `to`
+/// (both included).
+pub fn line(sim: &Simulation<2>, from: [f64; 2], to: [f64; 2], points: usize, fields: &[LineField]) -> Vec<Vec<f64>> {
+    let n = points.max(2);
+    (0..n)
+        .map(|i| {
+            let t = i as f64 / (n - 1) as f64;
+            let x = [from[0] + t * (to[0] - from[0]), from[1] + t * (to[1] - from[1])];
+            let mut row = vec![x[0], x[1]];
+            row.extend(fields_at(sim, x, fields));
+            row
+        })
+        .collect()
 }

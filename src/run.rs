@@ -378,6 +378,25 @@ pub fn run_simulation(
                     }
                 }
             }
+            if let ProbeKind::Line {
+                from,
+                to,
+                points,
+                fields,
+                times,
+            } = &p.kind
+            {
+                for (it, &t) in times.iter().enumerate() {
+                    if !profile_done[ip][it] && sim.time >= t - 1e-12 {
+                        let path = out.join("lines").join(format!("{}_{}.csv", p.name, fmt_time(t)));
+                        let mut header = vec!["x".to_string(), "z".to_string()];
+                        header.extend(fields.iter().map(|f| f.as_str().to_string()));
+                        let rows = probes::line(sim, *from, *to, *points, fields);
+                        io::csv::write_table(&path, &header, &rows).map_err(ioe(&path))?;
+                        profile_done[ip][it] = true;
+                    }
+                }
+            }
         }
         if sim.time >= case.end_time - 1e-12 {
             break;

@@ -1,0 +1,375 @@
+//! Quick validation of the viscous and turbulent closures (docs/validation.md, "Turbulence").
+
+use plunge::case;
+use plunge::particles::Kind;
+use plunge::setup;
+use plunge::simulation::Simulation;
+use std::path::Path;
+
+fn build(text: &str) -> Simulation<2> {
+    let c = case::parse(text, Path::new("test.toml")).expect("case parses");
+    setup::build(&c).expect("case builds").0
+}
+
+/// Morris, Fox & Zhu (1997) Poiseuille flow: plates L = 1 mm apart, ν = 1e-6 m²/s, body force
+/// F = 1e-4 m/s², from rest (references.md §3):
+/// `u(z, t) = F z (L − z)/(2ν) − Σ_n 4 F L²/(ν π³ (2n+1)³) sin((2n+1) π z/L) e^{−(2n+1)² π² ν t/L²}`.
+fn poiseuille_exact(z: f64, t: f64) -> f64 {
+    let (l, nu, f) = (1e-3, 1e-6, 1e-4);
+    let pi = std::f64::consts::PI;
+    let mut u = f * z * (l - z) / (2.0 * nu);
+    for n in 0..200 {
+        let m = (2 * n + 1) as f64;
+        u -= 4.0 * f * l * l / (nu * pi.powi(3) * m.powi(3)) * (m * pi * z / l).sin() * (-m * m * pi * pi * nu * t / (l * l)).exp();
+    }
+    u
+}
+
+fn poiseuille_case(kernel: &str, h: f64, layers: usize, across: usize) -> String {
+    let dx = 1e-3 / across as f64;
+    let len = 16.0 * dx * (h / 1.3).ceil();
+    format!(
+        r#"
+[case]
+name = "poiseuille"
+end_time = 1.0
+[domain]
+periodic_x = [0.0, {len}]
+[physics]
+gravity = [1e-4, 0.0]
+viscosity = 1e-6
+[numerics]
+dx = {dx}
+h = {h}
+kernel = "{kernel}"
+[turbulence]
+model = "none"
+[[fluid]]
+box = {{ min = [0.0, 0.0], max = [{len}, 1e-3] }}
+[[wall]]
+polyline = [[-1e-3, 0.0], [{wl}, 0.0]]
+fluid_side = "left"
+layers = {layers}
+[[wall]]
+polyline = [[-1e-3, 1e-3], [{wl}, 1e-3]]
+fluid_side = "right"
+layers = {layers}
+"#,
+        wl = len + 1e-3
+    )
+}
+
+/// L2 error of the fluid particles' u against the series solution, over the steady peak.
+fn poiseuille_l2(sim: &Simulation<2>) -> f64 {
+    let p = &sim.particles;
+    let (mut e2, mut n) = (0.0, 0);
+    for i in 0..p.len() {
+        if p.kind[i] == Kind::Fluid {
+            e2 += (p.vel[0][i] - poiseuille_exact(p.pos[1][i], sim.time)).powi(2);
+            n += 1;
+        }
+    }
+    (e2 / n as f64).sqrt() / 1.25e-5
+}
+
+/// Runs the Poiseuille case to the sampling times; returns (t, L2/peak, centre u / exact).
+fn run_poiseuille(kernel: &str, h: f64, layers: usize, across: usize, times: &[f64]) -> Vec<(f64, f64, f64)> {
+    let mut sim = build(&poiseuille_case(kernel, h, layers, across));
+    let mut out = Vec::new();
+    for &t in times {
+        while sim.time < t {
+            sim.advance().expect("stable");
+        }
+        let p = &sim.particles;
+        // centre velocity: mean over the particles nearest the centre line
+        let dz = 0.5e-3 / across as f64 * 1.01;
+        let (mut uc, mut nc) = (0.0, 0);
+        for i in 0..p.len() {
+            if p.kind[i] == Kind::Fluid && (p.pos[1][i] - 0.5e-3).abs() < dz {
+                uc += p.vel[0][i];
+                nc += 1;
+            }
+        }
+        let uc = uc / nc as f64;
+        out.push((sim.time, poiseuille_l2(&sim), uc / poiseuille_exact(0.5e-3, sim.time)));
+    }
+    out
+}
+
+/// Morris et al. (1997) Poiseuille flow with 40 particles across, quintic kernel, h = 2 dx
+/// (6 wall layers to fill its support): L2 error ≤ 3 % of the peak at t = 0.0225, 0.045,
+/// 0.1125 s and ≤ 2 % at steady state (t = 1 s, where the transient is e^{−9.87} ≈ 5e-5).
+/// The series solution gives 0.660 of the steady centre velocity 1.25e-5 m/s at 0.1125 s.
+#[test]
+fn poiseuille_flow_follows_morris_series_solution() {
+    assert!((poiseuille_exact(0.5e-3, 1e3) - 1.25e-5).abs() < 1e-12);
+    let r = poiseuille_exact(0.5e-3, 0.1125) / 1.25e-5;
+    assert!((r - 0.660).abs() < 0.0015, "series: {r}");
+    let res = run_poiseuille("quintic", 2.0, 6, 40, &[0.0225, 0.045, 0.1125, 1.0]);
+    for (i, &(t, l2, c)) in res.iter().enumerate() {
+        println!("t = {t:.4} s: L2/peak = {:.2} %, centre/exact = {c:.4}", 100.0 * l2);
+        let limit = if i < 3 { 0.03 } else { 0.02 };
+        assert!(l2 <= limit, "t = {t}: L2 = {:.2} % of the peak (limit {:.0} %)", 100.0 * l2, 100.0 * limit);
+    }
+}
+
+/// The kernel and h sweep reported in docs/validation.md (run with `--ignored --nocapture`).
+#[test]
+#[ignore]
+fn poiseuille_kernel_sweep() {
+    for (kernel, h, layers) in [
+        ("quartic", 1.3, 3),
+        ("cubic", 1.3, 3),
+        ("quintic", 1.3, 3),
+        ("wendland2", 1.3, 3),
+        ("quartic", 2.0, 5),
+        ("quintic", 1.5, 4),
+        ("quintic", 2.0, 6),
+    ] {
+        let res = run_poiseuille(kernel, h, layers, 40, &[0.0225, 0.045, 0.1125, 1.0]);
+        let s: Vec<String> = res
+            .iter()
+            .map(|(t, l2, c)| format!("t={t:.4}: L2 {:.2} %, centre {:.4}", 100.0 * l2, c))
+            .collect();
+        println!("{kernel} h={h}: {}", s.join(" | "));
+    }
+}
+
+// ------------------------------------------------------------------ open-channel flow
+
+/// Uniform open-channel flow, periodic in x, depth `H`, driven by the body force g S along a
+/// rough bed (ξ), the free surface open. Returns the case text; the fluid starts from `u0(y)`
+/// in layers of one spacing.
+fn channel_case(model_lines: &str, kernel: &str, h_over_dx: f64, layers: usize, u0: &dyn Fn(f64) -> f64) -> String {
+    let (depth, n) = (CH_DEPTH, CH_LAYERS);
+    let dx = depth / n as f64;
+    let len = 16.0 * dx * (h_over_dx / 1.3).ceil();
+    let mut fluid = String::new();
+    for j in 0..n {
+        let (z0, z1) = (j as f64 * dx, (j + 1) as f64 * dx);
+        fluid += &format!(
+            "[[fluid]]\nbox = {{ min = [0.0, {z0}], max = [{len}, {z1}] }}\nvelocity = [{}, 0.0]\n",
+            u0(0.5 * (z0 + z1))
+        );
+    }
+    format!(
+        r#"
+[case]
+name = "channel"
+end_time = 100.0
+[domain]
+periodic_x = [0.0, {len}]
+[physics]
+gravity = [{gx}, -9.81]
+viscosity = 1e-6
+sound_speed = {c0}
+[numerics]
+dx = {dx}
+h = {h_over_dx}
+kernel = "{kernel}"
+{model_lines}
+{fluid}
+[[wall]]
+polyline = [[-0.1, 0.0], [{wl}, 0.0]]
+fluid_side = "left"
+layers = {layers}
+roughness = {xi}
+"#,
+        gx = 9.81 * CH_SLOPE,
+        c0 = CH_C0,
+        xi = CH_XI,
+        wl = len + 0.1
+    )
+}
+
+const CH_DEPTH: f64 = 0.05;
+const CH_LAYERS: usize = 16;
+const CH_SLOPE: f64 = 1e-3;
+const CH_XI: f64 = 1e-3;
+const CH_C0: f64 = 5.0;
+const KAPPA: f64 = 0.41;
+
+fn u_star_exact() -> f64 {
+    (9.81 * CH_DEPTH * CH_SLOPE).sqrt()
+}
+
+/// Time-averaged measurements of a channel run.
+#[derive(Debug, Default)]
+struct ChannelStats {
+    /// Bed shear from the momentum balance (Pa): −(Σ m du/dt − Σ m g_x)/L.
+    tau: f64,
+    /// Mean u per layer of one spacing (m/s), layer j centred at (j + ½) dx.
+    u: Vec<f64>,
+    /// Mean k per layer (m²/s²).
+    k: Vec<f64>,
+    /// Mean u* of the edge particles (m/s).
+    u_star: f64,
+}
+
+fn run_channel(text: &str, spin_up: f64, average: f64) -> ChannelStats {
+    let mut sim = build(text);
+    let dx = sim.params.dx;
+    let len = sim.params.periodic[0].unwrap().1;
+    let n = CH_LAYERS;
+    let mut st = ChannelStats {
+        u: vec![0.0; n + 2],
+        k: vec![0.0; n + 2],
+        ..Default::default()
+    };
+    let mut counts = vec![0usize; n + 2];
+    let mut samples = 0usize;
+    let gx = sim.params.gravity[0];
+    while sim.time < spin_up + average {
+        sim.advance().expect("stable");
+        if sim.time < spin_up {
+            continue;
+        }
+        let p = &sim.particles;
+        let (mut ma, mut mg) = (0.0, 0.0);
+        let (mut us, mut ne) = (0.0, 0);
+        for i in 0..p.len() {
+            match p.kind[i] {
+                Kind::Fluid => {
+                    ma += p.mass[i] * p.acc[0][i];
+                    mg += p.mass[i] * gx;
+                    let j = ((p.pos[1][i] / dx).floor().max(0.0) as usize).min(n + 1);
+                    st.u[j] += p.vel[0][i];
+                    st.k[j] += p.k[i];
+                    counts[j] += 1;
+                }
+                Kind::Edge => {
+                    us += sim.turb.u_star.get(p.id[i] as usize).copied().unwrap_or(0.0);
+                    ne += 1;
+                }
+                Kind::Dummy => {}
+            }
+        }
+        st.tau += -(ma - mg) / len;
+        st.u_star += if ne > 0 { us / ne as f64 } else { 0.0 };
+        samples += 1;
+    }
+    st.tau /= samples as f64;
+    st.u_star /= samples as f64;
+    for j in 0..n + 2 {
+        if counts[j] > 0 {
+            st.u[j] /= counts[j] as f64;
+            st.k[j] /= counts[j] as f64;
+        }
+    }
+    st
+}
+
+/// Largest |u/u_exact − 1| over the layers with a < y/h < b.
+fn profile_error(st: &ChannelStats, exact: &dyn Fn(f64) -> f64, a: f64, b: f64) -> f64 {
+    let dx = CH_DEPTH / CH_LAYERS as f64;
+    let mut e: f64 = 0.0;
+    for j in 0..CH_LAYERS {
+        let y = (j as f64 + 0.5) * dx;
+        if y / CH_DEPTH > a && y / CH_DEPTH < b {
+            e = e.max((st.u[j] / exact(y) - 1.0).abs());
+        }
+    }
+    e
+}
+
+fn print_profile(st: &ChannelStats, exact: &dyn Fn(f64) -> f64) {
+    let dx = CH_DEPTH / CH_LAYERS as f64;
+    for j in 0..CH_LAYERS {
+        let y = (j as f64 + 0.5) * dx;
+        println!(
+            "  y/h = {:.3}: u = {:.4} m/s, exact {:.4} ({:+.1} %), k = {:.3e}",
+            y / CH_DEPTH,
+            st.u[j],
+            exact(y),
+            100.0 * (st.u[j] / exact(y) - 1.0),
+            st.k[j]
+        );
+    }
+}
+
+/// Constant ν_T = (κ/6) u* h: the exact profile is the parabola u = (u*²/ν_T)(y − y²/2h),
+/// no slip at the bed (wall functions off). Long: `cargo test --release --test
+/// validation_turbulence -- --ignored --nocapture channel_constant`.
+#[test]
+#[ignore]
+fn channel_constant_eddy_viscosity() {
+    let us = u_star_exact();
+    let nu_t = KAPPA / 6.0 * us * CH_DEPTH;
+    let exact = move |y: f64| us * us / nu_t * (y - y * y / (2.0 * CH_DEPTH));
+    for (kernel, hr, layers) in [("quartic", 1.3, 3), ("quintic", 2.0, 6)] {
+        let text = channel_case(
+            &format!("[turbulence]\nmodel = \"constant\"\neddy_viscosity = {nu_t}\n[wall_functions]\nenabled = false"),
+            kernel,
+            hr,
+            layers,
+            &exact,
+        );
+        let st = run_channel(&text, 10.0, 5.0);
+        let tau0 = 1000.0 * 9.81 * CH_DEPTH * CH_SLOPE;
+        println!(
+            "constant {kernel} h = {hr} dx: bed shear {:.4} Pa vs ρghS = {tau0:.4} ({:+.2} %), profile max error (0.1 < y/h < 0.8) {:.2} %, (0 < y/h < 1) {:.2} %",
+            st.tau,
+            100.0 * (st.tau / tau0 - 1.0),
+            100.0 * profile_error(&st, &exact, 0.1, 0.8),
+            100.0 * profile_error(&st, &exact, 0.0, 1.0)
+        );
+        print_profile(&st, &exact);
+    }
+}
+
+/// Mixing length κ y √(1 − y/h) with rough-wall functions: the log law
+/// u/u* = (1/κ) ln(y/ξ) + 8.5 for 0.1 < y/h < 0.8, u* from the wall function against √(ghS).
+#[test]
+#[ignore]
+fn channel_mixing_length_log_law() {
+    let us = u_star_exact();
+    let exact = move |y: f64| us * ((y / CH_XI).ln() / KAPPA + 8.5);
+    let text = channel_case(
+        "[turbulence]\nmodel = \"mixing_length\"\nmixing_length = { kind = \"channel\" }",
+        "quartic",
+        1.3,
+        3,
+        &exact,
+    );
+    let st = run_channel(&text, 10.0, 5.0);
+    report_turbulent("mixing length", &st, &exact);
+}
+
+/// k model (standard production, channel mixing length): k at the first fluid layer against
+/// u*²(1 − y/h)/√C_μ, the log law and u*.
+#[test]
+#[ignore]
+fn channel_k_model() {
+    let us = u_star_exact();
+    let exact = move |y: f64| us * ((y / CH_XI).ln() / KAPPA + 8.5);
+    let k0 = 0.5 * us * us / 0.3;
+    let text = channel_case(
+        &format!("[turbulence]\nmodel = \"k\"\nmixing_length = {{ kind = \"channel\" }}\ninitial_k = {k0}"),
+        "quartic",
+        1.3,
+        3,
+        &exact,
+    );
+    let st = run_channel(&text, 10.0, 5.0);
+    report_turbulent("k", &st, &exact);
+}
+
+fn report_turbulent(name: &str, st: &ChannelStats, exact: &dyn Fn(f64) -> f64) {
+    let us = u_star_exact();
+    let tau0 = 1000.0 * 9.81 * CH_DEPTH * CH_SLOPE;
+    let dx = CH_DEPTH / CH_LAYERS as f64;
+    let y1 = 0.5 * dx;
+    let k1 = us * us * (1.0 - y1 / CH_DEPTH) / 0.09f64.sqrt();
+    println!(
+        "{name}: bed shear {:.4} Pa vs ρghS = {tau0:.4} ({:+.2} %); u* (wall function) {:.5} vs √(ghS) = {us:.5} ({:+.2} %); \
+         log-law max error (0.1 < y/h < 0.8) {:.2} %; k(first layer) {:.4e} vs u*²(1−y/h)/√Cμ = {k1:.4e} ({:+.1} %)",
+        st.tau,
+        100.0 * (st.tau / tau0 - 1.0),
+        st.u_star,
+        100.0 * (st.u_star / us - 1.0),
+        100.0 * profile_error(st, exact, 0.1, 0.8),
+        st.k[0],
+        100.0 * (st.k[0] / k1 - 1.0)
+    );
+    print_profile(st, exact);
+}
