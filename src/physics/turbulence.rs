@@ -49,11 +49,6 @@
 //! the fluid; molecular viscosity still acts at the wall). With wall functions on, they carry
 //! the Dirichlet k (and ε) and the eddy viscosity set by `wall_functions`, and enter the
 //! diffusion sums. The `constant` closure gives every particle, wall or fluid, the same ν_T.
-
-
-// `as Real` / `as f64` casts are kept so that `Real` can become f32; index loops over the
-// dimensions mirror the tensor notation of eq. 26.
-#![allow(clippy::unnecessary_cast, clippy::needless_range_loop)]
 use crate::case::schema::{MixingLength, Production, Turbulence, TurbulenceModel};
 use crate::kernel::{Kernel, SphKernel};
 use crate::particles::{Kind, Particles, Real, WallTable};
@@ -427,7 +422,6 @@ impl<const D: usize> EdgeGrid<D> {
         let c = self.coords(x);
         // Largest ring that still meets the grid.
         let mut r_max = 0i64;
-        #[allow(clippy::needless_range_loop)]
         for d in 0..D {
             r_max = r_max.max(c[d].abs()).max((c[d] - self.dims[d] as i64 + 1).abs());
         }

@@ -33,11 +33,6 @@
 //! `u*` is stored per wall particle id in `TurbulenceState::u_star` and written to the frames.
 //! Edge and dummy particles are treated alike (a dummy would otherwise stand still under a
 //! slipping edge particle, halving the slip the fluid sees).
-
-
-// `as Real` / `as f64` casts are kept so that `Real` can become f32; index loops over the
-// dimensions mirror the tensor notation of eq. 26.
-#![allow(clippy::unnecessary_cast, clippy::needless_range_loop)]
 use crate::kernel::{Kernel, SphKernel};
 use crate::particles::{Kind, Real};
 use crate::physics::log_law::{wall_epsilon, wall_k, LogLaw};
