@@ -192,6 +192,7 @@ fn limiter_code(l: Option<Limiter>) -> u8 {
         Some(Limiter::Forces) => 2,
         Some(Limiter::Viscous) => 3,
         Some(Limiter::Fixed) => 4,
+        Some(Limiter::Diffusion) => 5,
     }
 }
 
@@ -400,6 +401,7 @@ fn decode_body<const D: usize>(body: &[u8]) -> DecResult<Checkpoint<D>> {
         2 => Some(Limiter::Forces),
         3 => Some(Limiter::Viscous),
         4 => Some(Limiter::Fixed),
+        5 => Some(Limiter::Diffusion),
         x => return Err(format!("unknown time-step limiter code {x}")),
     };
     let per_particle = 8 * D + Real_SIZE * (D + 4) + 1 + 4;

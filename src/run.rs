@@ -6,6 +6,9 @@
 use crate::case::schema::{Case, ProbeKind};
 use crate::checkpoint::{self, CheckpointError};
 use crate::io;
+use crate::particles::Kind;
+use crate::pictures::{self, ProbeHistory};
+use crate::piston_record::PistonRecord;
 use crate::probes;
 use crate::schedule::{OutputCursors, RunState, RunStats};
 use crate::setup::{self, SetupReport};
@@ -215,6 +218,13 @@ pub fn write_frame(sim: &Simulation<2>, path: &Path) -> std::io::Result<()> {
         f64s(&p.eps),
         f64s(&p.strain),
     );
+    // Friction velocity u* of the wall functions (wall particles; 0 for fluid and without them).
+    let u_star: Vec<f64> = (0..n)
+        .map(|i| match p.kind[i] {
+            Kind::Fluid => 0.0,
+            _ => sim.turb.u_star.get(p.id[i] as usize).map_or(0.0, |&u| u as f64),
+        })
+        .collect();
     use io::vtk::{Field, FieldValues};
     let fields = [
         Field {
@@ -263,6 +273,13 @@ pub fn write_frame(sim: &Simulation<2>, path: &Path) -> std::io::Result<()> {
             name: "strain_rate",
             values: FieldValues::F64 {
                 data: &s,
+                components: 1,
+            },
+        },
+        Field {
+            name: "u_star",
+            values: FieldValues::F64 {
+                data: &u_star,
                 components: 1,
             },
         },
@@ -546,6 +563,25 @@ fn write_due_outputs(
                     let path = out.join("profiles").join(format!("{}_{}.csv", p.name, fmt_time(t)));
                     let rows: Vec<Vec<f64>> = probes::profile(sim).into_iter().map(|[x, z]| vec![x, z]).collect();
                     io::csv::write_table(&path, &["x".to_string(), "z".to_string()], &rows).map_err(ioe(&path))?;
+                    cur.profiles_done[ip][it] = true;
+                }
+            }
+        }
+        if let ProbeKind::Line {
+            from,
+            to,
+            points,
+            fields,
+            times,
+        } = &p.kind
+        {
+            for (it, &t) in times.iter().enumerate() {
+                if !cur.profiles_done[ip][it] && sim.time >= t - 1e-12 {
+                    let path = out.join("lines").join(format!("{}_{}.csv", p.name, fmt_time(t)));
+                    let mut header = vec!["x".to_string(), "z".to_string()];
+                    header.extend(fields.iter().map(|f| f.as_str().to_string()));
+                    let rows = probes::line(sim, *from, *to, *points, fields);
+                    io::csv::write_table(&path, &header, &rows).map_err(ioe(&path))?;
                     cur.profiles_done[ip][it] = true;
                 }
             }
