@@ -7,7 +7,9 @@
 use crate::case::schema::{Case, FluidSide, Motion, Shape, TurbulenceModel};
 use crate::geometry::{self, WallLine, P2};
 use crate::particles::{Kind, Particles, Real, WallTable};
+use crate::physics::density_diffusion::DensityDiffusion;
 use crate::physics::equation_of_state::Tait;
+use crate::physics::shifting::Shifting;
 use crate::physics::motion::{SinePiston, SolitaryPiston, TableMotion, WallMotion};
 use crate::physics::time_step::StepLimits;
 use crate::simulation::{Params, Simulation};
@@ -305,7 +307,17 @@ pub fn build(case: &Case) -> Result<(Simulation<2>, SetupReport), SetupError> {
         }
     }
     let _ = TurbulenceModel::None;
+    let diffusion = DensityDiffusion::new(
+        case.numerics.density_diffusion.kind,
+        case.numerics.density_diffusion.delta,
+        params.h,
+        &params.eos,
+        params.gravity,
+    );
     let mut sim = Simulation::new(params, particles, walls, motions);
+    sim.diffusion = diffusion;
+    let sh = &case.numerics.shifting;
+    sim.shifting = Shifting::new(sh.kind, sh.coefficient, sh.surface_threshold);
     sim.move_walls(0.0);
     Ok((sim, report))
 }

@@ -5,8 +5,9 @@
 //! 3. `equation_of_state` (eq. 24),
 //! 4. `turbulence` (strain rate eq. 26 and the eddy viscosity of the chosen closure),
 //! 5. `wall_functions` (section 6; edge velocities and Dirichlet k),
-//! 6. one fused neighbour pass for `continuity` (eq. 20), `momentum` (eq. 21–23) and the
-//!    transport of k (eq. 28),
+//! 6. one fused neighbour pass for `continuity` (eq. 20, plus the optional density diffusion
+//!    of `physics::density_diffusion`, whose δ-SPH variant needs one gradient pass before),
+//!    `momentum` (eq. 21–23) and the transport of k (eq. 28),
 //! 7. `time_step` (eq. 32–35), then the integrator (Euler or symplectic).
 //!
 //! Every per-particle quantity is a gather over neighbours in a fixed order, and every global
@@ -18,9 +19,11 @@ use crate::neighbours::CellGrid;
 use crate::particles::{Kind, Particles, Real, WallTable};
 use crate::phases::{Phase, PhaseTimes};
 use crate::physics::continuity::continuity_term;
+use crate::physics::density_diffusion::{density_gradient, DensityDiffusion};
 use crate::physics::equation_of_state::{equation_of_state, Tait};
 use crate::physics::momentum::{momentum_coefficient, pressure_over_rho2, viscous_pi};
 use crate::physics::motion::WallMotion;
+use crate::physics::shifting::Shifting;
 use crate::physics::time_step::{Limiter, StepLimits};
 use crate::with_kernel;
 use rayon::prelude::*;
@@ -145,6 +148,12 @@ pub struct Simulation<const D: usize> {
     pub n_wall: usize,
     /// Wall-clock seconds per phase of the step since the start (or the last reset).
     pub phases: PhaseTimes,
+    /// Density diffusion term of the continuity equation (none: the paper's scheme).
+    pub diffusion: DensityDiffusion<D>,
+    /// Antuono's renormalised density gradient per particle (kg/m⁴), zero unless needed.
+    density_gradient: Vec<[Real; D]>,
+    /// Particle shifting after each step (off: the paper's scheme).
+    pub shifting: Shifting<D>,
     backup: Backup<D>,
     /// Displacement and velocity of each `[[wall]]` at the current time (reused buffer).
     wall_kinematics: Vec<(f64, f64)>,
@@ -188,6 +197,9 @@ impl<const D: usize> Simulation<D> {
             last: StepInfo::default(),
             n_wall,
             phases: PhaseTimes::default(),
+            diffusion: DensityDiffusion::none(),
+            density_gradient: Vec::new(),
+            shifting: Shifting::default(),
             backup: Backup::default(),
             wall_kinematics: Vec::new(),
             verlet_count: 0,
@@ -255,6 +267,7 @@ impl<const D: usize> Simulation<D> {
         let t1 = self.phases.add(Phase::Interactions, t0);
         self.turbulence();
         let t2 = self.phases.add(Phase::Turbulence, t1);
+        self.density_gradient();
         let r = with_kernel!(self.params.kernel, K => self.interactions::<K, true, true>());
         self.phases.add(Phase::Interactions, t2);
         self.phases.evaluations += 1;
@@ -277,9 +290,23 @@ impl<const D: usize> Simulation<D> {
     /// Only the continuity part of the evaluation (dρ/dt) at the current velocities.
     fn evaluate_continuity(&mut self) {
         let t0 = Instant::now();
+        self.density_gradient();
         with_kernel!(self.params.kernel, K => self.interactions::<K, false, true>());
         self.phases.add(Phase::Interactions, t0);
         self.phases.evaluations += 1;
+    }
+
+    /// Antuono's renormalised density gradient, for the δ-SPH diffusion term only (one gather
+    /// pass; otherwise the buffer is kept at zero).
+    fn density_gradient(&mut self) {
+        let n = self.particles.len();
+        if self.diffusion.needs_gradient() {
+            let (grid, p, out) = (&self.grid, &self.particles, &mut self.density_gradient);
+            with_kernel!(self.params.kernel, K => density_gradient(&Kernel::<K>::new(self.params.h, D), grid, p, out));
+        } else if self.density_gradient.len() != n {
+            self.density_gradient.clear();
+            self.density_gradient.resize(n, [0.0; D]);
+        }
     }
 
     /// Step 4: the closure's eddy viscosity. Only the algebraic closures exist so far.
@@ -299,6 +326,7 @@ impl<const D: usize> Simulation<D> {
         let nu_mol = self.params.viscosity as Real;
         let g = self.params.gravity;
         let grid = &self.grid;
+        let (diffusion, grad) = (&self.diffusion, &self.density_gradient);
         let (pos, vel, rho, pres, mass, kind, nu_t, cell) =
             (&p.pos, &p.vel, &p.rho, &p.p, &p.mass, &p.kind, &p.nu_t, &p.cell);
         let drho_out = Out::new(&mut p.drho);
@@ -336,6 +364,7 @@ impl<const D: usize> Simulation<D> {
                     // continuity (eq. 20)
                     if CONTINUITY {
                         drho += continuity_term(m_b, u_dot_r, fw);
+                        drho += diffusion.term(fluid_a, fluid_b, rho_a, rho[b], m_b, &r, fw, &grad[a], &grad[b]);
                     }
                     if MOMENTUM && fluid_a {
                         // momentum (eq. 21-23)
@@ -420,6 +449,7 @@ impl<const D: usize> Simulation<D> {
         self.step += 1;
         self.move_walls(self.time);
         self.wrap_periodic();
+        self.shift_particles(dt);
         let info = self.watch(dt, lim);
         // Integration: everything since the evaluation, less the evaluations nested in it.
         let nested = self.phases.total() - timed;
@@ -427,6 +457,17 @@ impl<const D: usize> Simulation<D> {
         let info = info?;
         self.last = info;
         Ok(info)
+    }
+
+    /// Particle shifting (Lind et al. 2012, `physics::shifting`) of the fluid positions after
+    /// the integrator step, on the step's cell list (valid within its margin).
+    fn shift_particles(&mut self, dt: f64) {
+        if !self.shifting.on {
+            return;
+        }
+        let (grid, p, s) = (&self.grid, &mut self.particles, &mut self.shifting);
+        with_kernel!(self.params.kernel, K => s.apply(&Kernel::<K>::new(self.params.h, D), grid, p, dt));
+        self.wrap_periodic();
     }
 
     /// Symplectic Euler, first order, one momentum and one continuity pass per step:

@@ -5,8 +5,10 @@
 //! loops. Nothing here knows about files, terminals or threads.
 
 pub mod continuity;
+pub mod density_diffusion;
 pub mod equation_of_state;
 pub mod log_law;
 pub mod momentum;
 pub mod motion;
+pub mod shifting;
 pub mod time_step;

@@ -1,0 +1,331 @@
+//! Validation of the density diffusion and particle shifting options (docs/validation.md,
+//! section "Pressure: density diffusion and shifting").
+//!
+//! ```text
+//! RAYON_NUM_THREADS=1 cargo run --release --example pressure_validation -- tank
+//! RAYON_NUM_THREADS=1 cargo run --release --example pressure_validation -- dambreak
+//! RAYON_NUM_THREADS=1 cargo run --release --example pressure_validation -- beach
+//! RAYON_NUM_THREADS=1 cargo run --release --example pressure_validation -- tgv
+//! ```
+//! Each prints a markdown table and writes its figures under docs/figures/.
+
+use plunge::case;
+use plunge::io::plot::{series_png, Series, SeriesStyle};
+use plunge::particles::Kind;
+use plunge::probes;
+use plunge::setup;
+use plunge::simulation::Simulation;
+use std::path::Path;
+
+fn build(text: &str) -> Simulation<2> {
+    let c = case::parse(text, Path::new("validation.toml")).unwrap_or_else(|e| panic!("{e}\n{text}"));
+    setup::build(&c).expect("case builds").0
+}
+
+/// The options compared: (label, numerics lines).
+fn options() -> Vec<(&'static str, String)> {
+    let dd = |k: &str| format!("density_diffusion = {{ kind = \"{k}\", delta = 0.1 }}");
+    vec![
+        ("none", String::new()),
+        ("molteni_colagrossi", dd("molteni_colagrossi")),
+        ("antuono", dd("antuono")),
+        ("fourtakas", dd("fourtakas")),
+    ]
+}
+
+fn line(name: &str, points: Vec<(f64, f64)>) -> Series {
+    Series {
+        name: name.to_string(),
+        points,
+        style: SeriesStyle::Line,
+    }
+}
+
+fn mean_std(v: &[f64]) -> (f64, f64) {
+    let n = v.len() as f64;
+    let m = v.iter().sum::<f64>() / n;
+    let s = (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / n).sqrt();
+    (m, s)
+}
+
+/// Hydrostatic tank: 1 m wide, d = 0.5 m, dx = 0.02 m, 4 s. Bottom pressure std after the
+/// start-up (t > 1 s), the time-averaged (3–4 s) profile p(z) against ρ g (d − z), max |u|.
+fn tank(cfl: f64, viscosity: f64) {
+    let (g, d, dx, t_end) = (9.81, 0.5, 0.02, 4.0);
+    println!("\n### Hydrostatic tank, cfl = {cfl}, ν = {viscosity} m²/s, dx = {dx} m, {t_end} s\n");
+    println!("| option | bottom p mean (Pa) | bottom p std (Pa) | max \\|p−ρg(d−z)\\|/ρgd | max rel. err. z ≤ d−3dx | max \\|u\\| t>1 s (m/s) | surface − d (dx) | result |");
+    println!("|---|---|---|---|---|---|---|---|");
+    let mut series = Vec::new();
+    for (label, extra) in options() {
+        let text = format!(
+            r#"
+[case]
+name = "tank"
+end_time = {t_end}
+[physics]
+viscosity = {viscosity}
+[numerics]
+dx = {dx}
+cfl = {cfl}
+{extra}
+[turbulence]
+model = "none"
+[[fluid]]
+box = {{ min = [0.0, 0.0], max = [1.0, {d}] }}
+[[wall]]
+polyline = [[0.0, 0.8], [0.0, 0.0], [1.0, 0.0], [1.0, 0.8]]
+"#
+        );
+        let mut sim = build(&text);
+        let depths: Vec<f64> = (0..25).map(|j| (j as f64 + 0.5) * dx).collect();
+        let mut prof = vec![0.0; depths.len()];
+        let mut nprof = 0;
+        let mut bottom = Vec::new();
+        let mut sig = Vec::new();
+        let mut umax: f64 = 0.0;
+        let mut next = 0.0;
+        let mut status = "ok".to_string();
+        while sim.time < t_end {
+            match sim.advance() {
+                Ok(info) => {
+                    if sim.time > 1.0 {
+                        umax = umax.max(info.max_speed);
+                    }
+                }
+                Err(e) => {
+                    status = format!("unstable at t = {:.2} s", sim.time);
+                    let _ = e;
+                    break;
+                }
+            }
+            if sim.time >= next {
+                next += 0.01;
+                let pb = probes::pressure(&sim, [0.5, 0.0]);
+                sig.push((sim.time, pb));
+                if sim.time > 1.0 {
+                    bottom.push(pb);
+                }
+                if sim.time > 3.0 {
+                    for (k, z) in depths.iter().enumerate() {
+                        prof[k] += probes::pressure(&sim, [0.5, *z]);
+                    }
+                    nprof += 1;
+                }
+            }
+        }
+        series.push(line(label, sig));
+        if status != "ok" || nprof == 0 {
+            println!("| {label} | | | | | | | {status} |");
+            continue;
+        }
+        let rgd = 1000.0 * g * d;
+        let (mut e_abs, mut e_rel): (f64, f64) = (0.0, 0.0);
+        for (k, z) in depths.iter().enumerate() {
+            let p = prof[k] / nprof as f64;
+            let exact = 1000.0 * g * (d - z);
+            e_abs = e_abs.max((p - exact).abs() / rgd);
+            if *z <= d - 3.0 * dx {
+                e_rel = e_rel.max((p - exact).abs() / exact);
+            }
+        }
+        let (m, s) = mean_std(&bottom);
+        let eta = probes::elevation(&sim, 0.5);
+        println!(
+            "| {label} | {m:.1} | {s:.1} | {:.2} % | {:.2} % | {umax:.4} | {:+.2} | {status} |",
+            100.0 * e_abs,
+            100.0 * e_rel,
+            (eta - d) / dx
+        );
+    }
+    let name = format!("docs/figures/pressure_tank_cfl{cfl}_nu{viscosity:e}.png");
+    series_png(
+        Path::new(&name),
+        &format!("Hydrostatic tank: bottom pressure (cfl {cfl}, ν {viscosity:e} m²/s)"),
+        "t (s)",
+        "p (Pa)",
+        &series,
+    )
+    .expect("plot");
+    println!("\n![]({})", name.trim_start_matches("docs/"));
+}
+
+/// Centred moving average over `2k+1` samples (shorter at the ends).
+fn smooth(v: &[f64], k: usize) -> Vec<f64> {
+    (0..v.len())
+        .map(|i| {
+            let (a, b) = (i.saturating_sub(k), (i + k + 1).min(v.len()));
+            v[a..b].iter().sum::<f64>() / (b - a) as f64
+        })
+        .collect()
+}
+
+/// Dam break (cases/dam_break.toml at dx = `dx`): pressure at the downstream wall near the
+/// bottom, (1.6, 0.02) m, every 2 ms. Impact time (first sample above 0.1 ρ g H), the
+/// quasi-static level (mean over 0.8–1.0 s), and the noise: rms of the signal minus its 21-sample
+/// (42 ms) centred moving average after the impact.
+fn dambreak(dx: f64) {
+    let base = std::fs::read_to_string("cases/dam_break.toml").expect("cases/dam_break.toml");
+    let base = case::apply_override(&base, &format!("numerics.dx={dx}")).unwrap();
+    println!("\n### Dam break, dx = {dx} m, probe at (1.6, 0.02) m\n");
+    println!("| option | impact time (s) | mean p 0.8–1.0 s (Pa) | noise rms after impact (Pa) | max p (Pa) | result |");
+    println!("|---|---|---|---|---|---|");
+    let mut series = Vec::new();
+    for (label, extra) in options() {
+        let mut text = base.clone();
+        for l in extra.lines() {
+            let (k, v) = l.split_once(" = ").unwrap();
+            text = case::apply_override(&text, &format!("numerics.{k}={v}")).unwrap();
+        }
+        let mut sim = build(&text);
+        let (mut t, mut p) = (Vec::new(), Vec::new());
+        let mut next = 0.0;
+        let mut status = "ok".to_string();
+        while sim.time < 1.0 {
+            if let Err(e) = sim.advance() {
+                status = format!("{e}");
+                break;
+            }
+            if sim.time >= next {
+                next += 0.002;
+                t.push(sim.time);
+                p.push(probes::pressure(&sim, [1.6, 0.02]));
+            }
+        }
+        series.push(line(label, t.iter().cloned().zip(p.iter().cloned()).collect()));
+        let thr = 0.1 * 1000.0 * 9.81 * 1.2;
+        let Some(k0) = p.iter().position(|&v| v > thr) else {
+            println!("| {label} | no impact | | | | {status} |");
+            continue;
+        };
+        let sm = smooth(&p, 10);
+        let after: Vec<f64> = (k0..p.len()).map(|i| p[i] - sm[i]).collect();
+        let noise = (after.iter().map(|x| x * x).sum::<f64>() / after.len() as f64).sqrt();
+        let late: Vec<f64> = (0..p.len()).filter(|&i| t[i] >= 0.8).map(|i| p[i]).collect();
+        let (m, _) = if late.is_empty() { (f64::NAN, 0.0) } else { mean_std(&late) };
+        let pmax = p.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        println!("| {label} | {:.3} | {m:.0} | {noise:.0} | {pmax:.0} | {status} |", t[k0]);
+    }
+    let name = format!("docs/figures/pressure_dambreak_dx{dx}.png");
+    series_png(Path::new(&name), &format!("Dam break: wall pressure at (1.6, 0.02) m, dx = {dx} m"), "t (s)", "p (Pa)", &series)
+        .expect("plot");
+    println!("\n![]({})", name.trim_start_matches("docs/"));
+}
+
+/// Still water over the paper's 1:15 beach: flat bottom 2 m, then the slope from x = 2 m,
+/// still-water depth d = 0.5 m (shoreline at x = 9.5 m), dx given, `t_end` s, cfl 0.2,
+/// ν = `nu`. Max |u| after 1 s against 0.01 √(g d), the free surface at x = 1, 4, 7, 9 m against
+/// d, and the fluid kernel sum at the particles near the slope (clumping: ≫ 1, void: ≪ 1).
+fn beach(dx: f64, t_end: f64, nu: f64) {
+    let (g, d) = (9.81, 0.5);
+    println!("\n### Still water over the 1:15 beach, dx = {dx} m, {t_end} s, cfl 0.2, ν = {nu} m²/s\n");
+    println!("| option | max \\|u\\| t>1 s / √(gd) | surface − d at x = 1, 4, 7, 9 m (dx) | near the slope: min fluid spacing / dx, max distance to the bed particles / dx | result |");
+    println!("|---|---|---|---|---|");
+    let mut series = Vec::new();
+    for (label, extra) in options() {
+        let text = format!(
+            r#"
+[case]
+name = "beach"
+end_time = {t_end}
+[physics]
+viscosity = {nu}
+[numerics]
+dx = {dx}
+cfl = 0.2
+{extra}
+[turbulence]
+model = "none"
+[[fluid]]
+polygon = [[0.0, 0.0], [2.0, 0.0], [9.5, 0.5], [0.0, 0.5]]
+[[wall]]
+polyline = [[0.0, 0.8], [0.0, 0.0], [2.0, 0.0], [11.0, 0.6]]
+"#
+        );
+        let mut sim = build(&text);
+        let mut umax: f64 = 0.0;
+        let mut sig = Vec::new();
+        let mut next = 0.0;
+        let mut status = "ok".to_string();
+        while sim.time < t_end {
+            match sim.advance() {
+                Ok(info) => {
+                    if sim.time > 1.0 {
+                        umax = umax.max(info.max_speed);
+                    }
+                    if sim.time >= next {
+                        next += 0.1;
+                        sig.push((sim.time, info.max_speed / (g * d).sqrt()));
+                    }
+                }
+                Err(e) => {
+                    status = format!("{e}");
+                    break;
+                }
+            }
+        }
+        series.push(line(label, sig));
+        let eta: Vec<String> = [1.0, 4.0, 7.0, 9.0]
+            .iter()
+            .map(|&x| format!("{:+.2}", (probes::elevation(&sim, x) - d) / dx))
+            .collect();
+        // Near the slope (x in 2.5..8.5 m, within 2 dx of the bed, below the surface): the
+        // smallest fluid–fluid distance (clumping: ≪ dx) and the largest distance from a fluid
+        // particle to its nearest edge particle (a void along the slope: ≫ dx; ≈ dx on the
+        // initial lattice).
+        let p = &sim.particles;
+        let (mut lo, mut hi): (f64, f64) = (f64::INFINITY, 0.0);
+        let s2 = sim.params.support().powi(2);
+        for i in 0..p.len() {
+            if p.kind[i] != Kind::Fluid {
+                continue;
+            }
+            let (x, z) = (p.pos[0][i], p.pos[1][i]);
+            let bed = (x - 2.0) / 15.0;
+            if x > 2.5 && x < 8.5 && z - bed < 2.0 * dx && z < d - 3.0 * dx {
+                let mut edge: f64 = f64::INFINITY;
+                sim.grid.for_each_neighbour(&p.pos, [x, z], p.cell[i] as usize, s2, |b, _, r2| {
+                    if b != i && p.kind[b] == Kind::Fluid {
+                        lo = lo.min(r2.sqrt());
+                    } else if p.kind[b] == Kind::Edge {
+                        edge = edge.min(r2.sqrt());
+                    }
+                });
+                hi = hi.max(edge);
+            }
+        }
+        let (lo, hi) = (lo / dx, hi / dx);
+        println!(
+            "| {label} | {:.4} | {} | {lo:.3} / {hi:.3} | {status} |",
+            umax / (g * d).sqrt(),
+            eta.join(", ")
+        );
+    }
+    let name = format!("docs/figures/pressure_beach_dx{dx}.png");
+    series_png(Path::new(&name), &format!("Still water over a 1:15 beach: max |u| / √(gd), dx = {dx} m"), "t (s)", "max |u| / √(gd)", &series)
+        .expect("plot");
+    println!("\n![]({})", name.trim_start_matches("docs/"));
+}
+
+fn main() {
+    let what = std::env::args().nth(1).unwrap_or_default();
+    std::fs::create_dir_all("docs/figures").ok();
+    match what.as_str() {
+        "tank" => {
+            for (cfl, nu) in [(0.4, 0.0), (0.2, 1e-4), (0.2, 0.0)] {
+                tank(cfl, nu);
+            }
+        }
+        "dambreak" => dambreak(0.02),
+        "beach" => beach(0.05, 30.0, 0.0),
+        "beach1" => {
+            let a: Vec<f64> = std::env::args().skip(2).map(|s| s.parse().unwrap()).collect();
+            beach(a[0], a[1], a[2]);
+        }
+        "tank1" => {
+            let a: Vec<f64> = std::env::args().skip(2).map(|s| s.parse().unwrap()).collect();
+            tank(a[0], a[1]);
+        }
+        _ => eprintln!("usage: pressure_validation tank|tank1 CFL NU|dambreak|beach|tgv"),
+    }
+    let _ = Kind::Fluid;
+}

@@ -1,0 +1,184 @@
+//! Particle shifting (Fickian, Lind et al. 2012) with a free-surface correction, applied to
+//! the fluid positions after each integrator step.
+//!
+//! **Lind, Xu, Stansby & Rogers (2012)**, *Incompressible smoothed particle hydrodynamics for
+//! free-surface flows: a generalised diffusion-based algorithm for stability and validations
+//! for impulsive flows and propagating waves*, J. Comput. Phys. 231, 1499–1523: particles are
+//! moved down the gradient of their concentration `C`, like a Fickian diffusion,
+//! `δr_a = −D_a ∇C_a`, with the diffusion coefficient in the form of **Skillen, Lind, Stansby &
+//! Rogers (2013)** (Comput. Methods Appl. Mech. Engrg. 265, 163–173), as in DualSPHysics:
+//! `D_a = A h |u_a| δt` (m², A the dimensionless coefficient `numerics.shifting.coefficient`,
+//! default 2). So `δr` is a fraction of the distance a particle travels in a step: a fluid at
+//! rest is not shifted, and the shift scales with the time step, not with the step count.
+//!
+//! ```text
+//! ∇C_a   = Σ_b V_b ∇_a w_ab                     (1/m; all neighbours, fluid and wall)
+//! ∇·r_a  = −Σ_b V_b r_ab · ∇_a w_ab             (dimensionless; = D in a full support)
+//! n_a    = −∇C^f_a / |∇C^f_a|                   (outward normal, fluid neighbours only)
+//! ```
+//! The wall particles (edge + dummy) complete the support of the concentration: a particle
+//! near a wall sees a full kernel and is not pushed into or away from the wall by the
+//! truncation.
+//!
+//! **Free surface.** A fluid particle is a *free-surface particle* when `∇·r_a` is below
+//! `numerics.shifting.surface_threshold` (default 1.5, for `D = 2` in the interior; Lind et
+//! al. 2012 and DualSPHysics use the same test). It is *near the surface* when it is a
+//! free-surface particle or one of its fluid neighbours within the support is. Near the
+//! surface, the shift normal to the surface is removed (Lind et al. 2012, eq. 29):
+//! `δr_a = −D_a (I − n_a ⊗ n_a) ∇C_a`. Away from walls the concentration gradient of a
+//! surface particle is along its normal, so the surface particles are not shifted at all and
+//! the particles below it move only along it: the surface is neither smeared nor thickened.
+//! Far from the surface the full `δr_a = −D_a ∇C_a` applies.
+//!
+//! Two gather passes (concentration/divergence/normal, then the shift), written each to its
+//! own slot in fixed neighbour order, then the positions are moved: deterministic whatever
+//! the thread count, no allocation once the buffers have the particle count.
+
+// `Real` may become `f32`: the casts to f64 are deliberate; loops over dimensions index several
+// arrays at once.
+#![allow(clippy::unnecessary_cast, clippy::needless_range_loop)]
+
+use crate::case::schema::ShiftingKind;
+use crate::kernel::{Kernel, SphKernel};
+use crate::neighbours::CellGrid;
+use crate::particles::{Kind, Particles, Real};
+use rayon::prelude::*;
+
+/// The shifting of a run and its work buffers.
+#[derive(Clone, Debug, Default)]
+pub struct Shifting<const D: usize> {
+    /// Lind (on) or none.
+    pub on: bool,
+    /// Coefficient A of `D = A h |u| δt` (dimensionless).
+    pub coefficient: f64,
+    /// Threshold on `∇·r` below which a particle is a free-surface particle (dimensionless).
+    pub surface_threshold: f64,
+    /// Per particle: `∇C` over all neighbours (1/m).
+    grad_c: Vec<[f64; D]>,
+    /// Per particle: outward normal `n` (unit, zero where undefined).
+    normal: Vec<[f64; D]>,
+    /// Per particle: `∇·r`.
+    divergence: Vec<f64>,
+    /// Per particle: the shift `δr` of the last application (m).
+    shift: Vec<[f64; D]>,
+}
+
+impl<const D: usize> Shifting<D> {
+    /// The shifting `kind` with coefficient `A` and free-surface threshold on `∇·r`.
+    pub fn new(kind: ShiftingKind, coefficient: f64, surface_threshold: f64) -> Self {
+        Shifting {
+            on: kind == ShiftingKind::Lind,
+            coefficient,
+            surface_threshold,
+            ..Default::default()
+        }
+    }
+
+    /// `∇·r` of each particle at the last application (walls: 0).
+    pub fn divergence(&self) -> &[f64] {
+        &self.divergence
+    }
+
+    /// The outward unit normal `n` of each particle at the last application (zero for walls).
+    pub fn normal(&self) -> &[[f64; D]] {
+        &self.normal
+    }
+
+    /// The shift `δr` (m) of each particle at the last application.
+    pub fn last_shift(&self) -> &[[f64; D]] {
+        &self.shift
+    }
+
+    /// True if particle `i` was a free-surface particle at the last application.
+    pub fn is_surface(&self, i: usize) -> bool {
+        self.divergence[i] < self.surface_threshold
+    }
+
+    /// Shifts the fluid particles of `p` (step `dt`, s; smoothing length in `kern`). The cell
+    /// list `grid` must be valid for the current positions (it is, within its margin, after an
+    /// integrator step). Does nothing when off.
+    pub fn apply<K: SphKernel>(&mut self, kern: &Kernel<K>, grid: &CellGrid<D>, p: &mut Particles<D>, dt: f64) {
+        if !self.on {
+            return;
+        }
+        let n = p.len();
+        if self.grad_c.len() != n {
+            self.grad_c.resize(n, [0.0; D]);
+            self.normal.resize(n, [0.0; D]);
+            self.divergence.resize(n, 0.0);
+            self.shift.resize(n, [0.0; D]);
+        }
+        let support2 = kern.support2;
+        let (pos, rho, mass, kind, cell, vel) = (&p.pos, &p.rho, &p.mass, &p.kind, &p.cell, &p.vel);
+        // Pass 1: concentration gradient, position divergence, normal.
+        self.grad_c
+            .par_iter_mut()
+            .zip(self.normal.par_iter_mut())
+            .zip(self.divergence.par_iter_mut())
+            .with_min_len(512)
+            .enumerate()
+            .for_each(|(a, ((gc, nrm), div))| {
+                *gc = [0.0; D];
+                *nrm = [0.0; D];
+                *div = 0.0;
+                if kind[a] != Kind::Fluid {
+                    return;
+                }
+                let xa: [f64; D] = std::array::from_fn(|d| pos[d][a]);
+                let mut gf = [0.0; D];
+                grid.for_each_neighbour(pos, xa, cell[a] as usize, support2, |b, r, r2| {
+                    if b == a {
+                        return;
+                    }
+                    let vf = mass[b] as f64 / rho[b] as f64 * kern.grad_factor(r2.sqrt());
+                    for d in 0..D {
+                        gc[d] += vf * r[d];
+                        if kind[b] == Kind::Fluid {
+                            gf[d] += vf * r[d];
+                        }
+                    }
+                    *div -= vf * r2;
+                });
+                let norm = gf.iter().map(|x| x * x).sum::<f64>().sqrt();
+                if norm > 0.0 {
+                    *nrm = std::array::from_fn(|d| -gf[d] / norm);
+                }
+            });
+        // Pass 2: the shift, with the normal part removed near the surface.
+        let (grad_c, normal, divergence) = (&self.grad_c, &self.normal, &self.divergence);
+        let (a_coef, threshold, h) = (self.coefficient, self.surface_threshold, kern.h);
+        self.shift
+            .par_iter_mut()
+            .with_min_len(512)
+            .enumerate()
+            .for_each(|(a, s)| {
+                *s = [0.0; D];
+                if kind[a] != Kind::Fluid {
+                    return;
+                }
+                let speed = (0..D).map(|d| (vel[d][a] as f64).powi(2)).sum::<f64>().sqrt();
+                let diff = a_coef * h * speed * dt;
+                let mut near = divergence[a] < threshold;
+                if !near {
+                    let xa: [f64; D] = std::array::from_fn(|d| pos[d][a]);
+                    grid.for_each_neighbour(pos, xa, cell[a] as usize, support2, |b, _, _| {
+                        near |= kind[b] == Kind::Fluid && divergence[b] < threshold;
+                    });
+                }
+                let mut g = grad_c[a];
+                if near {
+                    let nrm = normal[a];
+                    let gn: f64 = (0..D).map(|d| g[d] * nrm[d]).sum();
+                    for d in 0..D {
+                        g[d] -= gn * nrm[d];
+                    }
+                }
+                *s = std::array::from_fn(|d| -diff * g[d]);
+            });
+        for (d, x) in p.pos.iter_mut().enumerate() {
+            x.par_iter_mut()
+                .zip(self.shift.par_iter())
+                .for_each(|(x, s)| *x += s[d]);
+        }
+    }
+}

@@ -1,0 +1,319 @@
+//! Density diffusion (src/physics/density_diffusion.rs) and particle shifting
+//! (src/physics/shifting.rs): tests that fail on a wrong sign, factor or pair set.
+
+use plunge::case;
+use plunge::kernel::{Kernel, QuarticSpline};
+use plunge::particles::Kind;
+use plunge::setup;
+use plunge::simulation::Simulation;
+use std::path::Path;
+
+fn build(text: &str) -> Simulation<2> {
+    let c = case::parse(text, Path::new("test.toml")).expect("case parses");
+    setup::build(&c).expect("case builds").0
+}
+
+/// A 0.4 m × 0.3 m column of water in a tank, dx = 0.02 m, with the given extra numerics.
+fn tank(numerics: &str, gravity: &str) -> Simulation<2> {
+    build(&format!(
+        r#"
+[case]
+name = "tank"
+end_time = 1.0
+[physics]
+gravity = {gravity}
+sound_speed = 20.0
+[numerics]
+dx = 0.02
+h = 1.3
+kernel = "quartic"
+integrator = "symplectic"
+time_step = 2e-4
+{numerics}
+[turbulence]
+model = "constant"
+eddy_viscosity = 1e-4
+[[fluid]]
+box = {{ min = [0.0, 0.0], max = [0.4, 0.3] }}
+[[wall]]
+polyline = [[0.0, 0.5], [0.0, 0.0], [0.4, 0.0], [0.4, 0.5]]
+"#
+    ))
+}
+
+const KINDS: [&str; 3] = ["molteni_colagrossi", "antuono", "fourtakas"];
+
+fn diffusion(kind: &str) -> String {
+    format!("density_diffusion = {{ kind = \"{kind}\", delta = 0.1 }}")
+}
+
+/// A deterministic pseudo-random number in [-1, 1) from an integer.
+fn noise(i: u32) -> f64 {
+    let mut x = (i as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ 0xD1B5_4A32_D192_ED03;
+    x ^= x >> 31;
+    x = x.wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    x ^= x >> 29;
+    (x >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+}
+
+/// The state's bits, in id order, hashed (FNV-1a).
+fn state_hash(sim: &Simulation<2>) -> u64 {
+    let p = &sim.particles;
+    let mut order: Vec<usize> = (0..p.len()).collect();
+    order.sort_by_key(|&i| p.id[i]);
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut eat = |v: f64| {
+        for b in v.to_bits().to_le_bytes() {
+            h ^= b as u64;
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    };
+    for i in order {
+        eat(p.pos[0][i]);
+        eat(p.pos[1][i]);
+        eat(p.vel[0][i]);
+        eat(p.vel[1][i]);
+        eat(p.rho[i]);
+    }
+    h
+}
+
+/// `density_diffusion = none` and `shifting = none` keep the paper's scheme bit for bit: a
+/// dam break advanced 300 fixed steps (symplectic, so the default CFL and the Euler scheme do
+/// not enter) hashes to the value the solver gave before diffusion and shifting existed
+/// (commit 8d67c72). If the plain scheme is changed on purpose, print the new hash with
+/// `cargo test --release --test clean_pressure golden -- --nocapture` and update it here.
+#[test]
+fn golden_none_is_the_papers_scheme() {
+    let text = r#"
+[case]
+name = "golden"
+end_time = 1.0
+[physics]
+sound_speed = 25.0
+[numerics]
+dx = 0.025
+h = 1.3
+kernel = "quartic"
+integrator = "symplectic"
+time_step = 2e-4
+density_diffusion = { kind = "none", delta = 0.1 }
+shifting = { kind = "none" }
+[turbulence]
+model = "constant"
+eddy_viscosity = 1e-4
+[[fluid]]
+box = { min = [0.0, 0.0], max = [0.3, 0.6] }
+[[wall]]
+polyline = [[0.0, 0.9], [0.0, 0.0], [0.8, 0.0], [0.8, 0.9]]
+"#;
+    let mut sim = build(text);
+    for _ in 0..300 {
+        sim.advance().unwrap();
+    }
+    let h = state_hash(&sim);
+    println!("golden hash {h:#018x}");
+    assert_eq!(h, GOLDEN, "the plain scheme changed: {h:#018x}");
+}
+
+const GOLDEN: u64 = 0xbe3f_0eb8_d802_8407;
+
+/// Uniform density at rest, no gravity: every diffusion term is zero to round-off.
+#[test]
+fn diffusion_vanishes_for_uniform_density() {
+    for kind in KINDS {
+        let mut sim = tank(&diffusion(kind), "[0.0, 0.0]");
+        sim.particles.rho.iter_mut().for_each(|r| *r = 1003.0);
+        sim.rebuild_neighbours();
+        sim.evaluate();
+        let m = sim.particles.drho.iter().fold(0.0f64, |m, &d| m.max(d.abs()));
+        assert!(m < 1e-9, "{kind}: max |dρ/dt| = {m:e} for a uniform density");
+    }
+}
+
+/// Largest |dρ/dt| of fluid particles for the hydrostatic initial state (fluid at rest, so
+/// the continuity flux is zero and dρ/dt is the diffusion alone), and the largest
+/// |dρ/dt| of walls.
+fn hydrostatic_rates(kind: &str) -> (f64, f64) {
+    let mut sim = tank(&diffusion(kind), "[0.0, -9.81]");
+    sim.rebuild_neighbours();
+    sim.evaluate();
+    let p = &sim.particles;
+    let (mut f, mut w) = (0.0f64, 0.0f64);
+    for i in 0..p.len() {
+        if p.kind[i] == Kind::Fluid {
+            f = f.max(p.drho[i].abs());
+        } else {
+            w = w.max(p.drho[i].abs());
+        }
+    }
+    (f, w)
+}
+
+/// A hydrostatic column: Molteni–Colagrossi's Laplacian diffuses the hydrostatic density
+/// where the support is truncated (free surface, walls), Fourtakas' term subtracts it and is
+/// zero up to the Tait law's nonlinearity, and Antuono's term, exact for linear fields, stays
+/// well below Molteni's.
+#[test]
+fn hydrostatic_column_molteni_nonzero_fourtakas_zero() {
+    let (mol, _) = hydrostatic_rates("molteni_colagrossi");
+    let (ant, _) = hydrostatic_rates("antuono");
+    let (fou, fou_w) = hydrostatic_rates("fourtakas");
+    // Scale: δ h c0 × the hydrostatic density gradient ρ0 g / c0² over one spacing, / dx.
+    let scale = 0.1 * 0.026 * 20.0 * (1000.0 * 9.81 / 400.0);
+    println!(
+        "max |D|/scale: molteni {:.3e}, antuono {:.3e}, fourtakas {:.3e} (walls {:.3e})",
+        mol / scale,
+        ant / scale,
+        fou / scale,
+        fou_w / scale
+    );
+    assert!(
+        mol > 0.1 * scale,
+        "Molteni's term {mol:e} should see the hydrostatic gradient"
+    );
+    assert!(fou < 1e-2 * mol, "Fourtakas' term {fou:e} vs Molteni's {mol:e}");
+    assert!(
+        fou_w < 1e-2 * mol,
+        "Fourtakas' wall term {fou_w:e} vs Molteni's {mol:e}"
+    );
+    assert!(ant < 0.5 * mol, "Antuono's term {ant:e} vs Molteni's {mol:e}");
+}
+
+/// The pair terms are antisymmetric: Σ_a V_a D_a = 0 over fluid and walls for any density
+/// field (here random, with gravity on).
+#[test]
+fn diffusion_conserves_sum_of_volume_rates() {
+    for kind in KINDS {
+        let mut sim = tank(&diffusion(kind), "[0.0, -9.81]");
+        for i in 0..sim.particles.len() {
+            let id = sim.particles.id[i];
+            sim.particles.rho[i] = 1000.0 + 5.0 * noise(id);
+        }
+        sim.rebuild_neighbours();
+        sim.evaluate();
+        let p = &sim.particles;
+        let (mut s, mut a) = (0.0f64, 0.0f64);
+        for i in 0..p.len() {
+            let v = p.mass[i] / p.rho[i] * p.drho[i];
+            s += v;
+            a += v.abs();
+        }
+        println!("{kind}: Σ V D = {s:e}, Σ |V D| = {a:e}");
+        assert!(a > 0.0);
+        assert!(s.abs() < 1e-12 * a, "{kind}: Σ V D = {s:e} vs Σ |V D| = {a:e}");
+    }
+}
+
+/// The tank with every fluid particle moving at 0.5 m/s (so that `D = A h |u| δt` is not
+/// zero), positions perturbed by `jitter` dx, and the shifting of `numerics`.
+fn shifted(numerics: &str, jitter: f64) -> Simulation<2> {
+    let mut sim = tank(numerics, "[0.0, -9.81]");
+    let dx = sim.params.dx;
+    let p = &mut sim.particles;
+    for i in 0..p.len() {
+        if p.kind[i] == Kind::Fluid {
+            p.vel[0][i] = 0.5;
+            p.pos[0][i] += jitter * dx * noise(2 * p.id[i]);
+            p.pos[1][i] += jitter * dx * noise(2 * p.id[i] + 1);
+        }
+    }
+    sim.rebuild_neighbours();
+    let kern = Kernel::<QuarticSpline>::new(sim.params.h, 2);
+    sim.shifting.apply(&kern, &sim.grid, &mut sim.particles, 1e-3);
+    sim
+}
+
+fn lind(threshold: f64) -> String {
+    format!("shifting = {{ kind = \"lind\", coefficient = 2.0, surface_threshold = {threshold} }}")
+}
+
+/// One interior particle pushed 0.3 dx towards its right-hand neighbour sits on a
+/// concentration gradient pointing right: shifting moves it left (down the gradient), by
+/// `A h |u| δt |∇C|`, and its neighbour right.
+#[test]
+fn shifting_moves_down_the_concentration_gradient() {
+    let mut sim = tank(&lind(1.5), "[0.0, -9.81]");
+    let dx = sim.params.dx;
+    let p = &mut sim.particles;
+    let find = |p: &plunge::particles::Particles<2>, x: f64, z: f64| {
+        (0..p.len())
+            .find(|&i| p.kind[i] == Kind::Fluid && (p.pos[0][i] - x).abs() < 1e-9 && (p.pos[1][i] - z).abs() < 1e-9)
+            .expect("lattice particle")
+    };
+    let (a, b) = (find(p, 0.19, 0.15), find(p, 0.21, 0.15));
+    p.pos[0][a] += 0.3 * dx;
+    for i in 0..p.len() {
+        if p.kind[i] == Kind::Fluid {
+            p.vel[0][i] = 0.5;
+        }
+    }
+    let (ida, idb) = (p.id[a], p.id[b]);
+    sim.rebuild_neighbours();
+    let before = |sim: &Simulation<2>, id: u32| {
+        let i = (0..sim.particles.len()).find(|&i| sim.particles.id[i] == id).unwrap();
+        (i, sim.particles.pos[0][i], sim.particles.pos[1][i])
+    };
+    let (ia, xa0, za0) = before(&sim, ida);
+    let (ib, xb0, _) = before(&sim, idb);
+    let kern = Kernel::<QuarticSpline>::new(sim.params.h, 2);
+    sim.shifting.apply(&kern, &sim.grid, &mut sim.particles, 1e-3);
+    let p = &sim.particles;
+    let (dxa, dza, dxb) = (p.pos[0][ia] - xa0, p.pos[1][ia] - za0, p.pos[0][ib] - xb0);
+    println!("shift of the pushed particle {dxa:e} m (z {dza:e}), of its neighbour {dxb:e} m");
+    assert!(dxa < 0.0 && dxb > 0.0, "shift {dxa:e}, {dxb:e}");
+    assert!(dza.abs() < 1e-3 * dxa.abs(), "no vertical shift by symmetry: {dza:e}");
+    // Magnitude: D |∇C| with |∇C| ~ 1/dx × the perturbation: within a decade of 2 h |u| δt 0.3/dx.
+    let scale = 2.0 * sim.params.h * 0.5 * 1e-3 * 0.3;
+    assert!(dxa.abs() > 0.1 * scale && dxa.abs() < 10.0 * scale, "{dxa:e} vs {scale:e}");
+}
+
+/// A jittered column: with the free-surface correction no particle near the surface moves
+/// along its outward normal (so none crosses the surface, which stays sharp); without it
+/// (threshold 0: no particle counts as surface) the top row is pushed out of the fluid.
+#[test]
+fn shifting_does_not_cross_the_free_surface() {
+    let sim = shifted(&lind(1.5), 0.1);
+    let sh = &sim.shifting;
+    let p = &sim.particles;
+    let (mut surface, mut max_normal, mut max_shift): (usize, f64, f64) = (0, 0.0, 0.0);
+    let (mut top, mut n_top) = (0.0, 0);
+    for i in 0..p.len() {
+        if p.kind[i] != Kind::Fluid {
+            continue;
+        }
+        let s = sh.last_shift()[i];
+        max_shift = max_shift.max(s[0].hypot(s[1]));
+        if sh.is_surface(i) {
+            surface += 1;
+            let nrm = sh.normal()[i];
+            max_normal = max_normal.max((s[0] * nrm[0] + s[1] * nrm[1]).abs());
+        }
+        if p.pos[1][i] > 0.28 && p.pos[0][i] > 0.1 && p.pos[0][i] < 0.3 {
+            top += s[1];
+            n_top += 1;
+        }
+    }
+    top /= n_top as f64;
+    println!(
+        "{surface} surface particles, largest |δr·n| {max_normal:e}, mean top-row δz {top:e}, largest shift {max_shift:e}"
+    );
+    assert!((15..60).contains(&surface), "{surface} surface particles for a 20-wide top row");
+    assert!(max_shift > 0.0);
+    assert!(max_normal < 1e-12 * max_shift, "normal shift {max_normal:e} vs {max_shift:e}");
+    assert!(top.abs() < 0.05 * max_shift, "top row mean δz {top:e} vs {max_shift:e}");
+    // Without the correction the top row moves out.
+    let sim = shifted(&lind(0.0), 0.1);
+    let p = &sim.particles;
+    let mut mean_top = 0.0;
+    let mut n = 0;
+    for i in 0..p.len() {
+        if p.kind[i] == Kind::Fluid && p.pos[1][i] > 0.28 && p.pos[0][i] > 0.1 && p.pos[0][i] < 0.3 {
+            mean_top += sim.shifting.last_shift()[i][1];
+            n += 1;
+        }
+    }
+    mean_top /= n as f64;
+    println!("uncorrected mean shift of the top row {mean_top:e} m");
+    assert!(mean_top > 0.1 * max_shift, "uncorrected top row shift {mean_top:e}");
+}
