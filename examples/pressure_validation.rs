@@ -51,7 +51,7 @@ fn mean_std(v: &[f64]) -> (f64, f64) {
 /// Hydrostatic tank: 1 m wide, d = 0.5 m, dx = 0.02 m, 4 s. Bottom pressure std after the
 /// start-up (t > 1 s), the time-averaged (3–4 s) profile p(z) against ρ g (d − z), max |u|.
 fn tank(cfl: f64, viscosity: f64) {
-    let (g, d, dx, t_end) = (9.81, 0.5, 0.02, 4.0);
+    let (g, d, dx, t_end): (f64, f64, f64, f64) = (9.81, 0.5, 0.02, 4.0);
     println!("\n### Hydrostatic tank, cfl = {cfl}, ν = {viscosity} m²/s, dx = {dx} m, {t_end} s\n");
     println!("| option | bottom p mean (Pa) | bottom p std (Pa) | max \\|p−ρg(d−z)\\|/ρgd | max rel. err. z ≤ d−3dx | max \\|u\\| t>1 s (m/s) | surface − d (dx) | result |");
     println!("|---|---|---|---|---|---|---|---|");
@@ -167,7 +167,9 @@ fn dambreak(dx: f64) {
     let base = std::fs::read_to_string("cases/dam_break.toml").expect("cases/dam_break.toml");
     let base = case::apply_override(&base, &format!("numerics.dx={dx}")).unwrap();
     println!("\n### Dam break, dx = {dx} m, probe at (1.6, 0.02) m\n");
-    println!("| option | impact time (s) | mean p 0.8–1.0 s (Pa) | noise rms after impact (Pa) | max p (Pa) | result |");
+    println!(
+        "| option | impact time (s) | mean p 0.8–1.0 s (Pa) | noise rms after impact (Pa) | max p (Pa) | result |"
+    );
     println!("|---|---|---|---|---|---|");
     let mut series = Vec::new();
     for (label, extra) in options() {
@@ -201,13 +203,26 @@ fn dambreak(dx: f64) {
         let after: Vec<f64> = (k0..p.len()).map(|i| p[i] - sm[i]).collect();
         let noise = (after.iter().map(|x| x * x).sum::<f64>() / after.len() as f64).sqrt();
         let late: Vec<f64> = (0..p.len()).filter(|&i| t[i] >= 0.8).map(|i| p[i]).collect();
-        let (m, _) = if late.is_empty() { (f64::NAN, 0.0) } else { mean_std(&late) };
+        let (m, _) = if late.is_empty() {
+            (f64::NAN, 0.0)
+        } else {
+            mean_std(&late)
+        };
         let pmax = p.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-        println!("| {label} | {:.3} | {m:.0} | {noise:.0} | {pmax:.0} | {status} |", t[k0]);
+        println!(
+            "| {label} | {:.3} | {m:.0} | {noise:.0} | {pmax:.0} | {status} |",
+            t[k0]
+        );
     }
     let name = format!("docs/figures/pressure_dambreak_dx{dx}.png");
-    series_png(Path::new(&name), &format!("Dam break: wall pressure at (1.6, 0.02) m, dx = {dx} m"), "t (s)", "p (Pa)", &series)
-        .expect("plot");
+    series_png(
+        Path::new(&name),
+        &format!("Dam break: wall pressure at (1.6, 0.02) m, dx = {dx} m"),
+        "t (s)",
+        "p (Pa)",
+        &series,
+    )
+    .expect("plot");
     println!("\n![]({})", name.trim_start_matches("docs/"));
 }
 
@@ -216,7 +231,7 @@ fn dambreak(dx: f64) {
 /// ν = `nu`. Max |u| after 1 s against 0.01 √(g d), the free surface at x = 1, 4, 7, 9 m against
 /// d, and the fluid kernel sum at the particles near the slope (clumping: ≫ 1, void: ≪ 1).
 fn beach(dx: f64, t_end: f64, nu: f64) {
-    let (g, d) = (9.81, 0.5);
+    let (g, d): (f64, f64) = (9.81, 0.5);
     println!("\n### Still water over the 1:15 beach, dx = {dx} m, {t_end} s, cfl 0.2, ν = {nu} m²/s\n");
     println!("| option | max \\|u\\| t>1 s / √(gd) | surface − d at x = 1, 4, 7, 9 m (dx) | near the slope: min fluid spacing / dx, max distance to the bed particles / dx | result |");
     println!("|---|---|---|---|---|");
@@ -283,13 +298,14 @@ polyline = [[0.0, 0.8], [0.0, 0.0], [2.0, 0.0], [11.0, 0.6]]
             let bed = (x - 2.0) / 15.0;
             if x > 2.5 && x < 8.5 && z - bed < 2.0 * dx && z < d - 3.0 * dx {
                 let mut edge: f64 = f64::INFINITY;
-                sim.grid.for_each_neighbour(&p.pos, [x, z], p.cell[i] as usize, s2, |b, _, r2| {
-                    if b != i && p.kind[b] == Kind::Fluid {
-                        lo = lo.min(r2.sqrt());
-                    } else if p.kind[b] == Kind::Edge {
-                        edge = edge.min(r2.sqrt());
-                    }
-                });
+                sim.grid
+                    .for_each_neighbour(&p.pos, [x, z], p.cell[i] as usize, s2, |b, _, r2| {
+                        if b != i && p.kind[b] == Kind::Fluid {
+                            lo = lo.min(r2.sqrt());
+                        } else if p.kind[b] == Kind::Edge {
+                            edge = edge.min(r2.sqrt());
+                        }
+                    });
                 hi = hi.max(edge);
             }
         }
@@ -301,8 +317,14 @@ polyline = [[0.0, 0.8], [0.0, 0.0], [2.0, 0.0], [11.0, 0.6]]
         );
     }
     let name = format!("docs/figures/pressure_beach_dx{dx}.png");
-    series_png(Path::new(&name), &format!("Still water over a 1:15 beach: max |u| / √(gd), dx = {dx} m"), "t (s)", "max |u| / √(gd)", &series)
-        .expect("plot");
+    series_png(
+        Path::new(&name),
+        &format!("Still water over a 1:15 beach: max |u| / √(gd), dx = {dx} m"),
+        "t (s)",
+        "max |u| / √(gd)",
+        &series,
+    )
+    .expect("plot");
     println!("\n![]({})", name.trim_start_matches("docs/"));
 }
 

@@ -9,8 +9,8 @@ use crate::geometry::{self, WallLine, P2};
 use crate::particles::{Kind, Particles, Real, WallTable};
 use crate::physics::density_diffusion::DensityDiffusion;
 use crate::physics::equation_of_state::Tait;
-use crate::physics::shifting::Shifting;
 use crate::physics::motion::{SinePiston, SolitaryPiston, TableMotion, WallMotion};
+use crate::physics::shifting::Shifting;
 use crate::physics::time_step::StepLimits;
 use crate::simulation::{Params, Simulation};
 

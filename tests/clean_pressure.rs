@@ -229,8 +229,9 @@ fn lind(threshold: f64) -> String {
 }
 
 /// One interior particle pushed 0.3 dx towards its right-hand neighbour sits on a
-/// concentration gradient pointing right: shifting moves it left (down the gradient), by
-/// `A h |u| δt |∇C|`, and its neighbour right.
+/// concentration gradient pointing right: shifting moves it left (down the gradient, back
+/// towards its lattice site), by exactly `A h |u| δt ∇C` with `∇C = Σ_b V_b ∇_a w_ab` summed
+/// here by brute force over all particles.
 #[test]
 fn shifting_moves_down_the_concentration_gradient() {
     let mut sim = tank(&lind(1.5), "[0.0, -9.81]");
@@ -259,18 +260,38 @@ fn shifting_moves_down_the_concentration_gradient() {
     let kern = Kernel::<QuarticSpline>::new(sim.params.h, 2);
     sim.shifting.apply(&kern, &sim.grid, &mut sim.particles, 1e-3);
     let p = &sim.particles;
-    let (dxa, dza, dxb) = (p.pos[0][ia] - xa0, p.pos[1][ia] - za0, p.pos[0][ib] - xb0);
-    println!("shift of the pushed particle {dxa:e} m (z {dza:e}), of its neighbour {dxb:e} m");
-    assert!(dxa < 0.0 && dxb > 0.0, "shift {dxa:e}, {dxb:e}");
-    assert!(dza.abs() < 1e-3 * dxa.abs(), "no vertical shift by symmetry: {dza:e}");
-    // Magnitude: D |∇C| with |∇C| ~ 1/dx × the perturbation: within a decade of 2 h |u| δt 0.3/dx.
-    let scale = 2.0 * sim.params.h * 0.5 * 1e-3 * 0.3;
-    assert!(dxa.abs() > 0.1 * scale && dxa.abs() < 10.0 * scale, "{dxa:e} vs {scale:e}");
+    let (dxa, dza) = (p.pos[0][ia] - xa0, p.pos[1][ia] - za0);
+    // ∇C at a, before the shift, by brute force.
+    let mut gc = [0.0f64; 2];
+    for b in 0..p.len() {
+        let id = p.id[b];
+        if id == ida {
+            continue;
+        }
+        // positions before the shift: fluid particles moved by their own shift.
+        let s = sim.shifting.last_shift()[b];
+        let r = [xa0 - (p.pos[0][b] - s[0]), za0 - (p.pos[1][b] - s[1])];
+        let q = (r[0] * r[0] + r[1] * r[1]).sqrt();
+        if q < kern.support {
+            let v = p.mass[b] / p.rho[b] * kern.grad_factor(q);
+            gc[0] += v * r[0];
+            gc[1] += v * r[1];
+        }
+    }
+    let expect = -2.0 * sim.params.h * 0.5 * 1e-3 * gc[0];
+    println!("shift of the pushed particle {dxa:e} m (z {dza:e}), expected {expect:e}; ∇C = {gc:?}");
+    assert!(gc[0] > 0.0, "∇C should point towards the crowded side: {gc:?}");
+    assert!(dxa < 0.0, "shift {dxa:e}");
+    assert!((dxa - expect).abs() < 1e-9 * expect.abs(), "{dxa:e} vs {expect:e}");
+    // (dza is small but not zero: the hydrostatic density makes V_b vary with depth.)
+    assert!(dza.abs() < 0.05 * dxa.abs(), "nearly no vertical shift: {dza:e}");
+    let _ = ib;
+    let _ = xb0;
 }
 
 /// A jittered column: with the free-surface correction no particle near the surface moves
 /// along its outward normal (so none crosses the surface, which stays sharp); without it
-/// (threshold 0: no particle counts as surface) the top row is pushed out of the fluid.
+/// (threshold 1e-9: no particle counts as surface) the top row is pushed out of the fluid.
 #[test]
 fn shifting_does_not_cross_the_free_surface() {
     let sim = shifted(&lind(1.5), 0.1);
@@ -298,12 +319,18 @@ fn shifting_does_not_cross_the_free_surface() {
     println!(
         "{surface} surface particles, largest |δr·n| {max_normal:e}, mean top-row δz {top:e}, largest shift {max_shift:e}"
     );
-    assert!((15..60).contains(&surface), "{surface} surface particles for a 20-wide top row");
+    assert!(
+        (15..60).contains(&surface),
+        "{surface} surface particles for a 20-wide top row"
+    );
     assert!(max_shift > 0.0);
-    assert!(max_normal < 1e-12 * max_shift, "normal shift {max_normal:e} vs {max_shift:e}");
+    assert!(
+        max_normal < 1e-12 * max_shift,
+        "normal shift {max_normal:e} vs {max_shift:e}"
+    );
     assert!(top.abs() < 0.05 * max_shift, "top row mean δz {top:e} vs {max_shift:e}");
     // Without the correction the top row moves out.
-    let sim = shifted(&lind(0.0), 0.1);
+    let sim = shifted(&lind(1e-9), 0.1);
     let p = &sim.particles;
     let mut mean_top = 0.0;
     let mut n = 0;

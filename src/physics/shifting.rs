@@ -41,7 +41,7 @@
 use crate::case::schema::ShiftingKind;
 use crate::kernel::{Kernel, SphKernel};
 use crate::neighbours::CellGrid;
-use crate::particles::{Kind, Particles, Real};
+use crate::particles::{Kind, Particles};
 use rayon::prelude::*;
 
 /// The shifting of a run and its work buffers.
