@@ -7,9 +7,11 @@
 use crate::case::schema::{Case, FluidSide, Motion, Shape, TurbulenceModel};
 use crate::geometry::{self, WallLine, P2};
 use crate::particles::{Kind, Particles, Real, WallTable};
+use crate::physics::density_diffusion::DensityDiffusion;
 use crate::physics::equation_of_state::Tait;
 use crate::physics::log_law::LogLaw;
 use crate::physics::motion::{SinePiston, SolitaryPiston, TableMotion, WallMotion};
+use crate::physics::shifting::Shifting;
 use crate::physics::time_step::StepLimits;
 use crate::physics::turbulence::TurbulenceParams;
 use crate::physics::wall_functions::WallFunctionParams;
@@ -306,7 +308,17 @@ pub fn build(case: &Case) -> Result<(Simulation<2>, SetupReport), SetupError> {
             ));
         }
     }
+    let diffusion = DensityDiffusion::new(
+        case.numerics.density_diffusion.kind,
+        case.numerics.density_diffusion.delta,
+        params.h,
+        &params.eos,
+        params.gravity,
+    );
     let mut sim = Simulation::new(params, particles, walls, motions);
+    sim.diffusion = diffusion;
+    let sh = &case.numerics.shifting;
+    sim.shifting = Shifting::new(sh.kind, sh.coefficient, sh.surface_threshold);
     if case.turbulence.model != TurbulenceModel::None {
         let (k0, e0) = (
             case.turbulence.initial_k as Real,
