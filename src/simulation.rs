@@ -787,8 +787,7 @@ mod verlet_tests {
             eos: Tait::new(1000.0, 20.0, 7.0),
             gravity: [0.0, 0.0],
             viscosity: 0.0,
-            eddy_viscosity: 0.0,
-            turbulence: TurbulenceModel::None,
+            turbulence: crate::physics::turbulence::TurbulenceParams::none(),
             integrator: Integrator::Verlet,
             time_step: TimeStep::Fixed(1e-3),
             limits: StepLimits {
