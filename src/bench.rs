@@ -23,8 +23,8 @@ use std::time::Instant;
 
 /// The benchmark dam break case text (`cases/bench/dam_break.toml`).
 pub const DAM_BREAK: &str = include_str!("../cases/bench/dam_break.toml");
-/// The benchmark flume case text (`cases/bench/flume.toml`).
-pub const FLUME: &str = include_str!("../cases/bench/flume.toml");
+/// The paper's flume at the paper's resolution (`cases/issa_violeau_2008.toml`).
+pub const FLUME: &str = include_str!("../cases/issa_violeau_2008.toml");
 
 /// A standard problem.
 #[derive(Clone, Debug)]
@@ -73,11 +73,13 @@ pub fn problems() -> Vec<Problem> {
             default: true,
         },
         Problem {
+            // The case as configured (symplectic, adaptive step, `constant` closure until
+            // the k model lands).
             name: "flume",
-            source: "cases/bench/flume.toml",
+            source: "cases/issa_violeau_2008.toml",
             text: FLUME,
             overrides: Vec::new(),
-            steps: 10,
+            steps: 5,
             default: true,
         },
     ]
@@ -114,6 +116,10 @@ pub struct BenchResult {
     pub bytes_per_particle: f64,
     /// Simulated time step at the end (s).
     pub dt: f64,
+    /// The case's end time (s).
+    pub end_time: f64,
+    /// Projected wall seconds of the whole case: `end_time / dt × seconds_per_step`.
+    pub projected_wall_seconds: f64,
     /// Share of the wall time of each phase (fractions; `other` is the untimed rest).
     pub phase_share: Vec<(String, f64)>,
 }
@@ -195,6 +201,8 @@ pub fn run_problem(p: &Problem, steps: Option<u64>) -> Result<BenchResult, Strin
         neighbour_pairs_per_second: pairs as f64 * phases.evaluations as f64 / wall,
         bytes_per_particle: sim.heap_bytes() as f64 / n as f64,
         dt: sim.last.dt,
+        end_time: c.end_time,
+        projected_wall_seconds: c.end_time / sim.last.dt * wall / steps as f64,
         phase_share: share,
     })
 }
@@ -223,7 +231,8 @@ pub fn to_text(r: &BenchResult) -> String {
     format!(
         "{name}: {n} particles ({f} fluid + {w} wall), {steps} steps ({ev} evaluations) in {secs:.3} s on {th} thread(s)\n  \
          {rate:.3e} particle-steps/s, {sps:.3e} s/step, {pairs:.3e} neighbour pairs/s ({ppp:.1} per particle), \
-         {bpp:.1} bytes/particle, dt {dt:.3e} s\n  time: {shares}\n",
+         {bpp:.1} bytes/particle, dt {dt:.3e} s\n  projected wall time to t = {end} s: {proj:.0} s ({hours:.2} h)\n  \
+         time: {shares}\n",
         name = r.name,
         n = r.particles,
         f = r.fluid,
@@ -238,6 +247,9 @@ pub fn to_text(r: &BenchResult) -> String {
         ppp = r.neighbour_pairs as f64 / r.particles as f64,
         bpp = r.bytes_per_particle,
         dt = r.dt,
+        end = r.end_time,
+        proj = r.projected_wall_seconds,
+        hours = r.projected_wall_seconds / 3600.0,
         shares = shares.join(", "),
     )
 }
