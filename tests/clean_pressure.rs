@@ -344,3 +344,26 @@ fn shifting_does_not_cross_the_free_surface() {
     println!("uncorrected mean shift of the top row {mean_top:e} m");
     assert!(mean_top > 0.1 * max_shift, "uncorrected top row shift {mean_top:e}");
 }
+
+/// Antuono's diffusion (with its gradient pass) and shifting give the same bits with 1 and 2
+/// threads.
+#[test]
+fn diffusion_and_shifting_are_deterministic() {
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| {
+            let mut sim = tank(&format!("{}\n{}", diffusion("antuono"), lind(1.5)), "[0.0, -9.81]");
+            let p = &mut sim.particles;
+            for i in 0..p.len() {
+                if p.kind[i] == Kind::Fluid {
+                    p.vel[0][i] = 0.2 * noise(p.id[i]);
+                }
+            }
+            for _ in 0..100 {
+                sim.advance().unwrap();
+            }
+            state_hash(&sim)
+        })
+    };
+    assert_eq!(run(1), run(2));
+}
