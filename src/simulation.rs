@@ -26,6 +26,7 @@ use crate::physics::motion::WallMotion;
 use crate::physics::shifting::Shifting;
 use crate::physics::time_step::{Limiter, StepLimits};
 use crate::physics::turbulence::{self, TurbulenceParams, TurbulenceState};
+use crate::physics::wall_functions::no_slip_factor;
 use crate::with_kernel;
 use rayon::prelude::*;
 use std::time::Instant;
@@ -330,6 +331,8 @@ impl<const D: usize> Simulation<D> {
         let g = self.params.gravity;
         let grid = &self.grid;
         let (diffusion, grad) = (&self.diffusion, &self.density_gradient);
+        let (walls, no_slip) = (&self.walls, self.params.turbulence.wall_functions.is_none());
+        let id = &p.id;
         let (pos, vel, rho, pres, mass, kind, nu_t, cell) =
             (&p.pos, &p.vel, &p.rho, &p.p, &p.mass, &p.kind, &p.nu_t, &p.cell);
         let tp = &self.params.turbulence;
@@ -384,7 +387,13 @@ impl<const D: usize> Simulation<D> {
                     if MOMENTUM && fluid_a {
                         // momentum (eq. 21-23)
                         let pb = pressure_over_rho2(pres[b], rho[b]);
-                        let pi = viscous_pi(dim, nu_a + nu_t[b] + nu_mol, rho_a + rho[b], u_dot_r, r2 as Real, eta2);
+                        // no-slip walls: the wall particle's velocity extrapolated (Morris et al. 1997)
+                        let u_dot_r_visc = if no_slip && !fluid_b {
+                            no_slip_factor(walls, id[b] as usize, &r) as Real * u_dot_r
+                        } else {
+                            u_dot_r
+                        };
+                        let pi = viscous_pi(dim, nu_a + nu_t[b] + nu_mol, rho_a + rho[b], u_dot_r_visc, r2 as Real, eta2);
                         let c = momentum_coefficient(m_b, pa, pb, pi, fw);
                         for d in 0..D {
                             acc[d] -= c * r[d] as Real;

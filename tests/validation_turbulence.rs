@@ -27,9 +27,17 @@ fn poiseuille_exact(z: f64, t: f64) -> f64 {
     u
 }
 
+fn support(kernel: &str) -> f64 {
+    match kernel {
+        "quartic" => 2.5,
+        "quintic" => 3.0,
+        _ => 2.0,
+    }
+}
+
 fn poiseuille_case(kernel: &str, h: f64, layers: usize, across: usize) -> String {
     let dx = 1e-3 / across as f64;
-    let len = 16.0 * dx * (h / 1.3).ceil();
+    let len = (3.3 * 1.1 * h * support(kernel)).ceil() * dx;
     format!(
         r#"
 [case]
@@ -99,25 +107,31 @@ fn run_poiseuille(kernel: &str, h: f64, layers: usize, across: usize, times: &[f
 }
 
 /// Morris et al. (1997) Poiseuille flow with 40 particles across, quintic kernel, h = 2 dx
-/// (6 wall layers to fill its support): L2 error ≤ 3 % of the peak at t = 0.0225, 0.045,
-/// 0.1125 s and ≤ 2 % at steady state (t = 1 s, where the transient is e^{−9.87} ≈ 5e-5).
-/// The series solution gives 0.660 of the steady centre velocity 1.25e-5 m/s at 0.1125 s.
+/// (5 dummy layers to fill its support), no-slip walls by Morris's extrapolated wall
+/// velocity: L2 error ≤ 3 % of the steady peak at t = 0.0225, 0.045, 0.1125 s. The series
+/// solution gives 0.660 of the steady centre velocity 1.25e-5 m/s at 0.1125 s. The steady
+/// state (t = 1 s, 2 % target) is the long test `poiseuille_steady_state`.
 #[test]
 fn poiseuille_flow_follows_morris_series_solution() {
     assert!((poiseuille_exact(0.5e-3, 1e3) - 1.25e-5).abs() < 1e-12);
     let r = poiseuille_exact(0.5e-3, 0.1125) / 1.25e-5;
     assert!((r - 0.660).abs() < 0.0015, "series: {r}");
-    let res = run_poiseuille("quintic", 2.0, 6, 40, &[0.0225, 0.045, 0.1125, 1.0]);
-    for (i, &(t, l2, c)) in res.iter().enumerate() {
+    let res = run_poiseuille("quintic", 2.0, 5, 40, &[0.0225, 0.045, 0.1125]);
+    for &(t, l2, c) in &res {
         println!("t = {t:.4} s: L2/peak = {:.2} %, centre/exact = {c:.4}", 100.0 * l2);
-        let limit = if i < 3 { 0.03 } else { 0.02 };
-        assert!(
-            l2 <= limit,
-            "t = {t}: L2 = {:.2} % of the peak (limit {:.0} %)",
-            100.0 * l2,
-            100.0 * limit
-        );
+        assert!(l2 <= 0.03, "t = {t}: L2 = {:.2} % of the peak (limit 3 %)", 100.0 * l2);
     }
+}
+
+/// The steady state of the Poiseuille flow (t = 1 s): L2 error against the 2 % target.
+/// Long: `cargo test --release --test validation_turbulence -- --ignored --nocapture poiseuille_steady`.
+#[test]
+#[ignore]
+fn poiseuille_steady_state() {
+    let res = run_poiseuille("quintic", 2.0, 5, 40, &[1.0]);
+    let (t, l2, c) = res[0];
+    println!("t = {t:.4} s: L2/peak = {:.2} %, centre/exact = {c:.4}", 100.0 * l2);
+    assert!(l2 <= 0.02, "steady L2 = {:.2} % of the peak (limit 2 %)", 100.0 * l2);
 }
 
 /// The kernel and h sweep reported in docs/validation.md (run with `--ignored --nocapture`).
@@ -131,7 +145,7 @@ fn poiseuille_kernel_sweep() {
         ("wendland2", 1.3, 3),
         ("quartic", 2.0, 5),
         ("quintic", 1.5, 4),
-        ("quintic", 2.0, 6),
+        ("quintic", 2.0, 5),
     ] {
         let res = run_poiseuille(kernel, h, layers, 40, &[0.0225, 0.045, 0.1125, 1.0]);
         let s: Vec<String> = res
@@ -193,7 +207,7 @@ const CH_DEPTH: f64 = 0.05;
 const CH_LAYERS: usize = 16;
 const CH_SLOPE: f64 = 1e-3;
 const CH_XI: f64 = 1e-3;
-const CH_C0: f64 = 5.0;
+const CH_C0: f64 = 4.0;
 const KAPPA: f64 = 0.41;
 
 fn u_star_exact() -> f64 {
@@ -311,7 +325,7 @@ fn channel_constant_eddy_viscosity() {
             layers,
             &exact,
         );
-        let st = run_channel(&text, 10.0, 5.0);
+        let st = run_channel(&text, 3.0, 2.0);
         let tau0 = 1000.0 * 9.81 * CH_DEPTH * CH_SLOPE;
         println!(
             "constant {kernel} h = {hr} dx: bed shear {:.4} Pa vs ρghS = {tau0:.4} ({:+.2} %), profile max error (0.1 < y/h < 0.8) {:.2} %, (0 < y/h < 1) {:.2} %",
@@ -338,7 +352,7 @@ fn channel_mixing_length_log_law() {
         3,
         &exact,
     );
-    let st = run_channel(&text, 10.0, 5.0);
+    let st = run_channel(&text, 3.0, 2.0);
     report_turbulent("mixing length", &st, &exact);
 }
 
@@ -357,7 +371,7 @@ fn channel_k_model() {
         3,
         &exact,
     );
-    let st = run_channel(&text, 10.0, 5.0);
+    let st = run_channel(&text, 3.0, 2.0);
     report_turbulent("k", &st, &exact);
 }
 

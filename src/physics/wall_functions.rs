@@ -40,6 +40,32 @@ use crate::simulation::{Simulation, TurbulenceModel};
 use crate::with_kernel;
 use rayon::prelude::*;
 
+/// Largest extrapolation factor β of the no-slip wall velocity (Morris et al. 1997).
+pub const NO_SLIP_BETA_MAX: f64 = 1.5;
+
+/// No-slip walls (wall functions off): the factor β by which the velocity difference
+/// `u_a − u_w` of a fluid particle `a` and a wall particle `w` is multiplied in the viscous
+/// term Π_aw (eq. 23), `β = min(β_max, 1 + d_w/d_a)`, after Morris, Fox & Zhu (1997). It gives
+/// the wall particle the velocity `u_w − (d_w/d_a)(u_a − u_w)` extrapolated through the wall
+/// line, where the flow's velocity equals the wall's: `d_w` is the wall particle's depth
+/// behind the wall line, `d_a = n_w · r_aw − d_w` the fluid particle's distance in front of it
+/// along the wall particle's normal. Without it the wall particles at rest behind the wall
+/// line act as a wall a fraction of a spacing further out (Poiseuille flow 4 % fast after
+/// 0.11 s with 40 particles across, docs/validation.md). `r_aw = x_a − x_w` (m).
+#[inline(always)]
+pub fn no_slip_factor<const D: usize>(walls: &crate::particles::WallTable<D>, wall_id: usize, r_aw: &[f64; D]) -> f64 {
+    let n = walls.normal[wall_id];
+    let d_w = walls.depth[wall_id];
+    let mut d_a = -d_w;
+    for d in 0..D {
+        d_a += n[d] * r_aw[d];
+    }
+    if d_a <= 0.0 {
+        return NO_SLIP_BETA_MAX;
+    }
+    (1.0 + d_w / d_a).min(NO_SLIP_BETA_MAX)
+}
+
 /// Fluid kernel sum at `M` below which the sampling point is dry (no wall shear).
 pub const DRY_SUM: f64 = 0.1;
 
