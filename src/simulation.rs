@@ -393,7 +393,14 @@ impl<const D: usize> Simulation<D> {
                         } else {
                             u_dot_r
                         };
-                        let pi = viscous_pi(dim, nu_a + nu_t[b] + nu_mol, rho_a + rho[b], u_dot_r_visc, r2 as Real, eta2);
+                        let pi = viscous_pi(
+                            dim,
+                            nu_a + nu_t[b] + nu_mol,
+                            rho_a + rho[b],
+                            u_dot_r_visc,
+                            r2 as Real,
+                            eta2,
+                        );
                         let c = momentum_coefficient(m_b, pa, pb, pi, fw);
                         for d in 0..D {
                             acc[d] -= c * r[d] as Real;
