@@ -8,7 +8,8 @@
 //! - the trailing waves: the largest |η| at 5 d later than 3/(k c) after the crest, over H;
 //! - the crest celerity: least-squares slope of the crest arrival times (peak of each gauge,
 //!   refined by a parabola through the three highest samples) against the gauge positions,
-//!   compared with √(g (d + H));
+//!   compared with √(g (d + H)); and the same with the centroid of each record's upper half
+//!   (samples above half the peak) as arrival time, robust against a noisy double crest;
 //! - the crest height lost between 5 d and 15 d (10 d of propagation);
 //! - the shape: from the profile whose crest is nearest 10 d, the RMS of
 //!   η − H_m sech²(k_m (x − x_c)) over |x − x_c| < 2/k_m, with the measured height H_m at that
@@ -52,6 +53,39 @@ fn peak(t: &[f64], v: &[f64]) -> (f64, f64) {
     (t[i] + s * dt, b - 0.25 * (a - c) * s)
 }
 
+/// Crest time as the centroid of the record where it exceeds half its peak: robust against
+/// the sample-to-sample noise of a coarse run (equal to the crest time for a symmetric pulse).
+fn centroid_time(t: &[f64], v: &[f64], peak: f64) -> f64 {
+    let (mut a, mut b) = (0.0, 0.0);
+    let i0 = v.iter().position(|&x| x == peak).unwrap_or(0);
+    // the contiguous run of samples above peak/2 around the peak
+    let mut lo = i0;
+    while lo > 0 && v[lo - 1] > 0.5 * peak {
+        lo -= 1;
+    }
+    let mut hi = i0;
+    while hi + 1 < v.len() && v[hi + 1] > 0.5 * peak {
+        hi += 1;
+    }
+    for i in lo..=hi {
+        a += t[i] * v[i];
+        b += v[i];
+    }
+    a / b
+}
+
+/// Least-squares slope of x against t.
+fn slope(pts: &[(f64, f64)]) -> f64 {
+    let n = pts.len() as f64;
+    let (mt, mx) = pts.iter().fold((0.0, 0.0), |a, p| (a.0 + p.1 / n, a.1 + p.0 / n));
+    let (mut sxy, mut sxx) = (0.0, 0.0);
+    for (x, tc) in pts {
+        sxy += (tc - mt) * (x - mx);
+        sxx += (tc - mt) * (tc - mt);
+    }
+    sxy / sxx
+}
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();
     if args.len() < 4 {
@@ -67,12 +101,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let t: Vec<f64> = rows.iter().map(|r| r[0]).collect();
     let gauges = [("eta_5d", 5.0 * d), ("eta_10d", 10.0 * d), ("eta_15d", 15.0 * d)];
     let mut arrivals = Vec::new();
+    let mut centroids = Vec::new();
     let mut heights = Vec::new();
     let mut records = Vec::new();
     for (name, x) in gauges {
         let j = col(name)?;
         let eta: Vec<f64> = rows.iter().map(|r| r[j] - d).collect();
         let (tc, hc) = peak(&t, &eta);
+        let raw = eta
+            .iter()
+            .cloned()
+            .filter(|v| v.is_finite())
+            .fold(f64::NEG_INFINITY, f64::max);
+        centroids.push((x, centroid_time(&t, &eta, raw)));
         arrivals.push((x, tc));
         heights.push(hc);
         records.push((name, eta));
@@ -89,15 +130,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .map(|(_, e)| e.abs())
         .fold(0.0, f64::max);
     // celerity: least squares x = x0 + c t
-    let n = arrivals.len() as f64;
-    let (st, sx) = arrivals.iter().fold((0.0, 0.0), |a, p| (a.0 + p.1, a.1 + p.0));
-    let (mt, mx) = (st / n, sx / n);
-    let (mut sxy, mut sxx) = (0.0, 0.0);
-    for (x, tc) in &arrivals {
-        sxy += (tc - mt) * (x - mx);
-        sxx += (tc - mt) * (tc - mt);
-    }
-    let c = sxy / sxx;
+    let c = slope(&arrivals);
+    let c_centroid = slope(&centroids);
     let loss = (heights[0] - heights[2]) / heights[0];
     println!(
         "target H = {h_target} m, d = {d} m (H/d = {:.2}), √(g(d+H)) = {c_theory:.4} m/s",
@@ -105,8 +139,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     for (i, (name, x)) in gauges.iter().enumerate() {
         println!(
-            "  {name} (x = {x:.2} m): crest {:.4} m at t = {:.4} s",
-            heights[i], arrivals[i].1
+            "  {name} (x = {x:.2} m): crest {:.4} m at t = {:.4} s (centroid of the upper half {:.4} s)",
+            heights[i], arrivals[i].1, centroids[i].1
         );
     }
     println!(
@@ -121,6 +155,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!(
         "crest celerity {c:.4} m/s = {:+.2} % of √(g(d+H)) (accept ±2 %)",
         100.0 * (c / c_theory - 1.0)
+    );
+    println!(
+        "celerity from the centroid times {c_centroid:.4} m/s = {:+.2} % of √(g(d+H))",
+        100.0 * (c_centroid / c_theory - 1.0)
     );
     println!(
         "crest height lost from 5 d to 15 d: {:.2} % (accept < 5 %)",
@@ -180,7 +218,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .collect();
         series_png(
             std::path::Path::new(fig),
-            &format!("Solitary wave H/d = {:.1}, d/dx from the run: gauges", h_target / d),
+            &format!("Solitary wave H/d = {:.1}: gauges at 5 d, 10 d, 15 d", h_target / d),
             "t (s)",
             "η = z − d (m)",
             &series,

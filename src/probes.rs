@@ -232,12 +232,17 @@ pub fn crest(sim: &Simulation<2>) -> [f64; 2] {
     )
 }
 
-/// Runup (m): the highest z of non-isolated fluid particles within `1.5 dx` of an edge
-/// particle of a non-vertical wall (normal with an upward component above 0.05), i.e. fluid
-/// touching the beach or the bottom. Absolute z, not relative to the still-water level.
+/// Runup (m): the highest z of non-isolated fluid particles within one kernel support of an
+/// edge particle of a non-vertical wall (normal with an upward component above 0.05), i.e.
+/// fluid that feels the beach or the bottom. Absolute z of the particle centre, not relative
+/// to the still-water level.
+///
+/// The reach is the kernel support, not a spacing: along a slope the swash settles 1.5–2.5 dx
+/// from the edge particles (measured in `cases/issa_violeau_2008.toml` at dx = 0.025 m, where a
+/// reach of 1.5 dx missed the whole swash and read the still-water level).
 pub fn runup(sim: &Simulation<2>) -> f64 {
     let p = &sim.particles;
-    let reach2 = (1.5 * sim.params.dx).powi(2);
+    let reach2 = sim.params.support().powi(2);
     let mut best = f64::NAN;
     let mut order: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid).collect();
     order.sort_by(|&a, &b| p.pos[1][b].total_cmp(&p.pos[1][a]));
