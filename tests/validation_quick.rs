@@ -17,8 +17,13 @@ fn build(text: &str) -> plunge::simulation::Simulation<2> {
 /// Bottom pressure within 1 % of ρ g H = 4905 Pa (time-averaged over the last 1.5 s), no
 /// particle through a wall, surface drift below 0.5 dx, and still water: max |u| after the
 /// start-up below 0.01 √(g d) and not growing.
+///
+/// With the plain scheme the bottom pressure reads 1.9–2.8 % high (near-wall layering,
+/// docs/validation.md §3); the test runs with Fourtakas et al.'s (2019) density diffusion.
+/// Measured with it: bottom pressure, wall crossing and surface drift pass, but the largest
+/// fluid speed is 0.050 m/s after the start-up and 0.036 m/s late (limit 0.022 m/s).
 #[test]
-#[ignore = "plain-scheme bottom pressure reads 2.8 % high at dx = 0.02; re-enabled with density diffusion (issue 7)"]
+#[ignore = "still-water max |u| over all fluid particles is 0.036-0.050 m/s, above 0.01 sqrt(g d) = 0.022 m/s"]
 fn hydrostatic_tank_and_still_water() {
     let text = r#"
 [case]
@@ -26,6 +31,7 @@ name = "hydrostatic"
 end_time = 4.5
 [numerics]
 dx = 0.02
+density_diffusion = { kind = "fourtakas", delta = 0.1 }
 [turbulence]
 model = "constant"
 eddy_viscosity = 1e-3
