@@ -175,8 +175,7 @@ pub fn build(case: &Case) -> Result<(Simulation<2>, SetupReport), SetupError> {
         for (ib, poly) in polys.iter().enumerate() {
             let inside = poly
                 .iter()
-                .any(|p| p[0] >= lo[0] - dx && p[0] <= hi[0] + dx && p[1] >= lo[1] - dx && p[1] <= hi[1] + dx)
-                || poly.iter().all(|_| false);
+                .any(|p| p[0] >= lo[0] - dx && p[0] <= hi[0] + dx && p[1] >= lo[1] - dx && p[1] <= hi[1] + dx);
             let (mut plo, mut phi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
             for p in poly {
                 for d in 0..2 {
