@@ -85,6 +85,36 @@ pub fn fluid_fraction(sim: &Simulation<2>, x: [f64; 2]) -> f64 {
     with_kernel!(sim.params.kernel, K => sums::<K>(sim, x)[0])
 }
 
+/// Walls whose normal into the fluid has a vertical component above this are beds (slopes
+/// under 60°): [`occupied_fraction`] counts their particles as filled.
+pub const BED_NORMAL_Z: f64 = 0.5;
+
+/// The occupied kernel sum Σ V_b w at a point over fluid particles and the particles of beds
+/// (walls whose normal into the fluid points up, `n_z > BED_NORMAL_Z`): below the free surface
+/// it is 1 even where the water is shallower than the kernel support, so that its ½ level is
+/// the free surface at any depth. Side walls (vertical, overhanging) are not counted: beside
+/// them the dry wall above the water would read as filled.
+pub fn occupied_fraction(sim: &Simulation<2>, x: [f64; 2]) -> f64 {
+    with_kernel!(sim.params.kernel, K => occupied::<K>(sim, x))
+}
+
+fn occupied<K: SphKernel>(sim: &Simulation<2>, x: [f64; 2]) -> f64 {
+    let k = Kernel::<K>::new(sim.params.h, 2);
+    let p = &sim.particles;
+    let cell = sim.grid.cell_of(x);
+    let mut s = 0.0;
+    sim.grid.for_each_neighbour(&p.pos, x, cell, k.support2, |b, _, r2| {
+        let counted = match p.kind[b] {
+            Kind::Fluid => true,
+            _ => sim.walls.normal[p.id[b] as usize][1] > BED_NORMAL_Z,
+        };
+        if counted {
+            s += p.mass[b] as f64 / p.rho[b] as f64 * k.w(r2.sqrt());
+        }
+    });
+    s
+}
+
 /// Interpolated pressure at a point (Pa).
 pub fn pressure(sim: &Simulation<2>, x: [f64; 2]) -> f64 {
     let s = with_kernel!(sim.params.kernel, K => sums::<K>(sim, x));
@@ -187,7 +217,7 @@ pub fn elevation_with(sim: &Simulation<2>, cols: &Columns, x: f64) -> f64 {
     };
     let step = 0.25 * sim.params.dx;
     let mut z = top + support;
-    let f = |z: f64| fluid_fraction(sim, [x, z]) - 0.5;
+    let f = |z: f64| occupied_fraction(sim, [x, z]) - 0.5;
     let mut prev = z;
     while z > bottom - support {
         z -= step;

@@ -12,18 +12,19 @@ fn build(text: &str) -> plunge::simulation::Simulation<2> {
 }
 
 /// Hydrostatic tank, water 0.5 m deep in a 1 m wide tank, dx = 0.02 m (25 particles deep),
-/// with a constant eddy viscosity ν_T = 1e-3 m²/s (about Monaghan's α = 0.01 at this h and c0:
-/// ν = α h c0 / 8); the plain scheme with less dissipation is noisy (docs/validation.md).
-/// Bottom pressure within 1 % of ρ g H = 4905 Pa (time-averaged over the last 1.5 s), no
-/// particle through a wall, surface drift below 0.5 dx, and still water: max |u| after the
-/// start-up below 0.01 √(g d) and not growing.
+/// the paper's quartic kernel at h = 1.5 dx, the plain continuity equation (no density
+/// diffusion) and a constant eddy viscosity ν_T = 1e-3 m²/s. Bottom pressure within 1 % of
+/// ρ g H = 4905 Pa (time-averaged over the last 1.5 s), no particle through a wall, surface
+/// drift below 0.5 dx, and still water: max |u| after the start-up below 0.01 √(g d) and not
+/// growing.
 ///
-/// With the plain scheme the bottom pressure reads 1.9–2.8 % high (near-wall layering,
-/// docs/validation.md §3); the test runs with Fourtakas et al.'s (2019) density diffusion.
-/// Measured with it: bottom pressure, wall crossing and surface drift pass, but the largest
-/// fluid speed is 0.050 m/s after the start-up and 0.036 m/s late (limit 0.022 m/s).
+/// Regression: at h = 1.3 dx (the quartic kernel's former default) the near-wall fluid of this
+/// tank is linearly unstable: a mode at the bottom corners grows with an e-folding time of
+/// about 0.07 s from t ≈ 0.3 s and sets the whole tank in motion at 0.05–0.07 m/s, whatever
+/// the time step (CFL 0.1 and 0.2 give the same history) or the integrator; h ≥ 1.5 dx is
+/// stable (docs/validation.md §2). Measured at h = 1.5 dx: bottom pressure +0.91 %, late
+/// max |u| 1e-4 m/s, surface 0.50001 m.
 #[test]
-#[ignore = "still-water max |u| over all fluid particles is 0.036-0.050 m/s, above 0.01 sqrt(g d) = 0.022 m/s"]
 fn hydrostatic_tank_and_still_water() {
     let text = r#"
 [case]
@@ -31,7 +32,8 @@ name = "hydrostatic"
 end_time = 4.5
 [numerics]
 dx = 0.02
-density_diffusion = { kind = "fourtakas", delta = 0.1 }
+h = 1.5
+kernel = "quartic"
 [turbulence]
 model = "constant"
 eddy_viscosity = 1e-3

@@ -14,7 +14,7 @@
 //! box = { min = [0.0, 0.0], max = [0.1, 0.1] }
 //! "#;
 //! let case = plunge::case::parse(text, std::path::Path::new("tiny.toml")).unwrap();
-//! assert_eq!(case.numerics.h, 1.3);
+//! assert_eq!(case.numerics.h, 1.5);
 //! let again = plunge::case::parse(&plunge::case::to_toml(&case), "tiny.toml".as_ref()).unwrap();
 //! assert_eq!(again, case);
 //! ```

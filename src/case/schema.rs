@@ -95,7 +95,8 @@ pub struct Physics {
 pub struct Numerics {
     /// Initial particle spacing, m (> 0). Required.
     pub dx: f64,
-    /// Smoothing length as a ratio h/dx (dimensionless, 1.0 ..= 3.0). Default 1.3.
+    /// Smoothing length as a ratio h/dx (dimensionless, 1.0 ..= 3.0). Default 1.5 (the quartic
+    /// kernel is unstable next to walls at h ≤ 1.4 dx, docs/validation.md §2).
     /// The smoothing length in metres is `h * dx`, see [`Numerics::smoothing_length`].
     pub h: f64,
     /// Smoothing kernel. Default quartic (the paper's).

@@ -296,7 +296,7 @@ fn numerics(t: &Tbl) -> Result<Numerics, CaseError> {
     )?;
     let h = t.num_or(
         "h",
-        1.3,
+        1.5,
         Lim::Incl(1.0, 3.0),
         "the ratio h/dx of the smoothing length to the particle spacing, between 1.0 and 3.0",
     )?;
