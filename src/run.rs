@@ -656,6 +656,8 @@ fn time_loop(
                 st.max_density_deviation = st.max_density_deviation.max(info.max_density_deviation);
                 st.dt_min = st.dt_min.min(info.dt);
                 st.dt_max = st.dt_max.max(info.dt);
+                st.max_speed = st.max_speed.max(info.max_speed);
+                st.removed += info.removed as u64;
             }
             Err(e) => {
                 status = e.to_string();
@@ -707,6 +709,11 @@ fn time_loop(
     let spath = out.join("summary.json");
     io::json::write_json(&spath, &summary).map_err(ioe(&spath))?;
     if let Some(e) = failure {
+        // The last checkpoint and the outputs so far are kept; the diagnosis says why.
+        let dpath = out.join("diagnosis.json");
+        let (cp, max_speed) = (out.join(CHECKPOINT_DIR), state.stats.max_speed);
+        let (_, text) = crate::diagnosis::write(sim, &e, report, max_speed, out, &cp).map_err(ioe(&dpath))?;
+        obs.message(&format!("{text}diagnosis written to {}", dpath.display()));
         return Err(RunError::Unstable(e, Box::new(summary)));
     }
     if let Some(signal) = interrupted {

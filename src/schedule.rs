@@ -72,6 +72,8 @@ pub struct RunStats {
     pub dt_min: f64,
     /// Largest time step so far (s).
     pub dt_max: f64,
+    /// Largest fluid speed over the steps so far (m/s).
+    pub max_speed: f64,
     /// Fluid particles removed for leaving `[domain] bounds` so far.
     pub removed: u64,
     /// Wall-clock seconds spent in earlier sessions of this run (before the last resume).
@@ -87,6 +89,7 @@ impl RunStats {
             max_density_deviation: 0.0,
             dt_min: f64::INFINITY,
             dt_max: 0.0,
+            max_speed: 0.0,
             removed: 0,
             wall_seconds_before: 0.0,
         }

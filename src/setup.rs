@@ -51,6 +51,11 @@ pub struct SetupReport {
     pub sound_speed_default: bool,
     /// The fluid side resolved for each wall (`left` or `right` of travel).
     pub wall_sides: Vec<String>,
+    /// Height of the fluid's top above the lowest wall or fluid particle at the start (m).
+    pub fluid_height: f64,
+    /// Largest speed the case can reach (m/s): free fall over `fluid_height`, the fluid's
+    /// initial velocities, the wall motions. The default sound speed is 10 × this.
+    pub speed_scale: f64,
 }
 
 /// The fluid blocks as polygons.
@@ -217,6 +222,7 @@ pub fn build(case: &Case) -> Result<(Simulation<2>, SetupReport), SetupError> {
         }
         motions.push(m);
     }
+    (report.fluid_height, report.speed_scale) = ((zmax - zmin).max(0.0), vmax);
     let c0 = case.physics.sound_speed.unwrap_or(10.0 * vmax.max(1e-6));
     report.sound_speed = c0;
     report.sound_speed_default = case.physics.sound_speed.is_none();
@@ -326,6 +332,7 @@ pub fn build(case: &Case) -> Result<(Simulation<2>, SetupReport), SetupError> {
         sim.particles.k.iter_mut().for_each(|k| *k = k0);
         sim.particles.eps.iter_mut().for_each(|e| *e = e0);
     }
+    crate::watch::WatchLimits::install(case, &mut sim)?;
     sim.move_walls(0.0);
     Ok((sim, report))
 }

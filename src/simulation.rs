@@ -27,6 +27,7 @@ use crate::physics::shifting::Shifting;
 use crate::physics::time_step::{Limiter, StepLimits};
 use crate::physics::turbulence::{self, TurbulenceParams, TurbulenceState};
 use crate::physics::wall_functions::no_slip_factor;
+use crate::watch::{Check, WatchLimits};
 use crate::with_kernel;
 use rayon::prelude::*;
 use std::time::Instant;
@@ -76,7 +77,9 @@ impl<const D: usize> Params<D> {
 /// Why a run stopped before its end.
 #[derive(Debug, Clone, thiserror::Error)]
 pub enum SimError {
-    /// A non-finite value or a collapse of the time step.
+    /// A check of the instability watch fired (`crate::watch`): a non-finite value, a density
+    /// out of its band, a particle outrunning the neighbour list or leaving the domain, or a
+    /// collapse of the time step.
     #[error("instability at t = {time:.6} s (step {step}): {what}")]
     Unstable {
         /// Simulated time (s).
@@ -85,8 +88,12 @@ pub enum SimError {
         step: u64,
         /// What was detected.
         what: String,
-        /// Particle ids involved (at most a few).
+        /// Particle ids involved (at most [`crate::watch::MAX_REPORTED`], the worst first).
         particles: Vec<u32>,
+        /// The time step just taken, or the collapsed one (s).
+        dt: f64,
+        /// Which check fired.
+        check: Check,
     },
 }
 
@@ -105,6 +112,8 @@ pub struct StepInfo {
     pub max_speed: f64,
     /// Largest |ρ − ρ0| / ρ0 of fluid particles.
     pub max_density_deviation: f64,
+    /// Fluid particles removed in this step for leaving `[domain] bounds` (`remove_outside`).
+    pub removed: usize,
 }
 
 /// State copied at the start of a symplectic step.
@@ -167,6 +176,8 @@ pub struct Simulation<const D: usize> {
     wall_kinematics: Vec<(f64, f64)>,
     /// Steps taken by the `verlet` integrator since its last Euler step.
     verlet_count: u64,
+    /// Limits of the instability watch (`crate::watch`).
+    pub watch_limits: WatchLimits<D>,
 }
 
 /// Raw pointer for disjoint parallel writes: every index is written by exactly one task.
@@ -213,6 +224,7 @@ impl<const D: usize> Simulation<D> {
             backup: Backup::default(),
             wall_kinematics: Vec::new(),
             verlet_count: 0,
+            watch_limits: WatchLimits::default(),
         };
         s.turbulence_closure();
         s
@@ -479,10 +491,14 @@ impl<const D: usize> Simulation<D> {
         let (t2, timed) = (Instant::now(), self.phases.total());
         let (dt, lim) = self.choose_dt(fmax, nu_max);
         if !(dt.is_finite() && dt >= self.params.min_time_step) {
-            return Err(self.unstable(format!(
-                "time step collapsed to {dt:.3e} s (floor {:.1e} s) with largest acceleration {fmax:.3e} m/s²",
-                self.params.min_time_step
-            )));
+            return Err(self.unstable(
+                Check::TimeStepCollapse,
+                dt,
+                format!(
+                    "time step collapsed to {dt:.3e} s (floor {:.1e} s) with largest acceleration {fmax:.3e} m/s²",
+                    self.params.min_time_step
+                ),
+            ));
         }
         match self.params.integrator {
             Integrator::Euler => self.euler(dt),
@@ -498,7 +514,10 @@ impl<const D: usize> Simulation<D> {
         // Integration: everything since the evaluation, less the evaluations nested in it.
         let nested = self.phases.total() - timed;
         self.phases.seconds[Phase::Integration as usize] += (t2.elapsed().as_secs_f64() - nested).max(0.0);
-        let info = info?;
+        let mut info = info?;
+        if info.removed > 0 {
+            info.removed = self.remove_outside();
+        }
         self.last = info;
         Ok(info)
     }
@@ -680,65 +699,6 @@ impl<const D: usize> Simulation<D> {
                 *r = rho0[i] * (2.0 - eps) / (2.0 + eps);
             });
         turbulence::integrate_k_eps(&self.params.turbulence, p, Some((&b.k, &b.eps)), dt);
-    }
-
-    /// The per-step instability watch: non-finite values and particles outrunning the cell
-    /// list margin. Cheap: one pass over the fluid fields.
-    fn watch(&self, dt: f64, limiter: Limiter) -> Result<StepInfo, SimError> {
-        let p = &self.particles;
-        let rho0 = self.params.eos.rho0 as Real;
-        let (bad, vmax, dmax) = (0..p.len())
-            .into_par_iter()
-            .with_min_len(1024)
-            .map(|i| {
-                let mut v2: f64 = 0.0;
-                let mut ok = p.rho[i].is_finite();
-                for d in 0..D {
-                    ok &= p.pos[d][i].is_finite() && p.vel[d][i].is_finite();
-                    v2 += (p.vel[d][i] as f64).powi(2);
-                }
-                let dev = if p.kind[i] == Kind::Fluid {
-                    ((p.rho[i] - rho0) / rho0).abs() as f64
-                } else {
-                    0.0
-                };
-                let v = if p.kind[i] == Kind::Fluid { v2.sqrt() } else { 0.0 };
-                (if ok { u32::MAX } else { p.id[i] }, v, dev)
-            })
-            .reduce(
-                || (u32::MAX, 0.0, 0.0),
-                |a, b| (a.0.min(b.0), a.1.max(b.1), a.2.max(b.2)),
-            );
-        if bad != u32::MAX || !vmax.is_finite() {
-            return Err(self.unstable_with("non-finite position, velocity or density".to_string(), vec![bad]));
-        }
-        if vmax * dt > 0.5 * self.grid_margin() {
-            return Err(self.unstable(format!(
-                "a particle moved {:.3e} m in one step (speed {vmax:.3} m/s, step {dt:.3e} s), more than the \
-                 neighbour-list margin allows ({:.3e} m): the time step is too large for the flow speed",
-                vmax * dt,
-                0.5 * self.grid_margin()
-            )));
-        }
-        Ok(StepInfo {
-            dt,
-            limiter: Some(limiter),
-            max_speed: vmax,
-            max_density_deviation: dmax,
-        })
-    }
-
-    fn unstable(&self, what: String) -> SimError {
-        self.unstable_with(what, Vec::new())
-    }
-
-    fn unstable_with(&self, what: String, particles: Vec<u32>) -> SimError {
-        SimError::Unstable {
-            time: self.time,
-            step: self.step,
-            what,
-            particles,
-        }
     }
 
     /// Bytes of heap memory held by the solver state (particle arrays, integrator backup,

@@ -114,6 +114,9 @@ pub struct Numerics {
     /// Smallest acceptable adaptive time step, s (> 0): below it the run stops as unstable.
     /// Default 1e-9 s.
     pub min_time_step: f64,
+    /// Largest acceptable |ρ − ρ0|/ρ0 of a fluid particle (0 < · ≤ 1): beyond it the run stops
+    /// as unstable (`crate::watch`). Default 0.1.
+    pub max_density_deviation: f64,
     /// Density diffusion term in the continuity equation. Default none.
     pub density_diffusion: DensityDiffusion,
     /// Particle shifting. Default none.

@@ -41,6 +41,7 @@ const NUMERICS_KEYS: &[&str] = &[
     "force_factor",
     "viscous_factor",
     "min_time_step",
+    "max_density_deviation",
     "density_diffusion",
     "shifting",
 ];
@@ -359,6 +360,12 @@ fn numerics(t: &Tbl) -> Result<Numerics, CaseError> {
         Lim::Pos,
         "a positive time step in seconds below which the run stops as unstable",
     )?;
+    let max_density_deviation = t.num_or(
+        "max_density_deviation",
+        0.1,
+        Lim::PosUpTo(1.0),
+        "the largest |ρ − ρ0|/ρ0 of a fluid particle before the run stops as unstable, 0 < · ≤ 1 (default 0.1)",
+    )?;
 
     let dd = t.sub(
         "density_diffusion",
@@ -419,6 +426,7 @@ fn numerics(t: &Tbl) -> Result<Numerics, CaseError> {
         force_factor,
         viscous_factor,
         min_time_step,
+        max_density_deviation,
         density_diffusion,
         shifting,
     })
