@@ -9,6 +9,8 @@
 //! limiter u8 | n particles u64 | n wall particles u64
 //! particles (current order): pos[d] f64×n per d, vel[d] Real×n per d, rho, mass, k, eps Real×n,
 //!                            kind u8×n, id u32×n
+//! integrator state:          verlet steps since its Euler step u64, n−1 flag u8,
+//!                            if 1: vel_prev[d] Real×n per d, rho_prev Real×n
 //! wall table (by id):        anchor f64×D×nw, normal f64×D×nw, wall u16×nw, depth f64×nw
 //! output cursors, run statistics (see `encode_state`)
 //! CRC32 (IEEE) u32 of every byte before it
@@ -27,14 +29,15 @@ use crate::case::schema::Case;
 use crate::particles::{Kind, Particles, Real, WallTable};
 use crate::physics::time_step::Limiter;
 use crate::schedule::{OutputCursors, RunState, RunStats};
-use crate::simulation::{Simulation, StepInfo};
+use crate::simulation::{Simulation, StepInfo, VERLET_EULER_EVERY};
 use std::path::{Path, PathBuf};
 
 /// First eight bytes of every checkpoint.
 pub const MAGIC: [u8; 8] = *b"PLUNGECK";
 
-/// Version of the layout; a file of another version is refused.
-pub const FORMAT_VERSION: u32 = 1;
+/// Version of the layout; a file of another version is refused. Version 2 added the `verlet`
+/// integrator's state and the largest fluid speed of the run statistics.
+pub const FORMAT_VERSION: u32 = 2;
 
 /// How many checkpoints are kept in `checkpoints/` (the newest ones).
 pub const KEEP: usize = 2;
@@ -134,6 +137,9 @@ pub struct Checkpoint<const D: usize> {
     pub walls: WallTable<D>,
     /// Output cursors and run statistics.
     pub state: RunState,
+    /// Steps the `verlet` integrator took since its last Euler step (its n−1 state is in
+    /// `particles.vel_prev` and `particles.rho_prev`, empty when none is kept).
+    pub verlet_count: u64,
 }
 
 /// 64-bit FNV-1a hash of the case as run, ignoring the keys that may change between a run and
@@ -230,6 +236,16 @@ pub fn encode<const D: usize>(sim: &Simulation<D>, state: &RunState, case_hash: 
     put_slice(&mut out, &p.eps);
     out.extend(p.kind.iter().map(|&k| k as u8));
     put_slice(&mut out, &p.id);
+    // Integrator state: the `verlet` scheme's step count and n−1 velocities and densities.
+    sim.verlet_count.put(&mut out);
+    let has_prev = !p.rho_prev.is_empty();
+    (has_prev as u8).put(&mut out);
+    if has_prev {
+        for d in 0..D {
+            put_slice(&mut out, &p.vel_prev[d]);
+        }
+        put_slice(&mut out, &p.rho_prev);
+    }
     for a in &w.anchor {
         put_slice(&mut out, a);
     }
@@ -265,6 +281,7 @@ fn encode_state(out: &mut Vec<u8>, s: &RunState) {
         t.max_density_deviation,
         t.dt_min,
         t.dt_max,
+        t.max_speed,
     ] {
         x.put(out);
     }
@@ -424,6 +441,24 @@ fn decode_body<const D: usize>(body: &[u8]) -> DecResult<Checkpoint<D>> {
     let eps: Vec<Real> = r.vec(n, "epsilon")?;
     let kind_raw: Vec<u8> = r.vec(n, "kind")?;
     let id: Vec<u32> = r.vec(n, "id")?;
+    let verlet_count: u64 = r.get("verlet step count")?;
+    if verlet_count >= VERLET_EULER_EVERY {
+        return Err(format!(
+            "verlet step count {verlet_count}, the scheme takes an Euler step every {VERLET_EULER_EVERY}"
+        ));
+    }
+    let mut vel_prev: [Vec<Real>; D] = std::array::from_fn(|_| Vec::new());
+    let mut rho_prev: Vec<Real> = Vec::new();
+    match r.get::<u8>("n-1 state flag")? {
+        0 => {}
+        1 => {
+            for (d, v) in vel_prev.iter_mut().enumerate() {
+                *v = r.vec(n, &format!("n-1 velocity component {d}"))?;
+            }
+            rho_prev = r.vec(n, "n-1 density")?;
+        }
+        x => return Err(format!("n-1 state flag {x} is neither 0 nor 1")),
+    }
     let mut walls = WallTable::<D>::default();
     let flat: Vec<f64> = r.vec(nw * D, "wall anchors")?;
     walls.anchor = flat.chunks_exact(D).map(|c| std::array::from_fn(|d| c[d])).collect();
@@ -471,6 +506,12 @@ fn decode_body<const D: usize>(body: &[u8]) -> DecResult<Checkpoint<D>> {
         if !(k[i].is_finite() && eps[i].is_finite()) {
             return Err(format!("particle {i} (id {idx}) has a non-finite k or epsilon"));
         }
+        let prev_ok = rho_prev.is_empty() || ((0..D).all(|d| vel_prev[d][i].is_finite()) && positive(rho_prev[i]));
+        if !prev_ok {
+            return Err(format!(
+                "particle {i} (id {idx}) has a non-finite n-1 velocity or an n-1 density that is not > 0"
+            ));
+        }
         kinds.push(kind);
     }
     if let Some(missing) = seen_wall.iter().position(|&s| !s) {
@@ -500,6 +541,8 @@ fn decode_body<const D: usize>(body: &[u8]) -> DecResult<Checkpoint<D>> {
     }
     particles.k = k;
     particles.eps = eps;
+    particles.vel_prev = vel_prev;
+    particles.rho_prev = rho_prev;
     Ok(Checkpoint {
         case_hash,
         time,
@@ -514,6 +557,7 @@ fn decode_body<const D: usize>(body: &[u8]) -> DecResult<Checkpoint<D>> {
         particles,
         walls,
         state,
+        verlet_count,
     })
 }
 
@@ -532,13 +576,14 @@ fn decode_state(r: &mut Dec) -> DecResult<RunState> {
     }
     let m = r.count("picture schedule length", 1)?;
     let pictures_done = bools(r.vec::<u8>(m, "picture flags")?)?;
-    let mut f = [0.0; 5];
+    let mut f = [0.0; 6];
     for (x, what) in f.iter_mut().zip([
         "initial mass",
         "initial volume",
         "max density deviation",
         "dt min",
         "dt max",
+        "max speed",
     ]) {
         *x = r.get(what)?;
     }
@@ -558,7 +603,7 @@ fn decode_state(r: &mut Dec) -> DecResult<RunState> {
             max_density_deviation: f[2],
             dt_min: f[3],
             dt_max: f[4],
-            max_speed: 0.0,
+            max_speed: f[5],
             removed,
             wall_seconds_before,
         },
@@ -686,6 +731,7 @@ pub fn restore<const D: usize>(
     sim.time = ck.time;
     sim.step = ck.step;
     sim.last = ck.last;
+    sim.verlet_count = ck.verlet_count;
     Ok(ck.state)
 }
 

@@ -174,8 +174,8 @@ pub struct Simulation<const D: usize> {
     backup: Backup<D>,
     /// Displacement and velocity of each `[[wall]]` at the current time (reused buffer).
     wall_kinematics: Vec<(f64, f64)>,
-    /// Steps taken by the `verlet` integrator since its last Euler step.
-    verlet_count: u64,
+    /// Steps taken by the `verlet` integrator since its last Euler step (checkpointed).
+    pub(crate) verlet_count: u64,
     /// Limits of the instability watch (`crate::watch`).
     pub watch_limits: WatchLimits<D>,
 }

@@ -176,7 +176,10 @@ impl<const D: usize> Simulation<D> {
             ));
         }
         if outside > 0 && !self.watch_limits.remove_outside {
-            let (lo, hi) = self.watch_limits.bounds.expect("particles are outside only with bounds");
+            let (lo, hi) = self
+                .watch_limits
+                .bounds
+                .expect("particles are outside only with bounds");
             return Err(self.unstable(
                 Check::OutOfBounds,
                 dt,

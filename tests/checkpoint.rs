@@ -116,6 +116,66 @@ fn restart_continues_bit_identically() {
     assert_eq!(bits(&resumed), bits(&sim), "restart changed the result");
 }
 
+/// `bits` plus the `verlet` integrator's n−1 state.
+fn bits_with_prev(sim: &Simulation<2>) -> Vec<u64> {
+    let p = &sim.particles;
+    let mut v = bits(sim);
+    v.push(p.rho_prev.len() as u64);
+    for i in 0..p.rho_prev.len() {
+        v.extend([
+            p.vel_prev[0][i].to_bits(),
+            p.vel_prev[1][i].to_bits(),
+            p.rho_prev[i].to_bits(),
+        ]);
+    }
+    v
+}
+
+fn verlet_case() -> case::Case {
+    case::parse(
+        &CASE.replace("integrator = \"symplectic\"", "integrator = \"verlet\""),
+        Path::new("verlet.toml"),
+    )
+    .unwrap()
+}
+
+/// The `verlet` integrator keeps state between steps (u and ρ at n−1, the steps since its
+/// periodic Euler step): format 2 stores it, so a restart at step 37 (three steps before the
+/// Euler step of step 40) then 53 steps == 90 steps without stopping, bit for bit.
+#[test]
+fn verlet_restart_continues_bit_identically() {
+    let c = verlet_case();
+    let (mut sim, _) = setup::build(&c).unwrap();
+    sim.rebuild_neighbours();
+    sim.evaluate();
+    for _ in 0..37 {
+        sim.advance().unwrap();
+    }
+    assert_eq!(
+        sim.particles.rho_prev.len(),
+        sim.particles.len(),
+        "verlet keeps an n-1 state"
+    );
+    let bytes = checkpoint::encode(&sim, &state(&c, &sim), checkpoint::case_hash(&c));
+    for _ in 0..53 {
+        sim.advance().unwrap();
+    }
+    let (mut resumed, _) = setup::build(&c).unwrap();
+    let ck = checkpoint::decode::<2>(&bytes, Path::new("x.bin")).unwrap();
+    assert_eq!(ck.verlet_count, 37);
+    checkpoint::restore(&mut resumed, ck, Path::new("x.bin")).unwrap();
+    resumed.rebuild_neighbours();
+    resumed.evaluate();
+    for _ in 0..53 {
+        resumed.advance().unwrap();
+    }
+    assert_eq!(
+        bits_with_prev(&resumed),
+        bits_with_prev(&sim),
+        "verlet restart changed the result"
+    );
+}
+
 fn encoded() -> (case::Case, Vec<u8>) {
     let (c, sim) = advanced(3);
     let st = state(&c, &sim);
@@ -141,11 +201,28 @@ fn damaged_truncated_and_foreign_files_are_refused_clearly() {
     // Not a checkpoint at all.
     let e = checkpoint::decode::<2>(b"[case]\nname = \"x\"\n", p).unwrap_err();
     assert!(matches!(e, CheckpointError::NotACheckpoint { .. }), "{e}");
-    // Another format version.
+    // Another format version, and format 1 (without the verlet state).
     let mut v2 = good.clone();
     v2[8] = 99;
     let e = checkpoint::decode::<2>(&v2, p).unwrap_err();
     assert!(matches!(e, CheckpointError::Version { found: 99, .. }), "{e}");
+    v2[8] = 1;
+    let e = checkpoint::decode::<2>(&v2, p).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            CheckpointError::Version {
+                found: 1,
+                expected: 2,
+                ..
+            }
+        ),
+        "{e}"
+    );
+    assert!(
+        e.to_string().contains("version 1") && e.to_string().contains("version 2"),
+        "{e}"
+    );
     // Another case.
     let dir = tempfile::tempdir().unwrap();
     let f = dir.path().join("ckpt_0000000003.bin");
@@ -212,14 +289,16 @@ proptest! {
         let _ = checkpoint::decode_unchecked_for_fuzz(&bytes);
     }
 
-    /// A valid checkpoint with bytes overwritten and the checksum recomputed (so the damage
-    /// reaches the content checks), or cut anywhere: refused or accepted, never a panic.
+    /// A valid checkpoint (symplectic, or verlet with its n−1 state) with bytes overwritten and
+    /// the checksum recomputed (so the damage reaches the content checks), or cut anywhere:
+    /// refused or accepted, never a panic.
     #[test]
     fn reader_never_panics_on_mutated_checkpoints(
         edits in proptest::collection::vec((any::<prop::sample::Index>(), any::<u8>()), 1..8),
         cut in any::<prop::sample::Index>(),
+        verlet in any::<bool>(),
     ) {
-        let (_, good) = encoded_cached();
+        let (_, good) = if verlet { encoded_verlet_cached() } else { encoded_cached() };
         let mut body = good[..good.len() - 4].to_vec();
         for (i, v) in &edits {
             let i = i.index(body.len());
@@ -237,4 +316,19 @@ proptest! {
 fn encoded_cached() -> &'static (case::Case, Vec<u8>) {
     static E: std::sync::OnceLock<(case::Case, Vec<u8>)> = std::sync::OnceLock::new();
     E.get_or_init(encoded)
+}
+
+fn encoded_verlet_cached() -> &'static (case::Case, Vec<u8>) {
+    static E: std::sync::OnceLock<(case::Case, Vec<u8>)> = std::sync::OnceLock::new();
+    E.get_or_init(|| {
+        let c = verlet_case();
+        let (mut sim, _) = setup::build(&c).unwrap();
+        sim.rebuild_neighbours();
+        sim.evaluate();
+        for _ in 0..3 {
+            sim.advance().unwrap();
+        }
+        let b = checkpoint::encode(&sim, &state(&c, &sim), checkpoint::case_hash(&c));
+        (c, b)
+    })
 }

@@ -98,7 +98,10 @@ fn sound_speed_far_too_low_stops_at_once_naming_the_sound_speed() {
     let p = &d["particles"][0];
     assert!(p["id"].is_u64() && p["kind"] == "fluid", "{d}");
     assert!(p["density"].as_f64().unwrap() > 1100.0, "{d}");
-    assert!(p["position"][1].as_f64().unwrap() < 0.1, "the densest particle is not at the bottom: {d}");
+    assert!(
+        p["position"][1].as_f64().unwrap() < 0.1,
+        "the densest particle is not at the bottom: {d}"
+    );
     assert!(d["region"]["min"][0].is_f64(), "{d}");
     assert!(
         err.contains("sound_speed_too_low") && err.contains("physics.sound_speed") && err.contains("diagnosis.json"),

@@ -114,6 +114,15 @@ fn final_state(dir: &Path) -> Vec<u64> {
             p.rho[i].to_bits(),
         ]);
     }
+    // The `verlet` integrator's n−1 state and step count (empty for the others).
+    v.push(ck.verlet_count);
+    for i in 0..p.rho_prev.len() {
+        v.extend([
+            p.vel_prev[0][i].to_bits(),
+            p.vel_prev[1][i].to_bits(),
+            p.rho_prev[i].to_bits(),
+        ]);
+    }
     v
 }
 
@@ -139,6 +148,21 @@ fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
 
 #[test]
 fn sigkill_at_random_moments_and_resume_gives_identical_outputs() {
+    kill_resume_compare(CASE, 4, 3);
+}
+
+/// The same with the `verlet` integrator, whose n−1 state lives in the checkpoint (format 2).
+#[test]
+fn verlet_run_killed_and_resumed_gives_identical_outputs() {
+    let case = CASE.replace("[numerics]\n", "[numerics]\nintegrator = \"verlet\"\n");
+    assert!(case.contains("verlet"));
+    kill_resume_compare(&case, 2, 2);
+}
+
+/// Runs `case` once uninterrupted, and once interrupted by a SIGKILL, a SIGTERM and `kills`
+/// more SIGKILLs at random moments, resumed each time; at least `min_landed` interruptions
+/// must land mid-run. Outputs and final state must be identical, byte for byte.
+fn kill_resume_compare(case_text: &str, kills: usize, min_landed: usize) {
     let seed = std::env::var("PLUNGE_KILL_SEED")
         .ok()
         .and_then(|s| s.parse().ok())
@@ -153,7 +177,7 @@ fn sigkill_at_random_moments_and_resume_gives_identical_outputs() {
     let mut rng = Rng(seed);
     let tmp = tempfile::tempdir().unwrap();
     let case = tmp.path().join("case.toml");
-    std::fs::write(&case, CASE).unwrap();
+    std::fs::write(&case, case_text).unwrap();
     let case = case.to_str().unwrap();
     let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
 
@@ -184,7 +208,7 @@ fn sigkill_at_random_moments_and_resume_gives_identical_outputs() {
         Some(0) => {}
         _ => panic!("seed {seed}: SIGTERM gave {code:?}: {err}"),
     }
-    for round in 0..4 {
+    for round in 0..kills {
         let (code, err) = interrupt(plunge(&["resume", b.to_str().unwrap()]), &b, rng.millis(0, 120), "KILL");
         match code {
             None => landed += 1,
@@ -192,8 +216,11 @@ fn sigkill_at_random_moments_and_resume_gives_identical_outputs() {
             _ => panic!("seed {seed}, round {round}: resume ended with {code:?}: {err}"),
         }
     }
-    eprintln!("{landed} of 6 interruptions landed mid-run");
-    assert!(landed >= 3, "seed {seed}: only {landed} interruptions landed mid-run");
+    eprintln!("{landed} of {} interruptions landed mid-run", kills + 2);
+    assert!(
+        landed >= min_landed,
+        "seed {seed}: only {landed} interruptions landed mid-run"
+    );
     // Last: let it finish.
     let out = plunge(&["resume", b.to_str().unwrap()]).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
