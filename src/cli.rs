@@ -381,12 +381,7 @@ fn bench_command(threads: Option<usize>, json: bool, steps: Option<u64>, only: &
     status
 }
 
-/// Bytes of memory per particle of the solver's arrays (2D, f64 fields, with the grid).
-pub const BYTES_PER_PARTICLE: usize = 2 * 8 // position
-    + 2 * 8 * 3 // velocity, acceleration, symplectic backup velocity
-    + 2 * 8 // backup position
-    + 8 * 12 // rho, mass, k, eps, p, drho, nu_t, strain, dk, deps, backup rho, permute scratch
-    + 1 + 4 + 4 + 4; // kind, id, cell, permutation
+pub use crate::resources::BYTES_PER_PARTICLE;
 
 /// The text `plunge check` prints.
 pub fn check_report(
@@ -421,12 +416,9 @@ pub fn check_report(
     let rate = 2.0e6 / evals;
     let secs = n as f64 * steps / rate;
     let mem = n * BYTES_PER_PARTICLE;
-    let frames = if c.output_every > 0.0 {
-        (c.end_time / c.output_every).floor() as usize + 1
-    } else {
-        0
-    };
-    let frame_bytes = n * (3 * 8 + 3 * 8 + 6 * 8 + 5) + 2000;
+    let est = crate::resources::estimate(c, 0.0);
+    let frames = est.frames as usize;
+    let avail = |b: Option<f64>| b.map_or("unknown".to_string(), |b| format!("{:.1} MB", b / 1e6));
     format!(
         "case {name}: ok\n\
          particles: {n} ({f} fluid, {e} edge, {d} dummy); {dropped} fluid lattice points dropped at walls\n\
@@ -434,8 +426,8 @@ pub fn check_report(
          dx = {dx} m, h = {h:.5} m, kernel {kernel:?}, support {sup:.5} m\n\
          sound speed: {c0:.3} m/s{cdef}\n\
          time step: {dt:.3e} s ({lim}); about {steps} steps to t = {end} s, integrator {integ:?}\n\
-         memory: about {mem_mb:.1} MB ({bpp} bytes per particle)\n\
-         output: {frames} frames, about {out_mb:.1} MB\n\
+         memory: about {mem_mb:.1} MB ({bpp} bytes per particle); available {mem_avail}\n\
+         output: {frames} frames, about {out_mb:.1} MB with probes and checkpoints; free disk here {disk_avail}\n\
          estimated run time: {secs:.0} s at {rate:.1e} particle-steps/s\n",
         name = c.name,
         f = rep.fluid,
@@ -457,6 +449,8 @@ pub fn check_report(
         integ = p.integrator,
         mem_mb = mem as f64 / 1e6,
         bpp = BYTES_PER_PARTICLE,
-        out_mb = (frames * frame_bytes) as f64 / 1e6,
+        out_mb = est.output / 1e6,
+        mem_avail = avail(crate::resources::available_memory()),
+        disk_avail = avail(crate::resources::available_disk(std::path::Path::new("."))),
     )
 }

@@ -317,7 +317,7 @@ pub fn run_with(
     obs: &mut dyn Observer,
     opts: RunOptions,
 ) -> Result<Summary, RunError> {
-    let _ = opts;
+    crate::resources::check(case, 0.0, out, opts.force).map_err(RunError::Resources)?;
     let (mut sim, report) = setup::build(case).map_err(|source| RunError::Setup {
         file: case_source.to_path_buf(),
         source,
@@ -334,11 +334,12 @@ pub fn run_with(
 pub fn resume(dir: &Path, obs: &mut dyn Observer, opts: RunOptions) -> Result<Summary, RunError> {
     let case_path = dir.join("case.toml");
     let case = crate::case::load(&case_path).map_err(|e| RunError::Case(Box::new(e)))?;
+    // Memory now; the outputs still to write once the checkpoint's time is known.
+    crate::resources::check(&case, case.end_time, dir, opts.force).map_err(RunError::Resources)?;
     let (mut sim, report) = setup::build(&case).map_err(|source| RunError::Setup {
         file: case_path.clone(),
         source,
     })?;
-    let _ = opts;
     let hash = checkpoint::case_hash(&case);
     let (found, refused) = checkpoint::load_latest::<2>(&dir.join(CHECKPOINT_DIR), hash);
     for e in &refused {
@@ -373,6 +374,7 @@ pub fn resume(dir: &Path, obs: &mut dyn Observer, opts: RunOptions) -> Result<Su
         return run_simulation(&case, &mut sim, &report, dir, obs);
     };
     let state = checkpoint::restore(&mut sim, ck, &path).map_err(|e| RunError::Checkpoint(e.to_string()))?;
+    crate::resources::check(&case, sim.time, dir, opts.force).map_err(RunError::Resources)?;
     if !state.cursors.fits(&case) {
         return Err(RunError::Checkpoint(format!(
             "{}: its output schedules do not fit the probes of {}",

@@ -103,6 +103,7 @@ pub fn build(case: &Case) -> Result<(Simulation<2>, SetupReport), SetupError> {
     let gmag = (g[0] * g[0] + g[1] * g[1]).sqrt();
     let polys = fluid_polygons(case);
     let mut report = SetupReport::default();
+    crate::geometry_checks::check_walls(case)?;
 
     // Walls.
     let mut lines = Vec::new();
@@ -138,6 +139,7 @@ pub fn build(case: &Case) -> Result<(Simulation<2>, SetupReport), SetupError> {
         }
         wall_pts = kept;
     }
+    crate::geometry_checks::check_wall_overlap(case, &wall_pts)?;
     // Fluid.
     let mut fluid_pts: Vec<(usize, P2)> = Vec::new();
     for (ib, poly) in polys.iter().enumerate() {
