@@ -10,6 +10,10 @@
 //!
 //! Extra arguments are `--set` overrides (`numerics.h=1.3`). With `CORNER=x0,x1,z0,z1` set,
 //! it prints the initial particles in that box (kind, position, density, mass) and stops.
+//! With `ACC=1` it prints the 15 largest initial fluid accelerations (m/s², gravity included)
+//! and stops. With `RELAX=T` (s) it first runs a damped relaxation to time `T`, the velocities
+//! multiplied by `exp(−dt/TAU)` each step (`TAU`, s, default 0.1), then resets the velocities
+//! and the clock and runs the case.
 use plunge::case;
 use plunge::particles::Kind;
 use plunge::probes;
@@ -54,6 +58,41 @@ fn main() {
             }
         }
         return;
+    }
+    if std::env::var("ACC").is_ok() {
+        sim.rebuild_neighbours();
+        sim.evaluate();
+        let p = &sim.particles;
+        let mut order: Vec<usize> = fluid(&sim);
+        let a = |i: usize| (p.acc[0][i] as f64).hypot(p.acc[1][i] as f64);
+        order.sort_by(|&i, &j| a(j).total_cmp(&a(i)));
+        for &i in order.iter().take(15) {
+            println!(
+                "({:.4},{:.4}) acc=({:.3},{:.3}) rho={:.3} p={:.1}",
+                p.pos[0][i], p.pos[1][i], p.acc[0][i], p.acc[1][i], p.rho[i], p.p[i]
+            );
+        }
+        return;
+    }
+    if let Some(relax) = std::env::var("RELAX").ok().and_then(|v| v.parse::<f64>().ok()) {
+        let tau: f64 = std::env::var("TAU").ok().and_then(|v| v.parse().ok()).unwrap_or(0.1);
+        while sim.time < relax {
+            let info = sim.advance().expect("stable");
+            let f = (-info.dt / tau).exp() as plunge::particles::Real;
+            for d in 0..2 {
+                for v in sim.particles.vel[d].iter_mut() {
+                    *v *= f;
+                }
+            }
+        }
+        let m = fluid(&sim).iter().map(|&i| speed(&sim, i)).fold(0.0, f64::max);
+        println!("relaxed for {relax} s (tau {tau} s): max |u| {m:.5} m/s before reset");
+        for d in 0..2 {
+            for v in sim.particles.vel[d].iter_mut() {
+                *v = 0.0;
+            }
+        }
+        sim.time = 0.0;
     }
     let x_mid = 0.5 * (x_min + x_max);
     let (mut p_sum, mut p_n, mut late) = (0.0, 0usize, 0.0f64);

@@ -36,7 +36,14 @@
 //! `A` holds `A / dx²` particles of mass `ρ0 dx²`. A lattice point is dropped when it is outside
 //! the block, when it lies within `dx/2` (less 1e-6 dx) of a wall line, or when it is on a wall's
 //! solid side (behind the wall line of its nearest wall): a fluid block that overlaps a wall is
-//! therefore cut by the wall, never mixed with it. Overlapping fluid blocks are merged (a point
+//! therefore cut by the wall, never mixed with it. Next to a wall that is not along a lattice
+//! axis (a slope), the lattice rows cross the wall line at every distance: dropping only the
+//! points within `dx/2` left a strip of fluid `dx/2` wide missing on average along the whole
+//! slope (gaps between `dx/2` and `3dx/2` wide), into which the water fell at the start,
+//! 0.2–0.4 m/s over the paper's beach at dx = 0.05 m. There the lattice is kept only from `dx`
+//! on, and a row of points parallel to the slope, `dx/2` in front of its line and spaced at the
+//! spacing closest to `dx` along each segment, fills the first `dx`: the fluid's volume then
+//! ends on the wall line along slopes too. Overlapping fluid blocks are merged (a point
 //! closer than `dx/2` to an earlier block's point is dropped).
 
 /// A 2D point or vector (m).
@@ -337,7 +344,13 @@ impl WallLine {
     /// Signed distance (m) from `p`: positive on the fluid side. At a vertex the sign uses the
     /// angle-weighted pseudo-normal (the sum of the adjacent segment normals).
     pub fn signed_distance(&self, p: P2) -> f64 {
-        let mut best = (f64::INFINITY, 1.0);
+        self.nearest(p).0
+    }
+
+    /// Signed distance (m) from `p` (as [`WallLine::signed_distance`]) and the index of the
+    /// nearest segment.
+    pub fn nearest(&self, p: P2) -> (f64, usize) {
+        let mut best = (f64::INFINITY, 1.0, 0);
         let ns = self.normals.len();
         for s in 0..ns {
             let (a, b) = (self.pts[s], self.pts[s + 1]);
@@ -352,16 +365,26 @@ impl WallLine {
                 };
                 let foot = add(a, scale(sub(b, a), t));
                 let side = dot(sub(p, foot), n);
-                best = (d, if side >= 0.0 { 1.0 } else { -1.0 });
+                best = (d, if side >= 0.0 { 1.0 } else { -1.0 }, s);
             }
         }
-        best.0 * best.1
+        (best.0 * best.1, best.2)
+    }
+
+    /// Is segment `s` along a lattice axis (horizontal or vertical)? The lattice rows next to
+    /// such a wall are parallel to it; next to any other (a slope) they are not.
+    pub fn is_axis_aligned(&self, s: usize) -> bool {
+        let n = self.normals[s];
+        n[0].abs() < 1e-9 || n[1].abs() < 1e-9
     }
 }
 
-/// Lattice points of a polygonal fluid block at spacing `dx`, at cell centres anchored at the
-/// block's lower-left corner, kept when inside the polygon and at least `dx/2` on the fluid
-/// side of every wall line.
+/// Fluid points of a polygonal fluid block at spacing `dx` (see the module documentation):
+/// lattice points at cell centres anchored at the block's lower-left corner, inside the
+/// polygon and at least `dx/2` on the fluid side of every wall line; next to walls that are not
+/// along a lattice axis (slopes), the lattice is kept from `dx` on and a row of points at
+/// `dx/2` from the wall line, at the spacing closest to `dx` along each segment, takes the
+/// first `dx` of fluid, so that no strip of fluid is missing along a slope.
 pub fn fill_polygon(poly: &[P2], dx: f64, walls: &[WallLine]) -> Vec<P2> {
     let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
     for p in poly {
@@ -374,16 +397,64 @@ pub fn fill_polygon(poly: &[P2], dx: f64, walls: &[WallLine]) -> Vec<P2> {
     let nz = ((hi[1] - lo[1]) / dx).round().max(0.0) as usize + 1;
     let mut out = Vec::new();
     let tol = 1e-6 * dx;
+    // Clear of every wall line by dx/2, and by dx of a slope's line.
+    let clear = |p: P2, slope_clearance: f64| {
+        walls.iter().all(|w| {
+            let (d, s) = w.nearest(p);
+            d >= 0.5 * dx - tol && (w.is_axis_aligned(s) || d >= slope_clearance - tol)
+        })
+    };
     for j in 0..nz {
         for i in 0..nx {
             let p = [lo[0] + (i as f64 + 0.5) * dx, lo[1] + (j as f64 + 0.5) * dx];
             if p[0] > hi[0] || p[1] > hi[1] || !inside_polygon(poly, p) {
                 continue;
             }
-            if walls.iter().any(|w| w.signed_distance(p) < 0.5 * dx - tol) {
+            if clear(p, dx) {
+                out.push(p);
+            }
+        }
+    }
+    // The row along slopes, dx/2 in front of the wall line.
+    let mut row = Vec::new();
+    for w in walls {
+        for s in 0..w.normals.len() {
+            if w.is_axis_aligned(s) {
                 continue;
             }
-            out.push(p);
+            let (a, b) = (w.pts[s], w.pts[s + 1]);
+            let len = norm(sub(b, a));
+            let n = ((len / dx).round() as usize).max(1);
+            for k in 0..n {
+                let t = (k as f64 + 0.5) / n as f64;
+                let q = add(add(a, scale(sub(b, a), t)), scale(w.normals[s], 0.5 * dx));
+                if q[0] < lo[0] || q[0] > hi[0] || q[1] < lo[1] || q[1] > hi[1] || !inside_polygon(poly, q) {
+                    continue;
+                }
+                if clear(q, 0.5 * dx) && w.nearest(q).1 == s {
+                    row.push(q);
+                }
+            }
+        }
+    }
+    // Keep row points that do not sit on a kept point (a joint with a lattice-aligned wall,
+    // the crossing of two slopes).
+    let mut hash: std::collections::HashMap<(i64, i64), Vec<P2>> = std::collections::HashMap::new();
+    let key = |p: P2| ((p[0] / dx).floor() as i64, (p[1] / dx).floor() as i64);
+    for &p in &out {
+        hash.entry(key(p)).or_default().push(p);
+    }
+    for q in row {
+        let (kx, kz) = key(q);
+        let crowded = (kx - 1..=kx + 1).any(|ix| {
+            (kz - 1..=kz + 1).any(|iz| {
+                hash.get(&(ix, iz))
+                    .is_some_and(|v| v.iter().any(|&p| norm(sub(p, q)) < 0.5 * dx - tol))
+            })
+        });
+        if !crowded {
+            hash.entry(key(q)).or_default().push(q);
+            out.push(q);
         }
     }
     out

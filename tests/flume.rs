@@ -146,10 +146,10 @@ polyline = [[-0.2, 0.0], [1.2, 0.0], [1.2, 0.4]]
 fn beach_geometry_of_the_paper_case() {
     let dx = 0.05;
     let (sim, rep) = paper_case(dx);
-    // The polygon's area, less the strip of width dx/2 along the wetted beach that the dx/2
-    // clearance from the wall line leaves empty (on a flat wall the lattice points sit exactly
-    // dx/2 from the line and are kept).
-    let area = 0.5 * 5.0 + 0.5 * 0.5 * 7.5 - 0.5 * dx * 7.5f64.hypot(0.5);
+    // The polygon's area: along the beach a row of particles dx/2 in front of the line fills
+    // the first dx of fluid (regression: the lattice alone, cut at dx/2 from the line, left a
+    // strip dx/2 wide empty along the slope on average, and the water fell into it).
+    let area = 0.5 * 5.0 + 0.5 * 0.5 * 7.5;
     let expect = area / (dx * dx);
     assert!(
         (rep.fluid as f64 - expect).abs() < 0.01 * expect,
