@@ -1,0 +1,36 @@
+//! Every case file shipped in `cases/` parses and builds (the regression test for
+//! `cases/validation/still_beach.toml`, which held its still piston as a second fixed wall on
+//! top of the bottom and was refused by the coincident-wall check it was written before).
+
+use std::path::{Path, PathBuf};
+
+fn case_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.is_dir() {
+            case_files(&path, out);
+        } else if path.extension().is_some_and(|e| e == "toml") {
+            out.push(path);
+        }
+    }
+}
+
+#[test]
+fn every_shipped_case_parses_and_builds() {
+    let mut files = Vec::new();
+    case_files(&Path::new(env!("CARGO_MANIFEST_DIR")).join("cases"), &mut files);
+    files.sort();
+    assert!(files.len() >= 10, "found only {} case files", files.len());
+    let mut failures = Vec::new();
+    for f in &files {
+        match plunge::case::load(f) {
+            Err(e) => failures.push(format!("{}: {e}", f.display())),
+            Ok(c) => {
+                if let Err(e) = plunge::setup::build(&c) {
+                    failures.push(format!("{}: {e:?}", f.display()));
+                }
+            }
+        }
+    }
+    assert!(failures.is_empty(), "cases that do not build:\n{}", failures.join("\n"));
+}
