@@ -4,6 +4,7 @@
 //!
 //! Units are SI throughout (m, s, kg, Pa); 2D quantities are per unit width.
 
+pub mod analytic;
 pub mod bench;
 pub mod case;
 pub mod checkpoint;

@@ -119,19 +119,27 @@ pub fn build(case: &Case) -> Result<(Simulation<2>, SetupReport), SetupError> {
             wall_pts.push((iw, p));
         }
     }
-    // Periodic domain: walls that cross the periodic range are wrapped into it, and the
-    // particles that land on top of another (within dx/2) are dropped, so a wall spanning the
-    // period (or more) becomes one seamless periodic wall.
-    if let Some([lo, hi]) = case.domain.periodic_x {
-        let len = hi - lo;
-        let wrap = |x: f64| lo + (x - lo).rem_euclid(len);
+    // Periodic domain: walls that cross a periodic range are wrapped into it, and the
+    // particles that land on top of another (within dx/2, minimum image) are dropped, so a
+    // wall spanning the period (or more) becomes one seamless periodic wall.
+    let periodic: [Option<(f64, f64)>; 2] =
+        [case.domain.periodic_x, case.domain.periodic_z].map(|p| p.map(|[lo, hi]| (lo, hi - lo)));
+    if periodic.iter().any(Option::is_some) {
         let mut kept: Vec<(usize, geometry::WallPoint)> = Vec::new();
         for (iw, mut wp) in wall_pts.drain(..) {
-            wp.pos[0] = wrap(wp.pos[0]);
+            for (d, per) in periodic.iter().enumerate() {
+                if let Some((lo, len)) = *per {
+                    wp.pos[d] = lo + (wp.pos[d] - lo).rem_euclid(len);
+                }
+            }
             let dup = kept.iter().any(|(_, q)| {
-                let mut ddx = (q.pos[0] - wp.pos[0]).abs();
-                ddx = ddx.min(len - ddx);
-                ddx < 0.5 * dx && (q.pos[1] - wp.pos[1]).abs() < 0.5 * dx
+                (0..2).all(|d| {
+                    let mut dd = (q.pos[d] - wp.pos[d]).abs();
+                    if let Some((_, len)) = periodic[d] {
+                        dd = dd.min(len - dd);
+                    }
+                    dd < 0.5 * dx
+                })
             });
             if !dup {
                 kept.push((iw, wp));
@@ -169,7 +177,7 @@ pub fn build(case: &Case) -> Result<(Simulation<2>, SetupReport), SetupError> {
         }
     }
     // A fluid block outside every wall: its bounding box does not meet the walls' box.
-    if !case.walls.is_empty() && case.domain.periodic_x.is_none() {
+    if !case.walls.is_empty() && periodic.iter().all(Option::is_none) {
         let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
         for w in &case.walls {
             for p in &w.polyline {
@@ -301,18 +309,20 @@ pub fn build(case: &Case) -> Result<(Simulation<2>, SetupReport), SetupError> {
             viscous: case.numerics.viscous_factor,
         },
         min_time_step: case.numerics.min_time_step,
-        periodic: [case.domain.periodic_x.map(|[a, b]| (a, b - a)), None],
+        periodic,
     };
-    if let Some((_, len)) = params.periodic[0] {
-        let reach = params.support() * 1.1;
-        if len < 3.0 * reach {
-            return Err(err(
-                "domain.periodic_x",
-                format!(
-                    "the periodic length {len} m must be at least 3 × (1.1 × kernel support) = {:.4} m",
-                    3.0 * reach
-                ),
-            ));
+    for (d, key) in ["domain.periodic_x", "domain.periodic_z"].into_iter().enumerate() {
+        if let Some((_, len)) = params.periodic[d] {
+            let reach = params.support() * 1.1;
+            if len < 3.0 * reach {
+                return Err(err(
+                    key,
+                    format!(
+                        "the periodic length {len} m must be at least 3 × (1.1 × kernel support) = {:.4} m",
+                        3.0 * reach
+                    ),
+                ));
+            }
         }
     }
     let diffusion = DensityDiffusion::new(
@@ -325,7 +335,7 @@ pub fn build(case: &Case) -> Result<(Simulation<2>, SetupReport), SetupError> {
     let mut sim = Simulation::new(params, particles, walls, motions);
     sim.diffusion = diffusion;
     let sh = &case.numerics.shifting;
-    sim.shifting = Shifting::new(sh.kind, sh.coefficient, sh.surface_threshold);
+    sim.shifting = Shifting::new(sh.kind, sh.coefficient, sh.surface_threshold, sh.anti_clumping, dx);
     if case.turbulence.model != TurbulenceModel::None {
         let (k0, e0) = (
             case.turbulence.initial_k as Real,

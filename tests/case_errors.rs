@@ -159,6 +159,7 @@ box = { min = [0.0, 0.0], max = [1.0, 0.5] }
         assert_eq!(c.numerics.shifting.kind, ShiftingKind::None);
         assert_eq!(c.numerics.shifting.coefficient, 2.0);
         assert_eq!(c.numerics.shifting.surface_threshold, 1.5);
+        assert_eq!(c.numerics.shifting.anti_clumping, 0.0);
         assert_eq!(c.turbulence.model, TurbulenceModel::Constant);
         assert_eq!(c.turbulence.eddy_viscosity, 1e-6);
         assert_eq!(
@@ -192,6 +193,7 @@ box = { min = [0.0, 0.0], max = [1.0, 0.5] }
             c.domain,
             Domain {
                 periodic_x: None,
+                periodic_z: None,
                 bounds: None,
                 remove_outside: false
             }
@@ -1230,6 +1232,14 @@ times = [1.0]
         assert_has(
             &msg_with("[numerics.shifting]\nkind = \"lind\"\ncoefficient = 0"),
             &["numerics.shifting.coefficient = 0"],
+        );
+        assert_has(
+            &msg_with("[numerics.shifting]\nkind = \"delta_plus\"\nanti_clumping = -0.1"),
+            &["numerics.shifting.anti_clumping = -0.1", "≥ 0"],
+        );
+        assert_has(
+            &msg_with("[numerics.shifting]\nkind = \"sun\""),
+            &["numerics.shifting.kind = \"sun\"", "\"delta_plus\""],
         );
         assert_has(
             &msg_with("[wall_functions]\ndistance = 0"),

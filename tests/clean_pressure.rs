@@ -292,6 +292,72 @@ fn shifting_moves_down_the_concentration_gradient() {
     let _ = xb0;
 }
 
+/// δ⁺-SPH shifting (Sun et al. 2017): the same pushed particle, moving at 0.5 m/s while one
+/// far particle moves at 2 m/s, is shifted by `A h U_max δt ∇C̃` with U_max = 2 m/s (the
+/// largest fluid speed, not its own) and `∇C̃ = Σ_b V_b [1 + R (w_ab / w(Δx))⁴] ∇_a w_ab`,
+/// summed by brute force; without the anti-clumping weight (R = 0) the shift is smaller,
+/// since the pushed pair is closer than Δx.
+#[test]
+fn delta_plus_shift_uses_the_largest_speed_and_the_anti_clumping_weight() {
+    let run = |big_r: f64| {
+        let mut sim = tank(
+            &format!("shifting = {{ kind = \"delta_plus\", coefficient = 4.0, anti_clumping = {big_r} }}"),
+            "[0.0, -9.81]",
+        );
+        let dx = sim.params.dx;
+        let p = &mut sim.particles;
+        let find = |p: &plunge::particles::Particles<2>, x: f64, z: f64| {
+            (0..p.len())
+                .find(|&i| p.kind[i] == Kind::Fluid && (p.pos[0][i] - x).abs() < 1e-9 && (p.pos[1][i] - z).abs() < 1e-9)
+                .expect("lattice particle")
+        };
+        let (a, fast) = (find(p, 0.19, 0.15), find(p, 0.05, 0.05));
+        p.pos[0][a] += 0.3 * dx;
+        for i in 0..p.len() {
+            if p.kind[i] == Kind::Fluid {
+                p.vel[0][i] = 0.5;
+            }
+        }
+        p.vel[0][fast] = 2.0;
+        let ida = p.id[a];
+        sim.rebuild_neighbours();
+        let ia = (0..sim.particles.len()).find(|&i| sim.particles.id[i] == ida).unwrap();
+        let (xa0, za0) = (sim.particles.pos[0][ia], sim.particles.pos[1][ia]);
+        let kern = Kernel::<QuarticSpline>::new(sim.params.h, 2);
+        sim.shifting.apply(&kern, &sim.grid, &mut sim.particles, 1e-3);
+        let p = &sim.particles;
+        let w_dx = kern.w(dx);
+        let mut gc = [0.0f64; 2];
+        for b in 0..p.len() {
+            if p.id[b] == ida {
+                continue;
+            }
+            let s = sim.shifting.last_shift()[b];
+            let r = [xa0 - (p.pos[0][b] - s[0]), za0 - (p.pos[1][b] - s[1])];
+            let q = (r[0] * r[0] + r[1] * r[1]).sqrt();
+            if q < kern.support {
+                let v = p.mass[b] / p.rho[b] * kern.grad_factor(q);
+                let weight = 1.0 + big_r * (kern.w(q) / w_dx).powi(4);
+                gc[0] += v * weight * r[0];
+                gc[1] += v * weight * r[1];
+            }
+        }
+        let expect = -4.0 * sim.params.h * 2.0 * 1e-3 * gc[0];
+        let got = p.pos[0][ia] - xa0;
+        println!("R = {big_r}: shift {got:e} m, expected {expect:e}");
+        assert!(
+            (got - expect).abs() < 1e-9 * expect.abs(),
+            "R = {big_r}: {got:e} vs {expect:e}"
+        );
+        got
+    };
+    let (plain, weighted) = (run(0.0), run(0.2));
+    assert!(
+        weighted < plain && plain < 0.0,
+        "anti-clumping should push harder: {weighted:e} vs {plain:e}"
+    );
+}
+
 /// A jittered column: with the free-surface correction no particle near the surface moves
 /// along its outward normal (so none crosses the surface, which stays sharp); without it
 /// (threshold 1e-9: no particle counts as surface) the top row is pushed out of the fluid.

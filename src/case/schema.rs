@@ -201,13 +201,18 @@ pub enum DiffusionKind {
     Fourtakas,
 }
 
-/// Particle shifting (`numerics.shifting = { kind, coefficient, surface_threshold }`).
+/// Particle shifting (`numerics.shifting = { kind, coefficient, surface_threshold,
+/// anti_clumping }`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Shifting {
     /// Which scheme. Default none.
     pub kind: ShiftingKind,
-    /// Lind's coefficient A (dimensionless, > 0). Default 2.0.
+    /// The coefficient A of `D = A h U δt` (dimensionless, > 0). Default 2.0 for `lind`,
+    /// 4.0 for `delta_plus`.
     pub coefficient: f64,
+    /// The anti-clumping weight R of `1 + R (w_ab / w(Δx))⁴` in the concentration gradient
+    /// (dimensionless, ≥ 0). Default 0 for `lind`, 0.2 for `delta_plus`.
+    pub anti_clumping: f64,
     /// Free-surface detection threshold on the position divergence ∇·r (dimensionless, > 0):
     /// particles below it are treated as free-surface particles. Default 1.5.
     pub surface_threshold: f64,
@@ -219,8 +224,12 @@ pub struct Shifting {
 pub enum ShiftingKind {
     /// No shifting (`"none"`).
     None,
-    /// Lind et al. 2012 Fickian shifting (`"lind"`).
+    /// Lind et al. 2012 Fickian shifting with Skillen et al. 2013's local `D = A h |u_a| δt`
+    /// (`"lind"`).
     Lind,
+    /// The particle shifting of Sun et al. 2017's δ⁺-SPH: one `D = A h U_max δt` for every
+    /// particle (U_max the largest fluid speed) and the anti-clumping term (`"delta_plus"`).
+    DeltaPlus,
 }
 
 /// Turbulence closure (`[turbulence]`).
@@ -347,6 +356,9 @@ pub struct Domain {
     /// Periodic in x between `[x_min, x_max]`, m (x_min < x_max). Default not periodic.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub periodic_x: Option<[f64; 2]>,
+    /// Periodic in z between `[z_min, z_max]`, m (z_min < z_max). Default not periodic.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub periodic_z: Option<[f64; 2]>,
     /// Box the particles must stay in. Leaving it is an instability unless `remove_outside`.
     /// Default none (no check).
     #[serde(skip_serializing_if = "Option::is_none")]

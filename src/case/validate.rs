@@ -61,7 +61,7 @@ const TURBULENCE_KEYS: &[&str] = &[
     "initial_epsilon",
 ];
 const WALL_FUNCTION_KEYS: &[&str] = &["enabled", "distance", "edge_offset", "b_smooth", "d_rough"];
-const DOMAIN_KEYS: &[&str] = &["periodic_x", "bounds", "remove_outside"];
+const DOMAIN_KEYS: &[&str] = &["periodic_x", "periodic_z", "bounds", "remove_outside"];
 const FLUID_KEYS: &[&str] = &["box", "polygon", "velocity"];
 const WALL_KEYS: &[&str] = &["polyline", "fluid_side", "layers", "roughness", "motion"];
 const PROBE_KEYS: &[&str] = &["name", "kind", "at", "x", "times", "from", "to", "points", "fields"];
@@ -393,27 +393,39 @@ fn numerics(t: &Tbl) -> Result<Numerics, CaseError> {
     };
     let sh = t.sub(
         "shifting",
-        &["kind", "coefficient", "surface_threshold"],
-        "a table { kind = \"none\" | \"lind\", coefficient = 2.0, surface_threshold = 1.5 }",
+        &["kind", "coefficient", "surface_threshold", "anti_clumping"],
+        "a table { kind = \"none\" | \"lind\" | \"delta_plus\", coefficient = 2.0, surface_threshold = 1.5, anti_clumping = 0.0 }",
     )?;
+    let shift_kind = sh.choice_or(
+        "kind",
+        ShiftingKind::None,
+        &[
+            ("none", ShiftingKind::None),
+            ("lind", ShiftingKind::Lind),
+            ("delta_plus", ShiftingKind::DeltaPlus),
+        ],
+        "shifting scheme",
+    )?;
+    let delta_plus = shift_kind == ShiftingKind::DeltaPlus;
     let shifting = Shifting {
-        kind: sh.choice_or(
-            "kind",
-            ShiftingKind::None,
-            &[("none", ShiftingKind::None), ("lind", ShiftingKind::Lind)],
-            "shifting scheme",
-        )?,
+        kind: shift_kind,
         coefficient: sh.num_or(
             "coefficient",
-            2.0,
+            if delta_plus { 4.0 } else { 2.0 },
             Lim::Pos,
-            "Lind's shifting coefficient A, a positive number (usually 2)",
+            "the shifting coefficient A of D = A h U δt, a positive number (usually 2 for lind, 4 for delta_plus)",
         )?,
         surface_threshold: sh.num_or(
             "surface_threshold",
             1.5,
             Lim::Pos,
             "the free-surface threshold on ∇·r, a positive number (usually 1.5 in 2D)",
+        )?,
+        anti_clumping: sh.num_or(
+            "anti_clumping",
+            if delta_plus { 0.2 } else { 0.0 },
+            Lim::NonNeg,
+            "the anti-clumping weight R, a number ≥ 0 (0.2 in Sun et al. 2017)",
         )?,
     };
     Ok(Numerics {
@@ -574,37 +586,43 @@ fn wall_functions(t: &Tbl, model: TurbulenceModel) -> Result<WallFunctions, Case
     })
 }
 
-fn domain(t: &Tbl) -> Result<Domain, CaseError> {
-    let periodic_x = match t.get("periodic_x") {
-        None => None,
-        Some(n) => {
-            let what = "[x_min, x_max], the periodic interval in metres with x_min < x_max";
-            let Node::Array(items) = &n.node else {
-                return Err(t.ctx.wrong_type("domain.periodic_x", n, what));
-            };
-            if items.len() != 2 {
-                return Err(t.ctx.invalid("domain.periodic_x", n, format!("must be {what}")));
-            }
-            let lo = super::check::number(
-                t.ctx,
-                "domain.periodic_x[0]",
-                &items[0],
-                Lim::Any,
-                "x_min, a finite number in metres",
-            )?;
-            let hi = super::check::number(
-                t.ctx,
-                "domain.periodic_x[1]",
-                &items[1],
-                Lim::Any,
-                "x_max, a finite number in metres",
-            )?;
-            if lo >= hi {
-                return Err(t.ctx.invalid("domain.periodic_x", n, format!("must be {what}")));
-            }
-            Some([lo, hi])
-        }
+/// `domain.periodic_<axis>`: `[lo, hi]` with lo < hi, or absent.
+fn periodic(t: &Tbl, axis: &str) -> Result<Option<[f64; 2]>, CaseError> {
+    let key = format!("periodic_{axis}");
+    let full = format!("domain.{key}");
+    let Some(n) = t.get(&key) else {
+        return Ok(None);
     };
+    let what = format!("[{axis}_min, {axis}_max], the periodic interval in metres with {axis}_min < {axis}_max");
+    let Node::Array(items) = &n.node else {
+        return Err(t.ctx.wrong_type(&full, n, &what));
+    };
+    if items.len() != 2 {
+        return Err(t.ctx.invalid(&full, n, format!("must be {what}")));
+    }
+    let lo = super::check::number(
+        t.ctx,
+        &format!("{full}[0]"),
+        &items[0],
+        Lim::Any,
+        &format!("{axis}_min, a finite number in metres"),
+    )?;
+    let hi = super::check::number(
+        t.ctx,
+        &format!("{full}[1]"),
+        &items[1],
+        Lim::Any,
+        &format!("{axis}_max, a finite number in metres"),
+    )?;
+    if lo >= hi {
+        return Err(t.ctx.invalid(&full, n, format!("must be {what}")));
+    }
+    Ok(Some([lo, hi]))
+}
+
+fn domain(t: &Tbl) -> Result<Domain, CaseError> {
+    let periodic_x = periodic(t, "x")?;
+    let periodic_z = periodic(t, "z")?;
     let bounds = match t.get("bounds") {
         None => None,
         Some(n) => Some(bounds(t.ctx, "domain.bounds", n, "the box particles must stay in")?),
@@ -622,6 +640,7 @@ fn domain(t: &Tbl) -> Result<Domain, CaseError> {
     }
     Ok(Domain {
         periodic_x,
+        periodic_z,
         bounds,
         remove_outside,
     })

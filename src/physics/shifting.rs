@@ -20,6 +20,25 @@
 //! near a wall sees a full kernel and is not pushed into or away from the wall by the
 //! truncation.
 //!
+//! **δ⁺-SPH** (`kind = "delta_plus"`), after **Sun, Colagrossi, Marrone & Zhang (2017)**,
+//! *The δplus-SPH model: simple procedures for a further improvement of the SPH scheme*,
+//! Comput. Methods Appl. Mech. Engrg. 315, 25–49: the same shift with two changes,
+//!
+//! ```text
+//! D      = A h U_max δt                                    (U_max: largest fluid speed)
+//! ∇C̃_a   = Σ_b V_b [1 + R (w_ab / w(Δx))⁴] ∇_a w_ab          (R = numerics.shifting.anti_clumping)
+//! ```
+//! One diffusion coefficient for all particles, so that the particles near stagnation points,
+//! where `|u_a|` vanishes and the flow stretches the lattice fastest, are shifted too; and the
+//! anti-clumping weight, which pushes apart pairs closer than the initial spacing Δx (the
+//! weight is `1 + R` at `r = Δx` and grows as the pair closes), so that a lattice squeezed in
+//! one direction and stretched in the other (which leaves `C` uniform and `∇C` zero) is
+//! restored. With the CFL time step `δt = CFL h / c0`, `D = A · CFL · Ma · h²` (Ma = U_max/c0),
+//! so Sun et al.'s `CFL · Ma · (2h)²` corresponds to `A = 4`, the default. Both changes are
+//! needed on the Taylor–Green vortex at Re = 100 (docs/validation.md, N = 50): with both the
+//! decay rate is within 1 % of the exact one; with either alone it is 2.2–2.3 × too fast,
+//! with `lind` 2.7 ×, without shifting 3.3 ×. `anti_clumping` may also be set with `lind`.
+//!
 //! **Free surface.** A fluid particle is a *free-surface particle* when `∇·r_a` is below
 //! `numerics.shifting.surface_threshold` (default 1.5, for `D = 2` in the interior; Lind et
 //! al. 2012 and DualSPHysics use the same test). It is *near the surface* when it is a
@@ -49,8 +68,14 @@ use rayon::prelude::*;
 pub struct Shifting<const D: usize> {
     /// Lind (on) or none.
     pub on: bool,
-    /// Coefficient A of `D = A h |u| δt` (dimensionless).
+    /// Coefficient A of `D = A h U δt` (dimensionless).
     pub coefficient: f64,
+    /// `U` is the largest fluid speed (δ⁺-SPH) instead of the particle's own `|u_a|` (Lind).
+    pub global_speed: bool,
+    /// Anti-clumping weight R of `1 + R (w_ab / w(Δx))⁴` (dimensionless; 0: off).
+    pub anti_clumping: f64,
+    /// Initial particle spacing Δx (m), where the anti-clumping weight is `1 + R`.
+    pub spacing: f64,
     /// Threshold on `∇·r` below which a particle is a free-surface particle (dimensionless).
     pub surface_threshold: f64,
     /// Per particle: `∇C` over all neighbours (1/m).
@@ -64,11 +89,15 @@ pub struct Shifting<const D: usize> {
 }
 
 impl<const D: usize> Shifting<D> {
-    /// The shifting `kind` with coefficient `A` and free-surface threshold on `∇·r`.
-    pub fn new(kind: ShiftingKind, coefficient: f64, surface_threshold: f64) -> Self {
+    /// The shifting `kind` with coefficient `A`, free-surface threshold on `∇·r`,
+    /// anti-clumping weight `R` and the initial particle spacing `dx` (m).
+    pub fn new(kind: ShiftingKind, coefficient: f64, surface_threshold: f64, anti_clumping: f64, dx: f64) -> Self {
         Shifting {
-            on: kind == ShiftingKind::Lind,
+            on: kind != ShiftingKind::None,
             coefficient,
+            global_speed: kind == ShiftingKind::DeltaPlus,
+            anti_clumping,
+            spacing: dx,
             surface_threshold,
             ..Default::default()
         }
@@ -109,6 +138,7 @@ impl<const D: usize> Shifting<D> {
             self.shift.resize(n, [0.0; D]);
         }
         let support2 = kern.support2;
+        let (anti, w_dx) = (self.anti_clumping, kern.w(self.spacing));
         let (pos, rho, mass, kind, cell, vel) = (&p.pos, &p.rho, &p.mass, &p.kind, &p.cell, &p.vel);
         // Pass 1: concentration gradient, position divergence, normal.
         self.grad_c
@@ -130,7 +160,11 @@ impl<const D: usize> Shifting<D> {
                     if b == a {
                         return;
                     }
-                    let vf = mass[b] as f64 / rho[b] as f64 * kern.grad_factor(r2.sqrt());
+                    let r_ab = r2.sqrt();
+                    let mut vf = mass[b] as f64 / rho[b] as f64 * kern.grad_factor(r_ab);
+                    if anti > 0.0 {
+                        vf *= 1.0 + anti * (kern.w(r_ab) / w_dx).powi(4);
+                    }
                     for d in 0..D {
                         gc[d] += vf * r[d];
                         if kind[b] == Kind::Fluid {
@@ -146,7 +180,19 @@ impl<const D: usize> Shifting<D> {
             });
         // Pass 2: the shift, with the normal part removed near the surface.
         let (grad_c, normal, divergence) = (&self.grad_c, &self.normal, &self.divergence);
-        let (a_coef, threshold, h) = (self.coefficient, self.surface_threshold, kern.h);
+        let (a_coef, threshold, h, global) = (self.coefficient, self.surface_threshold, kern.h, self.global_speed);
+        // δ⁺-SPH: one speed scale, the largest fluid speed (a max: the same whatever the
+        // thread count).
+        let u_max = if self.global_speed {
+            (0..n)
+                .into_par_iter()
+                .with_min_len(512)
+                .filter(|&a| kind[a] == Kind::Fluid)
+                .map(|a| (0..D).map(|d| (vel[d][a] as f64).powi(2)).sum::<f64>().sqrt())
+                .reduce(|| 0.0, f64::max)
+        } else {
+            0.0
+        };
         self.shift
             .par_iter_mut()
             .with_min_len(512)
@@ -156,7 +202,11 @@ impl<const D: usize> Shifting<D> {
                 if kind[a] != Kind::Fluid {
                     return;
                 }
-                let speed = (0..D).map(|d| (vel[d][a] as f64).powi(2)).sum::<f64>().sqrt();
+                let speed = if global {
+                    u_max
+                } else {
+                    (0..D).map(|d| (vel[d][a] as f64).powi(2)).sum::<f64>().sqrt()
+                };
                 let diff = a_coef * h * speed * dt;
                 let mut near = divergence[a] < threshold;
                 if !near {

@@ -1,0 +1,117 @@
+//! Taylor–Green vortex at Re = 100 (issue 7, docs/validation.md): the decay rate of the
+//! vortex amplitude against b = −8π²/Re, with the δ⁺-SPH shifting and with the plain scheme.
+//! The long runs (N = 50, 100 and the other options) are `cargo run --release --example
+//! taylor_green`.
+
+use plunge::analytic::{fit_decay_rate, TaylorGreen};
+use std::path::Path;
+
+const TG: TaylorGreen = TaylorGreen {
+    u0: 1.0,
+    length: 1.0,
+    nu: 0.01,
+    rho0: 1000.0,
+    mean_pressure: 0.0,
+};
+
+/// Runs the vortex at `n` particles per side to `end` s with `shifting` (a `numerics.shifting`
+/// value); returns the fitted decay rate over [end/5, end] and the amplitude at `end`.
+fn decay(n: usize, end: f64, shifting: &str) -> (f64, f64) {
+    let text = plunge::case::apply_override(&TG.case_text(n, end), &format!("numerics.shifting={shifting}")).unwrap();
+    let c = plunge::case::parse(&text, Path::new("taylor_green.toml")).unwrap();
+    let mut sim = plunge::setup::build(&c).unwrap().0;
+    TG.initialise(&mut sim, c.numerics.dx);
+    let mut samples = vec![(0.0, TG.amplitude(&sim))];
+    while sim.time < end - 1e-12 {
+        sim.advance().expect("the vortex run stays stable");
+        samples.push((sim.time, TG.amplitude(&sim)));
+    }
+    (fit_decay_rate(&samples, 0.2 * end), samples.last().unwrap().1)
+}
+
+#[test]
+fn taylor_green_decay_rate_with_delta_plus_shifting() {
+    let b = TG.decay_rate();
+    let (rate, amp) = decay(50, 1.0, r#"{kind="delta_plus"}"#);
+    let (plain, plain_amp) = decay(50, 1.0, r#"{kind="none"}"#);
+    let exact = (b * 1.0).exp();
+    println!(
+        "b = {b:.5} 1/s; delta_plus {rate:.5} ({:+.2} %), amplitude at 1 s {amp:.4} ({:+.1} %); \
+         plain {plain:.5} ({:+.1} %), amplitude {plain_amp:.4}",
+        100.0 * (rate / b - 1.0),
+        100.0 * (amp / exact - 1.0),
+        100.0 * (plain / b - 1.0)
+    );
+    assert!((rate / b - 1.0).abs() < 0.02, "δ⁺ decay rate {rate} vs {b}");
+    assert!((amp / exact - 1.0).abs() < 0.10, "δ⁺ amplitude {amp} vs {exact}");
+    // The plain scheme loses the vortex to particle disorder (documented): shifting must
+    // make a large difference, or this test no longer shows what it claims.
+    assert!(
+        plain < 1.5 * b,
+        "plain decay rate {plain} (expected much faster than {b})"
+    );
+}
+
+/// The initial state is the analytic one: the SPH acceleration of the vortex at t = 0
+/// equals −∇p/ρ0 + ν∇²u within the discretisation error (2.9 % at N = 50, 1.0 % at 100).
+#[test]
+fn taylor_green_initial_acceleration_matches_navier_stokes() {
+    let mut errors = Vec::new();
+    for n in [50, 100] {
+        let c = plunge::case::parse(&TG.case_text(n, 0.1), Path::new("taylor_green.toml")).unwrap();
+        let mut sim = plunge::setup::build(&c).unwrap().0;
+        TG.initialise(&mut sim, c.numerics.dx);
+        sim.rebuild_neighbours();
+        sim.evaluate();
+        let (k, p) = (TG.wavenumber(), &sim.particles);
+        let (mut e2, mut r2) = (0.0, 0.0);
+        for i in 0..p.len() {
+            let x = [p.pos[0][i], p.pos[1][i]];
+            let s = TG.shape(x);
+            let grad_p = [
+                -0.5 * TG.rho0 * k * (2.0 * k * x[0]).sin(),
+                -0.5 * TG.rho0 * k * (2.0 * k * x[1]).sin(),
+            ];
+            for d in 0..2 {
+                let a = -grad_p[d] / TG.rho0 - 2.0 * TG.nu * k * k * s[d];
+                e2 += (p.acc[d][i] - a).powi(2);
+                r2 += a * a;
+            }
+        }
+        errors.push((e2 / r2).sqrt());
+    }
+    println!("relative L2 error of the initial acceleration: {errors:?}");
+    assert!(errors[0] < 0.04 && errors[1] < 0.015, "{errors:?}");
+    assert!(errors[1] < 0.5 * errors[0], "no convergence: {errors:?}");
+}
+
+#[test]
+fn periodic_z_errors_name_the_key() {
+    let text = TG
+        .case_text(50, 0.1)
+        .replace("periodic_z = [0.0, 1]", "periodic_z = [1.0, 0.0]");
+    assert!(text.contains("periodic_z = [1.0, 0.0]"), "{text}");
+    let e = plunge::case::parse(&text, Path::new("tg.toml"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("domain.periodic_z") && e.contains("z_min < z_max"), "{e}");
+    let short = TG
+        .case_text(50, 0.1)
+        .replace("periodic_z = [0.0, 1]", "periodic_z = [0.0, 0.1]");
+    let c = plunge::case::parse(&short, Path::new("tg.toml")).unwrap();
+    let e = format!("{:?}", plunge::setup::build(&c).unwrap_err());
+    assert!(e.contains("domain.periodic_z") && e.contains("periodic length"), "{e}");
+}
+
+#[test]
+fn delta_plus_defaults_are_sun_et_al() {
+    let text =
+        plunge::case::apply_override(&TG.case_text(50, 0.1), r#"numerics.shifting={kind="delta_plus"}"#).unwrap();
+    let c = plunge::case::parse(&text, Path::new("tg.toml")).unwrap();
+    assert_eq!(c.numerics.shifting.coefficient, 4.0);
+    assert_eq!(c.numerics.shifting.anti_clumping, 0.2);
+    let text = plunge::case::apply_override(&TG.case_text(50, 0.1), r#"numerics.shifting={kind="lind"}"#).unwrap();
+    let c = plunge::case::parse(&text, Path::new("tg.toml")).unwrap();
+    assert_eq!(c.numerics.shifting.coefficient, 2.0);
+    assert_eq!(c.numerics.shifting.anti_clumping, 0.0);
+}
