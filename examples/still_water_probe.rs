@@ -11,7 +11,8 @@
 //! Extra arguments are `--set` overrides (`numerics.h=1.3`). With `CORNER=x0,x1,z0,z1` set,
 //! it prints the initial particles in that box (kind, position, density, mass) and stops.
 //! With `ACC=1` it prints the 15 largest initial fluid accelerations (m/s², gravity included)
-//! and stops. With `RELAX=T` (s) it first runs a damped relaxation to time `T`, the velocities
+//! and stops. With `FAST=v` (m/s) it prints, at the end, every fluid particle faster than v.
+//! With `RELAX=T` (s) it first runs a damped relaxation to time `T`, the velocities
 //! multiplied by `exp(−dt/TAU)` each step (`TAU`, s, default 0.1), then resets the velocities
 //! and the clock and runs the case.
 use plunge::case;
@@ -137,6 +138,17 @@ fn main() {
     for k in 0..8 {
         let x = x_min + (k as f64 + 0.5) / 8.0 * (x_max - x_min);
         println!("surface at x = {x:.3} m: {:.5} m", probes::elevation(&sim, x));
+    }
+    if let Some(limit) = std::env::var("FAST").ok().and_then(|v| v.parse::<f64>().ok()) {
+        let p = &sim.particles;
+        for i in fluid(&sim) {
+            if speed(&sim, i) > limit {
+                println!(
+                    "fast: ({:.3},{:.3}) u = ({:+.3},{:+.3}) rho = {:.2}",
+                    p.pos[0][i], p.pos[1][i], p.vel[0][i], p.vel[1][i], p.rho[i]
+                );
+            }
+        }
     }
     let p_mean = p_sum / p_n.max(1) as f64;
     println!("bottom pressure at x = {x_mid:.3} m over the last 40 %: {p_mean:.2} Pa; max |u| there {late:.5} m/s");

@@ -4,7 +4,7 @@
 //! `L`, an exact solution of the incompressible Navier–Stokes equations,
 //!
 //! $$ u = -U e^{bt} \cos kx \, \sin kz, \quad w = U e^{bt} \sin kx \, \cos kz, \quad
-//!    p = \tfrac14 \rho_0 U^2 e^{2bt} (\cos 2kx + \cos 2kz), $$
+//!    p = -\tfrac14 \rho_0 U^2 e^{2bt} (\cos 2kx + \cos 2kz), $$
 //!
 //! with $k = 2\pi/L$ and the decay rate $b = -2\nu k^2$ ($= -8\pi^2/\mathrm{Re}$ for
 //! $U = L = 1$, $\mathrm{Re} = UL/\nu$).
@@ -61,7 +61,7 @@ impl TaylorGreen {
     pub fn pressure(&self, x: [f64; 2], t: f64) -> f64 {
         let k = self.wavenumber();
         let a = self.u0 * (self.decay_rate() * t).exp();
-        0.25 * self.rho0 * a * a * ((2.0 * k * x[0]).cos() + (2.0 * k * x[1]).cos())
+        -0.25 * self.rho0 * a * a * ((2.0 * k * x[0]).cos() + (2.0 * k * x[1]).cos())
     }
 
     /// The case of the validation runs (docs/validation.md), as case-file text: the box

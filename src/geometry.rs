@@ -35,16 +35,27 @@
 //! lower-left corner with points at cell centres (`x_min + (i + ½) dx`), so a block of area
 //! `A` holds `A / dx²` particles of mass `ρ0 dx²`. A lattice point is dropped when it is outside
 //! the block, when it lies within `dx/2` (less 1e-6 dx) of a wall line, or when it is on a wall's
-//! solid side (behind the wall line of its nearest wall): a fluid block that overlaps a wall is
-//! therefore cut by the wall, never mixed with it. Next to a wall that is not along a lattice
-//! axis (a slope), the lattice rows cross the wall line at every distance: dropping only the
-//! points within `dx/2` left a strip of fluid `dx/2` wide missing on average along the whole
-//! slope (gaps between `dx/2` and `3dx/2` wide), into which the water fell at the start,
-//! 0.2–0.4 m/s over the paper's beach at dx = 0.05 m. There the lattice is kept only from `dx`
-//! on, and a row of points parallel to the slope, `dx/2` in front of its line and spaced at the
-//! spacing closest to `dx` along each segment, fills the first `dx`: the fluid's volume then
-//! ends on the wall line along slopes too. Overlapping fluid blocks are merged (a point
-//! closer than `dx/2` to an earlier block's point is dropped).
+//! solid side (behind the wall line): a fluid block that overlaps a wall is therefore cut by the
+//! wall, never mixed with it. Overlapping fluid blocks are merged (a point closer than `dx/2`
+//! to an earlier block's point is dropped).
+//!
+//! *Terrain-following columns over gentle slopes.* Where the wall line below a lattice column
+//! is a slope (not along a lattice axis, fluid above it, inclined less than 45°), the column's
+//! run of points is replaced by `n = round((z_top − z_floor)/dx)` points evenly spaced from the
+//! slope's height `z_floor` at the column to the run's top `z_top` (a σ-coordinate column:
+//! spacing `Δz = (z_top − z_floor)/n`, within `dx/(2n)` of `dx`), each of area `dx · Δz` and
+//! mass `ρ0 dx Δz`. The first particle is `Δz/2` above the slope, the surface row stays flat.
+//! A column with no lattice point `dx/2` clear of the wall (where the water over a slope is
+//! thinner than about `dx`, the tip of a beach's wedge) stays empty: 0.43 % of the paper's
+//! water at dx = 0.05 m.
+//! Why: a square lattice meets a slope in a staircase, one lattice row ending every
+//! `dx / tan θ` (15 dx on the 1:15 beach), with a particle pair `dx/2` apart just before each
+//! step and a `1.5 dx` void just after it; under hydrostatic pressure the zeroth-order error of
+//! the pressure gradient there gave 15–55 m/s² at t = 0 and a fountain at every step, 0.43 m/s
+//! within 1 s over the paper's beach at dx = 0.05 m (whatever the kernel, h, shifting, density
+//! diffusion or viscosity; a row of points parallel to the slope, tried first, did not change
+//! it). With the columns the largest initial acceleration is 2 m/s² and the largest speed over
+//! the first second 0.023 m/s (docs/validation.md).
 
 /// A 2D point or vector (m).
 pub type P2 = [f64; 2];
@@ -379,13 +390,11 @@ impl WallLine {
     }
 }
 
-/// Fluid points of a polygonal fluid block at spacing `dx` (see the module documentation):
-/// lattice points at cell centres anchored at the block's lower-left corner, inside the
-/// polygon and at least `dx/2` on the fluid side of every wall line; next to walls that are not
-/// along a lattice axis (slopes), the lattice is kept from `dx` on and a row of points at
-/// `dx/2` from the wall line, at the spacing closest to `dx` along each segment, takes the
-/// first `dx` of fluid, so that no strip of fluid is missing along a slope.
-pub fn fill_polygon(poly: &[P2], dx: f64, walls: &[WallLine]) -> Vec<P2> {
+/// Fills `poly` with fluid particles at spacing `dx`, clear of the `walls`: returns each
+/// particle's position and the height of its cell (m: `dx` on the lattice, `Δz` in a
+/// terrain-following column; its area is `dx ·` height, its mass `ρ0 dx ·` height); see the
+/// module documentation.
+pub fn fill_polygon(poly: &[P2], dx: f64, walls: &[WallLine]) -> Vec<(P2, f64)> {
     let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
     for p in poly {
         for d in 0..2 {
@@ -395,69 +404,78 @@ pub fn fill_polygon(poly: &[P2], dx: f64, walls: &[WallLine]) -> Vec<P2> {
     }
     let nx = ((hi[0] - lo[0]) / dx).round().max(0.0) as usize + 1;
     let nz = ((hi[1] - lo[1]) / dx).round().max(0.0) as usize + 1;
-    let mut out = Vec::new();
     let tol = 1e-6 * dx;
-    // Clear of every wall line by dx/2, and by dx of a slope's line.
-    let clear = |p: P2, slope_clearance: f64| {
-        walls.iter().all(|w| {
-            let (d, s) = w.nearest(p);
-            d >= 0.5 * dx - tol && (w.is_axis_aligned(s) || d >= slope_clearance - tol)
-        })
-    };
-    for j in 0..nz {
-        for i in 0..nx {
-            let p = [lo[0] + (i as f64 + 0.5) * dx, lo[1] + (j as f64 + 0.5) * dx];
-            if p[0] > hi[0] || p[1] > hi[1] || !inside_polygon(poly, p) {
+    let clear = |p: P2| walls.iter().all(|w| w.signed_distance(p) >= 0.5 * dx - tol);
+    let mut out = Vec::new();
+    for i in 0..nx {
+        let x = lo[0] + (i as f64 + 0.5) * dx;
+        if x > hi[0] {
+            continue;
+        }
+        // The column's kept lattice points, bottom up, in runs of consecutive rows.
+        let mut runs: Vec<Vec<f64>> = Vec::new();
+        let mut last: Option<usize> = None;
+        for j in 0..nz {
+            let z = lo[1] + (j as f64 + 0.5) * dx;
+            if z > hi[1] || !inside_polygon(poly, [x, z]) || !clear([x, z]) {
                 continue;
             }
-            if clear(p, dx) {
-                out.push(p);
+            if last != Some(j.wrapping_sub(1)) || runs.is_empty() {
+                runs.push(Vec::new());
+            }
+            runs.last_mut().expect("a run was pushed").push(z);
+            last = Some(j);
+        }
+        for run in runs {
+            let (bottom, top) = (run[0], run[run.len() - 1] + 0.5 * dx);
+            match gentle_floor_below(walls, x, bottom, dx) {
+                Some(floor) if floor < bottom => {
+                    // Terrain-following column: n particles evenly from the floor to the top.
+                    let n = ((top - floor) / dx).round() as usize;
+                    let dz = (top - floor) / n.max(1) as f64;
+                    for k in 0..n {
+                        let p = [x, floor + (k as f64 + 0.5) * dz];
+                        if inside_polygon(poly, p) {
+                            out.push((p, dz));
+                        }
+                    }
+                }
+                _ => out.extend(run.iter().map(|&z| ([x, z], dx))),
             }
         }
     }
-    // The row along slopes, dx/2 in front of the wall line.
-    let mut row = Vec::new();
+    // Row-major order (bottom row first, left to right), the order of the particle ids.
+    out.sort_by(|a, b| a.0[1].total_cmp(&b.0[1]).then(a.0[0].total_cmp(&b.0[0])));
+    out
+}
+
+/// The highest wall line directly below `(x, z)` within `2 dx` of it, if that line is a gentle
+/// slope (not along a lattice axis, fluid above it, inclination below 45°): its height at `x`
+/// (m). `None` for flat floors (the lattice fits them), walls, ceilings and open space.
+fn gentle_floor_below(walls: &[WallLine], x: f64, z: f64, dx: f64) -> Option<f64> {
+    let mut best: Option<(f64, bool)> = None;
     for w in walls {
         for s in 0..w.normals.len() {
-            if w.is_axis_aligned(s) {
+            let (a, b) = (w.pts[s], w.pts[s + 1]);
+            let (x0, x1) = (a[0].min(b[0]), a[0].max(b[0]));
+            if (b[0] - a[0]).abs() < 1e-12 || x < x0 || x > x1 {
                 continue;
             }
-            let (a, b) = (w.pts[s], w.pts[s + 1]);
-            let len = norm(sub(b, a));
-            let n = ((len / dx).round() as usize).max(1);
-            for k in 0..n {
-                let t = (k as f64 + 0.5) / n as f64;
-                let q = add(add(a, scale(sub(b, a), t)), scale(w.normals[s], 0.5 * dx));
-                if q[0] < lo[0] || q[0] > hi[0] || q[1] < lo[1] || q[1] > hi[1] || !inside_polygon(poly, q) {
-                    continue;
-                }
-                if clear(q, 0.5 * dx) && w.nearest(q).1 == s {
-                    row.push(q);
-                }
+            let zl = a[1] + (x - a[0]) * (b[1] - a[1]) / (b[0] - a[0]);
+            if zl > z || zl < z - 2.0 * dx {
+                continue;
+            }
+            let n = w.normals[s];
+            let gentle = n[1] > std::f64::consts::FRAC_1_SQRT_2 && !w.is_axis_aligned(s);
+            if best.is_none_or(|(bz, _)| zl > bz) {
+                best = Some((zl, gentle && n[1] > 0.0));
             }
         }
     }
-    // Keep row points that do not sit on a kept point (a joint with a lattice-aligned wall,
-    // the crossing of two slopes).
-    let mut hash: std::collections::HashMap<(i64, i64), Vec<P2>> = std::collections::HashMap::new();
-    let key = |p: P2| ((p[0] / dx).floor() as i64, (p[1] / dx).floor() as i64);
-    for &p in &out {
-        hash.entry(key(p)).or_default().push(p);
+    match best {
+        Some((zl, true)) => Some(zl),
+        _ => None,
     }
-    for q in row {
-        let (kx, kz) = key(q);
-        let crowded = (kx - 1..=kx + 1).any(|ix| {
-            (kz - 1..=kz + 1).any(|iz| {
-                hash.get(&(ix, iz))
-                    .is_some_and(|v| v.iter().any(|&p| norm(sub(p, q)) < 0.5 * dx - tol))
-            })
-        });
-        if !crowded {
-            hash.entry(key(q)).or_default().push(q);
-            out.push(q);
-        }
-    }
-    out
 }
 
 /// Is the polygon simple (no two non-adjacent edges intersect)?
@@ -548,10 +566,11 @@ mod tests {
         let wall = WallLine::new(&[[0.0, 1.0], [0.0, 0.0], [1.0, 0.0]], true);
         let pts = fill_polygon(&poly, dx, &[wall]);
         assert_eq!(pts.len(), 60 * 30);
+        assert!(pts.iter().all(|&(_, height)| height == dx));
         // A beach cutting the block: nothing within dx/2 of it or below it.
         let beach = WallLine::new(&[[0.0, 0.0], [0.6, 0.2]], true);
         let pts = fill_polygon(&poly, dx, std::slice::from_ref(&beach));
-        assert!(pts.iter().all(|p| beach.signed_distance(*p) >= 0.5 * dx - 1e-8));
+        assert!(pts.iter().all(|(p, _)| beach.signed_distance(*p) >= 0.45 * dx));
     }
 
     #[test]

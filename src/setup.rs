@@ -150,10 +150,11 @@ pub fn build(case: &Case) -> Result<(Simulation<2>, SetupReport), SetupError> {
     crate::geometry_checks::check_wall_overlap(case, &wall_pts)?;
     // Fluid.
     let mut fluid_pts: Vec<(usize, P2)> = Vec::new();
+    let mut fluid_height: Vec<f64> = Vec::new();
     for (ib, poly) in polys.iter().enumerate() {
         let all = geometry::fill_polygon(poly, dx, &[]);
         let kept = geometry::fill_polygon(poly, dx, &lines);
-        report.dropped_near_walls += all.len() - kept.len();
+        report.dropped_near_walls += all.len().saturating_sub(kept.len());
         if kept.is_empty() {
             return Err(err(
                 format!("fluid[{ib}]"),
@@ -165,7 +166,7 @@ pub fn build(case: &Case) -> Result<(Simulation<2>, SetupReport), SetupError> {
             ));
         }
         // Merge overlapping blocks.
-        for p in kept {
+        for (p, height) in kept {
             let dup = fluid_pts
                 .iter()
                 .rev()
@@ -173,6 +174,7 @@ pub fn build(case: &Case) -> Result<(Simulation<2>, SetupReport), SetupError> {
                 .any(|(_, q)| (p[0] - q[0]).abs() < 0.5 * dx && (p[1] - q[1]).abs() < 0.5 * dx);
             if !dup {
                 fluid_pts.push((ib, p));
+                fluid_height.push(height);
             }
         }
     }
@@ -241,9 +243,10 @@ pub fn build(case: &Case) -> Result<(Simulation<2>, SetupReport), SetupError> {
     // Hydrostatic initial density from the fluid column above each point.
     let col = |x: f64| (x / dx).floor() as i64;
     let mut top: std::collections::HashMap<i64, f64> = std::collections::HashMap::new();
-    for (_, p) in &fluid_pts {
+    for ((_, p), height) in fluid_pts.iter().zip(&fluid_height) {
         let e = top.entry(col(p[0])).or_insert(f64::NEG_INFINITY);
-        *e = e.max(p[1] + 0.5 * dx);
+        // The top of the particle's cell (terrain-following columns: height Δz, not dx).
+        *e = e.max(p[1] + 0.5 * height);
     }
     let column_top = |x: f64| -> Option<f64> {
         let c = col(x);
@@ -283,7 +286,7 @@ pub fn build(case: &Case) -> Result<(Simulation<2>, SetupReport), SetupError> {
             *p,
             [v[0] as Real, v[1] as Real],
             hydro(*p) as Real,
-            (rho0 * dx * dx) as Real,
+            (rho0 * dx * fluid_height[i]) as Real,
             Kind::Fluid,
             (n_wall + i) as u32,
         );

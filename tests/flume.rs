@@ -146,15 +146,27 @@ polyline = [[-0.2, 0.0], [1.2, 0.0], [1.2, 0.4]]
 fn beach_geometry_of_the_paper_case() {
     let dx = 0.05;
     let (sim, rep) = paper_case(dx);
-    // The polygon's area: along the beach a row of particles dx/2 in front of the line fills
-    // the first dx of fluid (regression: the lattice alone, cut at dx/2 from the line, left a
-    // strip dx/2 wide empty along the slope on average, and the water fell into it).
+    // The polygon's area: over the beach the terrain-following columns run from the slope to
+    // the surface (regression: the lattice alone, cut at dx/2 from the line, left a strip
+    // dx/2 wide empty along the slope on average).
     let area = 0.5 * 5.0 + 0.5 * 0.5 * 7.5;
     let expect = area / (dx * dx);
     assert!(
         (rep.fluid as f64 - expect).abs() < 0.01 * expect,
         "{} fluid particles, expected {expect}",
         rep.fluid
+    );
+    let volume: f64 = (0..sim.particles.len())
+        .filter(|&i| sim.particles.kind[i] == Kind::Fluid)
+        .map(|i| sim.particles.mass[i] / 1000.0)
+        .sum();
+    println!("fluid volume {volume} m² (mass / ρ0), polygon {area} m²");
+    // Less the tip of the wedge where the water is thinner than dx (x > 11.75 m at dx = 0.05:
+    // no lattice point is dx/2 clear of both the slope and the surface), ½ · 0.75 · dx m².
+    let tip = 0.5 * 0.75 * dx;
+    assert!(
+        (volume / (area - tip) - 1.0).abs() < 1e-3,
+        "fluid volume {volume} vs {area} − {tip}"
     );
     let (sa, ca) = ((1.0f64 / 15.0).atan().sin(), (1.0f64 / 15.0).atan().cos());
     let p = &sim.particles;
@@ -163,7 +175,13 @@ fn beach_geometry_of_the_paper_case() {
         // signed distance above the beach line z = (x − 5)/15
         let d = (z - (x - 5.0) / 15.0) * ca;
         if p.kind[i] == Kind::Fluid && x > 5.0 {
-            assert!(d >= 0.5 * dx - 1e-9, "fluid at ({x}, {z}) is {d} m from the beach");
+            // At least half its own cell height Δz = m / (ρ0 dx) above the slope (the bottom
+            // particle of a terrain-following column is exactly there), and Δz near dx.
+            let height = p.mass[i] / (1000.0 * dx);
+            assert!(
+                z - (x - 5.0) / 15.0 >= 0.5 * height - 1e-9 && height > 0.5 * dx && height < 1.5 * dx,
+                "fluid at ({x}, {z}) is {d} m from the beach, cell height {height}"
+            );
         }
         if p.kind[i] != Kind::Fluid && x > 5.0 + 4.0 * dx && sim.walls.wall[p.id[i] as usize] == 1 {
             let layer = (-d / dx - 0.5).round();

@@ -53,7 +53,9 @@ fn taylor_green_decay_rate_with_delta_plus_shifting() {
 }
 
 /// The initial state is the analytic one: the SPH acceleration of the vortex at t = 0
-/// equals −∇p/ρ0 + ν∇²u within the discretisation error (2.9 % at N = 50, 1.0 % at 100).
+/// equals −∇p/ρ0 + ν∇²u, ∇p written out by hand here (regression: the pressure's sign was
+/// once wrong in `TaylorGreen::pressure`, and a check against the same function could not
+/// see it), within the discretisation error.
 #[test]
 fn taylor_green_initial_acceleration_matches_navier_stokes() {
     let mut errors = Vec::new();
@@ -69,8 +71,8 @@ fn taylor_green_initial_acceleration_matches_navier_stokes() {
             let x = [p.pos[0][i], p.pos[1][i]];
             let s = TG.shape(x);
             let grad_p = [
-                -0.5 * TG.rho0 * k * (2.0 * k * x[0]).sin(),
-                -0.5 * TG.rho0 * k * (2.0 * k * x[1]).sin(),
+                0.5 * TG.rho0 * k * (2.0 * k * x[0]).sin(),
+                0.5 * TG.rho0 * k * (2.0 * k * x[1]).sin(),
             ];
             for d in 0..2 {
                 let a = -grad_p[d] / TG.rho0 - 2.0 * TG.nu * k * k * s[d];
