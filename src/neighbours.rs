@@ -226,18 +226,14 @@ impl<const D: usize> CellGrid<D> {
         &self.perm
     }
 
-    /// Calls `f(b, r_ab, r²)` for every particle `b` with `|r_ab| < radius`, where
-    /// `r_ab = x − x_b` and `x` lies in cell `cell` (`radius ≤ reach`). Neighbours come in a
-    /// fixed order (by cell, then by index), so sums over them are deterministic.
+    /// The contiguous ranges `s..e` of particles in the cells around cell `cell` (3 cells
+    /// along dimension 0 per row of the other dimensions, wrapped in periodic dimensions), in
+    /// increasing cell order: the order every neighbour sum uses. Returns the ranges in a
+    /// fixed array and their number (at most two per row, `3^(D−1)` rows, `D ≤ 3`).
     #[inline(always)]
-    pub fn for_each_neighbour<F: FnMut(usize, [f64; D], f64)>(
-        &self,
-        pos: &[Vec<f64>; D],
-        x: [f64; D],
-        cell: usize,
-        radius2: f64,
-        mut f: F,
-    ) {
+    fn ranges(&self, cell: usize) -> ([(usize, usize); MAX_RANGES], usize) {
+        let mut out = [(0usize, 0usize); MAX_RANGES];
+        let mut count = 0;
         // Decompose the cell index.
         let mut cc = [0usize; D];
         let mut rem = cell;
@@ -245,7 +241,6 @@ impl<const D: usize> CellGrid<D> {
             cc[d] = rem % self.dims[d];
             rem /= self.dims[d];
         }
-        let any_periodic = self.periodic.iter().any(Option::is_some);
         // Iterate over the 3^(D-1) rows; along dimension 0 take the contiguous range.
         let rows = 3usize.pow(D as u32 - 1);
         for row in 0..rows {
@@ -282,40 +277,11 @@ impl<const D: usize> CellGrid<D> {
             let nx = self.dims[0];
             let cx = cc[0];
             let mut visit = |c0: usize, c1: usize| {
-                let s = self.cell_start[base + c0] as usize;
-                let e = self.cell_start[base + c1 + 1] as usize;
-                if !any_periodic {
-                    // Fast path: contiguous slices, no minimum image, no bounds checks.
-                    let cols: [&[f64]; D] = std::array::from_fn(|d| &pos[d][s..e]);
-                    for j in 0..e - s {
-                        let mut r = [0.0; D];
-                        let mut r2 = 0.0;
-                        for d in 0..D {
-                            let v = x[d] - cols[d][j];
-                            r[d] = v;
-                            r2 += v * v;
-                        }
-                        if r2 < radius2 {
-                            f(s + j, r, r2);
-                        }
-                    }
-                    return;
-                }
-                for b in s..e {
-                    let mut r = [0.0; D];
-                    let mut r2 = 0.0;
-                    for d in 0..D {
-                        let mut v = x[d] - pos[d][b];
-                        if let Some((_, len)) = self.periodic[d] {
-                            v -= len * (v / len).round();
-                        }
-                        r[d] = v;
-                        r2 += v * v;
-                    }
-                    if r2 < radius2 {
-                        f(b, r, r2);
-                    }
-                }
+                out[count] = (
+                    self.cell_start[base + c0] as usize,
+                    self.cell_start[base + c1 + 1] as usize,
+                );
+                count += 1;
             };
             if self.periodic[0].is_some() && nx >= 3 {
                 // Wrap: up to two ranges, visited in increasing cell order.
@@ -333,6 +299,171 @@ impl<const D: usize> CellGrid<D> {
                 let hi = (cx + 1).min(nx - 1);
                 visit(lo, hi);
             }
+        }
+        (out, count)
+    }
+
+    /// Calls `f(b, r_ab, r²)` for every particle `b` with `|r_ab| < radius`, where
+    /// `r_ab = x − x_b` and `x` lies in cell `cell` (`radius ≤ reach`). Neighbours come in a
+    /// fixed order (by cell, then by index), so sums over them are deterministic.
+    #[inline(always)]
+    pub fn for_each_neighbour<F: FnMut(usize, [f64; D], f64)>(
+        &self,
+        pos: &[Vec<f64>; D],
+        x: [f64; D],
+        cell: usize,
+        radius2: f64,
+        mut f: F,
+    ) {
+        let any_periodic = self.periodic.iter().any(Option::is_some);
+        let (ranges, count) = self.ranges(cell);
+        for &(s, e) in &ranges[..count] {
+            if !any_periodic {
+                // Fast path: contiguous slices, no minimum image, no bounds checks.
+                let cols: [&[f64]; D] = std::array::from_fn(|d| &pos[d][s..e]);
+                for j in 0..e - s {
+                    let mut r = [0.0; D];
+                    let mut r2 = 0.0;
+                    for d in 0..D {
+                        let v = x[d] - cols[d][j];
+                        r[d] = v;
+                        r2 += v * v;
+                    }
+                    if r2 < radius2 {
+                        f(s + j, r, r2);
+                    }
+                }
+                continue;
+            }
+            for b in s..e {
+                let r = self.relative(x, std::array::from_fn(|d| pos[d][b]));
+                let mut r2 = 0.0;
+                for d in 0..D {
+                    r2 += r[d] * r[d];
+                }
+                if r2 < radius2 {
+                    f(b, r, r2);
+                }
+            }
+        }
+    }
+
+    /// Fills `list` with the neighbours `b ≠ skip` of a point `x` in cell `cell` with
+    /// `|r_ab| < radius`, in the order of [`CellGrid::for_each_neighbour`], with `r_ab` and
+    /// `r²`.
+    ///
+    /// This is the first half of a pair pass split in two: the candidates of each contiguous
+    /// cell row are all tested (one subtraction and square per dimension, no branch) and the
+    /// ones inside the support are appended by advancing the list's length by the test's
+    /// outcome (a branch-free compaction: about a quarter of the candidates are inside, so a
+    /// branch on the test would be mispredicted often). The pair arithmetic then runs over
+    /// the list alone.
+    #[inline(always)]
+    pub fn gather_neighbours(
+        &self,
+        pos: &[Vec<f64>; D],
+        x: [f64; D],
+        cell: usize,
+        radius2: f64,
+        skip: usize,
+        list: &mut NeighbourList<D>,
+    ) {
+        let (ranges, count) = self.ranges(cell);
+        let total: usize = ranges[..count].iter().map(|&(s, e)| e - s).sum();
+        list.len = 0;
+        list.reserve(total);
+        let periodic = self.periodic.map(|p| p.map(|(_, l)| l));
+        let any_periodic = periodic.iter().any(Option::is_some);
+        let mut len = 0usize;
+        // Room for `total` entries: every slot written below is < `total`.
+        let idx = &mut list.idx[..total];
+        let r2s = &mut list.r2[..total];
+        for &(s, e) in &ranges[..count] {
+            let m = e - s;
+            // 1. r² of every candidate of the row (no branch: vectorisable).
+            let row = &mut list.scratch[..m];
+            if any_periodic {
+                for (j, out) in row.iter_mut().enumerate() {
+                    let r = self.relative(x, std::array::from_fn(|d| pos[d][s + j]));
+                    let mut r2 = 0.0;
+                    for d in 0..D {
+                        r2 += r[d] * r[d];
+                    }
+                    *out = r2;
+                }
+            } else {
+                let cols: [&[f64]; D] = std::array::from_fn(|d| &pos[d][s..e]);
+                for (j, out) in row.iter_mut().enumerate() {
+                    let mut r2 = 0.0;
+                    for d in 0..D {
+                        let v = x[d] - cols[d][j];
+                        r2 += v * v;
+                    }
+                    *out = r2;
+                }
+            }
+            // 2. Compaction: every candidate is written, kept by advancing `len`
+            // (`len ≤` the candidates seen so far `< total`).
+            for (j, &r2) in row.iter().enumerate() {
+                let b = s + j;
+                idx[len] = b as u32;
+                r2s[len] = r2;
+                len += usize::from((r2 < radius2) & (b != skip));
+            }
+        }
+        list.len = len;
+    }
+}
+
+/// Most contiguous ranges a neighbour search visits: two per row of cells (a periodic wrap),
+/// `3^(D−1)` rows for `D ≤ 3`.
+const MAX_RANGES: usize = 18;
+
+/// The neighbours of one particle (see [`CellGrid::gather_neighbours`]): index `b` and
+/// `r²`, structure of arrays (`r_ab` itself is recomputed from the positions by the pair
+/// loop, the same subtraction). The first `len` entries are the list; the arrays are only
+/// grown, never shrunk, so a list reused from particle to particle allocates once.
+#[derive(Clone, Debug)]
+pub struct NeighbourList<const D: usize> {
+    /// Number of neighbours.
+    pub len: usize,
+    /// Neighbour indices.
+    pub idx: Vec<u32>,
+    /// `|x_a − x_b|²` (m²).
+    pub r2: Vec<f64>,
+    /// r² of the candidates of one cell row.
+    scratch: Vec<f64>,
+    _d: std::marker::PhantomData<[(); D]>,
+}
+
+impl<const D: usize> Default for NeighbourList<D> {
+    fn default() -> Self {
+        NeighbourList {
+            len: 0,
+            idx: Vec::new(),
+            r2: Vec::new(),
+            scratch: Vec::new(),
+            _d: std::marker::PhantomData,
+        }
+    }
+}
+
+impl<const D: usize> NeighbourList<D> {
+    /// Empties the list.
+    #[inline(always)]
+    pub fn clear(&mut self) {
+        self.len = 0;
+    }
+
+    /// Makes room for `extra` more entries after the first `len`.
+    #[inline(always)]
+    fn reserve(&mut self, extra: usize) {
+        let need = self.len + extra;
+        if self.idx.len() < need {
+            let grow = need.max(64).next_power_of_two();
+            self.idx.resize(grow, 0);
+            self.r2.resize(grow, 0.0);
+            self.scratch.resize(grow, 0.0);
         }
     }
 }
@@ -376,6 +507,34 @@ mod tests {
                 let mut expect: Vec<u32> = brute(&p.pos, i, r, per.map(|x| x.1)).into_iter().map(|j| p.id[j as usize]).collect();
                 found.sort();
                 expect.sort();
+                prop_assert_eq!(found, expect);
+            }
+        }
+    }
+
+    proptest! {
+        /// `gather_neighbours` lists the neighbours of `for_each_neighbour` but `skip`, in its
+        /// order, with the same r².
+        #[test]
+        fn gather_matches_for_each(pts in proptest::collection::vec((0.0f64..1.0, 0.0f64..0.7), 1..200),
+                                   r in 0.02f64..0.2, periodic in any::<bool>()) {
+            let mut p = Particles::<2>::new();
+            for (i, (x, z)) in pts.iter().enumerate() {
+                p.push([*x, *z], [0.0; 2], 1000.0, 1.0, Kind::Fluid, i as u32);
+            }
+            let per = if periodic { Some((0.0, 1.0)) } else { None };
+            let mut g = CellGrid::<2>::new(r, [per, None]);
+            g.rebuild(&mut p);
+            let mut list = NeighbourList::<2>::default();
+            for i in 0..p.len() {
+                let mut expect = Vec::new();
+                g.for_each_neighbour(&p.pos, p.position(i), p.cell[i] as usize, r * r, |b, _, r2| {
+                    if b != i {
+                        expect.push((b as u32, r2.to_bits()));
+                    }
+                });
+                g.gather_neighbours(&p.pos, p.position(i), p.cell[i] as usize, r * r, i, &mut list);
+                let found: Vec<(u32, u64)> = (0..list.len).map(|k| (list.idx[k], list.r2[k].to_bits())).collect();
                 prop_assert_eq!(found, expect);
             }
         }

@@ -15,7 +15,7 @@
 //! of threads.
 
 use crate::kernel::{Kernel, SphKernel};
-use crate::neighbours::CellGrid;
+use crate::neighbours::{CellGrid, NeighbourList};
 use crate::particles::{Kind, Particles, Real, WallTable};
 use crate::phases::{Phase, PhaseTimes};
 use crate::physics::continuity::continuity_term;
@@ -169,6 +169,8 @@ pub struct Simulation<const D: usize> {
     pub diffusion: DensityDiffusion<D>,
     /// Antuono's renormalised density gradient per particle (kg/m⁴), zero unless needed.
     density_gradient: Vec<[Real; D]>,
+    /// `p/ρ²` per particle (m⁵/(kg s²)), refreshed at the start of each momentum pass.
+    pressure_term: Vec<Real>,
     /// Particle shifting after each step (off: the paper's scheme).
     pub shifting: Shifting<D>,
     backup: Backup<D>,
@@ -178,6 +180,16 @@ pub struct Simulation<const D: usize> {
     pub(crate) verlet_count: u64,
     /// Limits of the instability watch (`crate::watch`).
     pub watch_limits: WatchLimits<D>,
+}
+
+/// `p/ρ²` of every particle (eq. 21), into a reused buffer: one division per particle
+/// instead of one per pair in the momentum sum.
+fn pressure_terms(p: &[Real], rho: &[Real], out: &mut Vec<Real>) {
+    out.resize(p.len(), 0.0);
+    out.par_iter_mut()
+        .zip(p.par_iter().zip(rho.par_iter()))
+        .with_min_len(4096)
+        .for_each(|(o, (&p, &r))| *o = pressure_over_rho2(p, r));
 }
 
 /// Raw pointer for disjoint parallel writes: every index is written by exactly one task.
@@ -220,6 +232,7 @@ impl<const D: usize> Simulation<D> {
             wall_time: 0.0,
             diffusion: DensityDiffusion::none(),
             density_gradient: Vec::new(),
+            pressure_term: Vec::new(),
             shifting: Shifting::default(),
             backup: Backup::default(),
             wall_kinematics: Vec::new(),
@@ -331,8 +344,18 @@ impl<const D: usize> Simulation<D> {
     }
 
     /// Step 6: the fused neighbour pass: `continuity` (eq. 20) when `CONTINUITY`, `momentum`
-    /// (eq. 21–23) and the transport of k and ε (eq. 28) when `MOMENTUM`. Returns the largest |du/dt| of fluid particles and the
-    /// largest diffusivity.
+    /// (eq. 21–23) and the transport of k and ε (eq. 28) when `MOMENTUM`. Returns the largest
+    /// |du/dt| of fluid particles and the largest diffusivity.
+    ///
+    /// Per particle `a`, in two halves: [`CellGrid::gather_neighbours`] lists the neighbours
+    /// `b ≠ a` inside the support (branch-free over the candidates of each cell row), then
+    /// one loop over that list sums the pair terms. The loop is chosen once per particle by
+    /// its kind, so the pair loop does not test `a`'s kind: a fluid particle sums continuity
+    /// over every neighbour and momentum (with k and ε transport); a wall particle sums
+    /// continuity over its fluid neighbours only (model.md section 5) and has no momentum.
+    /// `p_b/ρ_b²` is computed once per particle before the pass (`pressure_term`), not once
+    /// per pair. The terms and their order are those of a plain double loop over neighbours
+    /// in cell order, so the sums are the same bit for bit.
     fn interactions<K: SphKernel, const MOMENTUM: bool, const CONTINUITY: bool>(&mut self) -> (f64, f64) {
         let kern = Kernel::<K>::new(self.params.h, D);
         let p = &mut self.particles;
@@ -343,10 +366,14 @@ impl<const D: usize> Simulation<D> {
         let g = self.params.gravity;
         let grid = &self.grid;
         let (diffusion, grad) = (&self.diffusion, &self.density_gradient);
+        let diffuses = diffusion.is_on();
         let (walls, no_slip) = (&self.walls, self.params.turbulence.wall_functions.is_none());
+        if MOMENTUM {
+            pressure_terms(&p.p, &p.rho, &mut self.pressure_term);
+        }
+        let pr2 = &self.pressure_term;
         let id = &p.id;
-        let (pos, vel, rho, pres, mass, kind, nu_t, cell) =
-            (&p.pos, &p.vel, &p.rho, &p.p, &p.mass, &p.kind, &p.nu_t, &p.cell);
+        let (pos, vel, rho, mass, kind, nu_t, cell) = (&p.pos, &p.vel, &p.rho, &p.mass, &p.kind, &p.nu_t, &p.cell);
         let tp = &self.params.turbulence;
         let transport = tp.transports_k();
         let (dk_out, deps_out) = (Out::new(&mut p.dk), Out::new(&mut p.deps));
@@ -364,65 +391,93 @@ impl<const D: usize> Simulation<D> {
             kind: &p.kind,
         };
         let support2 = kern.support2;
+        let any_periodic = grid.periodic.iter().any(Option::is_some);
         let fmax = (0..n)
             .into_par_iter()
             .with_min_len(512)
-            .map(|a| {
+            .map_init(NeighbourList::<D>::default, |list, a| {
                 let xa: [f64; D] = std::array::from_fn(|d| pos[d][a]);
                 let ua: [Real; D] = std::array::from_fn(|d| vel[d][a]);
                 let rho_a = rho[a];
                 let fluid_a = kind[a] == Kind::Fluid;
-                let pa = pressure_over_rho2(pres[a], rho_a);
-                let nu_a = nu_t[a] + nu_mol;
+                grid.gather_neighbours(pos, xa, cell[a] as usize, support2, a, list);
+                let nl = list.len;
+                let (idx, r2l) = (&list.idx[..nl], &list.r2[..nl]);
+                // r_ab, the subtraction of `gather_neighbours` (minimum image if periodic).
+                let rel = |b: usize| -> [f64; D] {
+                    if any_periodic {
+                        grid.relative(xa, std::array::from_fn(|d| pos[d][b]))
+                    } else {
+                        std::array::from_fn(|d| xa[d] - pos[d][b])
+                    }
+                };
                 let mut drho: Real = 0.0;
                 let mut acc = [0.0 as Real; D];
                 let mut dke: (Real, Real) = (0.0, 0.0);
-                grid.for_each_neighbour(pos, xa, cell[a] as usize, support2, |b, r, r2| {
-                    if b == a {
-                        return;
-                    }
-                    let fluid_b = kind[b] == Kind::Fluid;
-                    if !fluid_a && !fluid_b {
-                        return;
-                    }
-                    let fw = kern.grad_factor(r2.sqrt()) as Real;
-                    let mut u_dot_r: Real = 0.0;
+                // u_ab · r_ab and m_b of pair `k`.
+                let u_dot_r = |r: &[f64; D], b: usize| {
+                    let mut s: Real = 0.0;
                     for d in 0..D {
-                        u_dot_r += (ua[d] - vel[d][b]) * r[d] as Real;
+                        s += (ua[d] - vel[d][b]) * r[d] as Real;
                     }
-                    let m_b = mass[b];
-                    // continuity (eq. 20)
-                    if CONTINUITY {
-                        drho += continuity_term(m_b, u_dot_r, fw);
-                        drho += diffusion.term(fluid_a, fluid_b, rho_a, rho[b], m_b, &r, fw, &grad[a], &grad[b]);
-                    }
-                    if MOMENTUM && fluid_a {
-                        // momentum (eq. 21-23)
-                        let pb = pressure_over_rho2(pres[b], rho[b]);
-                        // no-slip walls: the wall particle's velocity extrapolated (Morris et al. 1997)
-                        let u_dot_r_visc = if no_slip && !fluid_b {
-                            no_slip_factor(walls, id[b] as usize, &r) as Real * u_dot_r
-                        } else {
-                            u_dot_r
-                        };
-                        let pi = viscous_pi(
-                            dim,
-                            nu_a + nu_t[b] + nu_mol,
-                            rho_a + rho[b],
-                            u_dot_r_visc,
-                            r2 as Real,
-                            eta2,
-                        );
-                        let c = momentum_coefficient(m_b, pa, pb, pi, fw);
-                        for d in 0..D {
-                            acc[d] -= c * r[d] as Real;
+                    s
+                };
+                if fluid_a {
+                    let pa = if MOMENTUM { pr2[a] } else { 0.0 };
+                    let nu_a = nu_t[a] + nu_mol;
+                    for k in 0..nl {
+                        let b = idx[k] as usize;
+                        let (r, r2) = (rel(b), r2l[k]);
+                        let fluid_b = kind[b] == Kind::Fluid;
+                        let fw = kern.grad_factor(r2.sqrt()) as Real;
+                        let u_dot_r = u_dot_r(&r, b);
+                        let m_b = mass[b];
+                        // continuity (eq. 20)
+                        if CONTINUITY {
+                            drho += continuity_term(m_b, u_dot_r, fw);
+                            if diffuses && fluid_b {
+                                drho += diffusion.term(true, fluid_b, rho_a, rho[b], m_b, &r, fw, &grad[a], &grad[b]);
+                            }
                         }
-                        // transport of k and ε (eq. 28)
-                        if transport {
-                            turbulence::k_eps_transport(tp, &tv, a, b, r2, fw, eta2, &mut dke);
+                        if MOMENTUM {
+                            // momentum (eq. 21-23)
+                            // no-slip walls: the wall particle's velocity extrapolated (Morris et al. 1997)
+                            let u_dot_r_visc = if no_slip && !fluid_b {
+                                no_slip_factor(walls, id[b] as usize, &r) as Real * u_dot_r
+                            } else {
+                                u_dot_r
+                            };
+                            let pi = viscous_pi(
+                                dim,
+                                nu_a + nu_t[b] + nu_mol,
+                                rho_a + rho[b],
+                                u_dot_r_visc,
+                                r2 as Real,
+                                eta2,
+                            );
+                            let c = momentum_coefficient(m_b, pa, pr2[b], pi, fw);
+                            for d in 0..D {
+                                acc[d] -= c * r[d] as Real;
+                            }
+                            // transport of k and ε (eq. 28)
+                            if transport {
+                                turbulence::k_eps_transport(tp, &tv, a, b, r2, fw, eta2, &mut dke);
+                            }
                         }
                     }
-                });
+                } else if CONTINUITY {
+                    // A wall particle: continuity over its fluid neighbours only.
+                    for k in 0..nl {
+                        let b = idx[k] as usize;
+                        if kind[b] != Kind::Fluid {
+                            continue;
+                        }
+                        let r2 = r2l[k];
+                        let fw = kern.grad_factor(r2.sqrt()) as Real;
+                        drho += continuity_term(mass[b], u_dot_r(&rel(b), b), fw);
+                        // (no density diffusion between wall and fluid: `DensityDiffusion::applies`)
+                    }
+                }
                 let mut f2 = 0.0;
                 if fluid_a {
                     for d in 0..D {
@@ -702,7 +757,7 @@ impl<const D: usize> Simulation<D> {
     }
 
     /// Bytes of heap memory held by the solver state (particle arrays, integrator backup,
-    /// cell list and reorder scratch), from the `Vec` capacities.
+    /// cell list and reorder scratch, the `p/ρ²` buffer), from the `Vec` capacities.
     pub fn heap_bytes(&self) -> usize {
         let b = &self.backup;
         let backup = b.pos.iter().map(|v| v.capacity() * 8).sum::<usize>()
@@ -711,7 +766,8 @@ impl<const D: usize> Simulation<D> {
                 .map(|v| v.capacity() * std::mem::size_of::<Real>())
                 .sum::<usize>()
             + b.rho.capacity() * std::mem::size_of::<Real>();
-        self.particles.heap_bytes() + backup + self.grid.heap_bytes() + self.walls.heap_bytes()
+        let scratch = self.pressure_term.capacity() * std::mem::size_of::<Real>();
+        self.particles.heap_bytes() + backup + scratch + self.grid.heap_bytes() + self.walls.heap_bytes()
     }
 
     /// Total momentum Σ m u of fluid particles (kg m/s per unit width), summed in index order.

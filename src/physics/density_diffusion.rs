@@ -112,6 +112,12 @@ impl<const D: usize> DensityDiffusion<D> {
         }
     }
 
+    /// True unless the term is `none` (the pair loop then skips it: it would add `+0.0`).
+    #[inline(always)]
+    pub fn is_on(&self) -> bool {
+        self.kind != DiffusionKind::None
+    }
+
     /// True if the term needs the renormalised density gradient ([`density_gradient`]).
     pub fn needs_gradient(&self) -> bool {
         self.kind == DiffusionKind::Antuono
