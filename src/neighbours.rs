@@ -228,11 +228,11 @@ impl<const D: usize> CellGrid<D> {
 
     /// The contiguous ranges `s..e` of particles in the cells around cell `cell` (3 cells
     /// along dimension 0 per row of the other dimensions, wrapped in periodic dimensions), in
-    /// increasing cell order: the order every neighbour sum uses. Returns the ranges in a
-    /// fixed array and their number (at most two per row, `3^(D−1)` rows, `D ≤ 3`).
+    /// increasing cell order: the order every neighbour sum uses. Writes the ranges to `out`
+    /// and returns their number (at most two per row, `3^(D−1)` rows, `D ≤ 3`). `out` is the
+    /// caller's, not a returned array: returning it cost a 288-byte copy per particle.
     #[inline(always)]
-    fn ranges(&self, cell: usize) -> ([(usize, usize); MAX_RANGES], usize) {
-        let mut out = [(0usize, 0usize); MAX_RANGES];
+    fn ranges(&self, cell: usize, out: &mut [(u32, u32); MAX_RANGES]) -> usize {
         let mut count = 0;
         // Decompose the cell index.
         let mut cc = [0usize; D];
@@ -277,10 +277,7 @@ impl<const D: usize> CellGrid<D> {
             let nx = self.dims[0];
             let cx = cc[0];
             let mut visit = |c0: usize, c1: usize| {
-                out[count] = (
-                    self.cell_start[base + c0] as usize,
-                    self.cell_start[base + c1 + 1] as usize,
-                );
+                out[count] = (self.cell_start[base + c0], self.cell_start[base + c1 + 1]);
                 count += 1;
             };
             if self.periodic[0].is_some() && nx >= 3 {
@@ -300,7 +297,7 @@ impl<const D: usize> CellGrid<D> {
                 visit(lo, hi);
             }
         }
-        (out, count)
+        count
     }
 
     /// Calls `f(b, r_ab, r²)` for every particle `b` with `|r_ab| < radius`, where
@@ -316,8 +313,10 @@ impl<const D: usize> CellGrid<D> {
         mut f: F,
     ) {
         let any_periodic = self.periodic.iter().any(Option::is_some);
-        let (ranges, count) = self.ranges(cell);
+        let mut ranges = [(0u32, 0u32); MAX_RANGES];
+        let count = self.ranges(cell, &mut ranges);
         for &(s, e) in &ranges[..count] {
+            let (s, e) = (s as usize, e as usize);
             if !any_periodic {
                 // Fast path: contiguous slices, no minimum image, no bounds checks.
                 let cols: [&[f64]; D] = std::array::from_fn(|d| &pos[d][s..e]);
@@ -368,20 +367,27 @@ impl<const D: usize> CellGrid<D> {
         skip: usize,
         list: &mut NeighbourList<D>,
     ) {
-        let (ranges, count) = self.ranges(cell);
-        let total: usize = ranges[..count].iter().map(|&(s, e)| e - s).sum();
+        let count = self.ranges(cell, &mut list.ranges);
+        let total: usize = list.ranges[..count].iter().map(|&(s, e)| (e - s) as usize).sum();
         list.len = 0;
         list.reserve(total);
-        let periodic = self.periodic.map(|p| p.map(|(_, l)| l));
-        let any_periodic = periodic.iter().any(Option::is_some);
+        let any_periodic = self.periodic.iter().any(Option::is_some);
         let mut len = 0usize;
+        let NeighbourList {
+            idx,
+            r2: r2s,
+            scratch,
+            ranges,
+            ..
+        } = &mut *list;
         // Room for `total` entries: every slot written below is < `total`.
-        let idx = &mut list.idx[..total];
-        let r2s = &mut list.r2[..total];
+        let idx = &mut idx[..total];
+        let r2s = &mut r2s[..total];
         for &(s, e) in &ranges[..count] {
+            let (s, e) = (s as usize, e as usize);
             let m = e - s;
             // 1. r² of every candidate of the row (no branch: vectorisable).
-            let row = &mut list.scratch[..m];
+            let row = &mut scratch[..m];
             if any_periodic {
                 for (j, out) in row.iter_mut().enumerate() {
                     let r = self.relative(x, std::array::from_fn(|d| pos[d][s + j]));
@@ -433,6 +439,8 @@ pub struct NeighbourList<const D: usize> {
     pub r2: Vec<f64>,
     /// r² of the candidates of one cell row.
     scratch: Vec<f64>,
+    /// The cell ranges of the last search.
+    ranges: [(u32, u32); MAX_RANGES],
     _d: std::marker::PhantomData<[(); D]>,
 }
 
@@ -443,6 +451,7 @@ impl<const D: usize> Default for NeighbourList<D> {
             idx: Vec::new(),
             r2: Vec::new(),
             scratch: Vec::new(),
+            ranges: [(0, 0); MAX_RANGES],
             _d: std::marker::PhantomData,
         }
     }
