@@ -367,37 +367,67 @@ impl<const D: usize> CellGrid<D> {
         skip: usize,
         list: &mut NeighbourList<D>,
     ) {
+        self.gather_neighbours_with(pos, x, cell, radius2, skip, list, simd_rows());
+    }
+
+    /// [`CellGrid::gather_neighbours`], with the AVX2 row kernel when `simd` (and the grid
+    /// is 2D and not periodic), the portable loops otherwise. Both give the same list.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn gather_neighbours_with(
+        &self,
+        pos: &[Vec<f64>; D],
+        x: [f64; D],
+        cell: usize,
+        radius2: f64,
+        skip: usize,
+        list: &mut NeighbourList<D>,
+        simd: bool,
+    ) {
         let count = self.ranges(cell, &mut list.ranges);
         let total: usize = list.ranges[..count].iter().map(|&(s, e)| (e - s) as usize).sum();
         list.len = 0;
         list.reserve(total);
         let any_periodic = self.periodic.iter().any(Option::is_some);
-        let mut len = 0usize;
         let NeighbourList {
-            idx,
-            r2: r2s,
-            scratch,
-            ranges,
-            ..
+            idx, scratch, ranges, ..
         } = &mut *list;
         // Room for `total` entries: every slot written below is < `total`.
         let idx = &mut idx[..total];
-        let r2s = &mut r2s[..total];
+        let mut len = 0usize;
+        #[cfg(target_arch = "x86_64")]
+        if simd && D == 2 && !any_periodic {
+            for &(s, e) in &ranges[..count] {
+                let (s, e) = (s as usize, e as usize);
+                // SAFETY: the CPU has AVX2 (`simd_rows`); `len + (e − s) ≤ total`, the room
+                // in `idx`.
+                len += unsafe {
+                    compact_row_avx2(
+                        &pos[0][s..e],
+                        &pos[1][s..e],
+                        [x[0], x[1]],
+                        s,
+                        radius2,
+                        skip,
+                        idx[len..].as_mut_ptr(),
+                    )
+                };
+            }
+            list.len = len;
+            return;
+        }
+        let _ = simd;
         for &(s, e) in &ranges[..count] {
             let (s, e) = (s as usize, e as usize);
             let m = e - s;
-            // 1. r² of every candidate of the row (no branch: vectorisable).
+            // 1. r² of every candidate of the row (no branch: vectorised).
             let row = &mut scratch[..m];
             if any_periodic {
                 for (j, out) in row.iter_mut().enumerate() {
-                    let r = self.relative(x, std::array::from_fn(|d| pos[d][s + j]));
-                    let mut r2 = 0.0;
-                    for d in 0..D {
-                        r2 += r[d] * r[d];
-                    }
-                    *out = r2;
+                    *out = self.separation(pos, x, s + j, true).1;
                 }
             } else {
+                // `separation`'s arithmetic on contiguous slices.
                 let cols: [&[f64]; D] = std::array::from_fn(|d| &pos[d][s..e]);
                 for (j, out) in row.iter_mut().enumerate() {
                     let mut r2 = 0.0;
@@ -408,26 +438,130 @@ impl<const D: usize> CellGrid<D> {
                     *out = r2;
                 }
             }
-            // 2. Compaction: every candidate is written, kept by advancing `len`
-            // (`len ≤` the candidates seen so far `< total`).
+            // 2. Compaction: every candidate's index is written, and kept by advancing
+            // `len` (`len ≤` the candidates seen so far `< total`).
             for (j, &r2) in row.iter().enumerate() {
                 let b = s + j;
                 idx[len] = b as u32;
-                r2s[len] = r2;
                 len += usize::from((r2 < radius2) & (b != skip));
             }
         }
         list.len = len;
     }
+
+    /// `(r_ab, r²)` of a point `x` and particle `b`: `r_ab = x − x_b` (the minimum image when
+    /// `any_periodic`), `r² = Σ_d r_d²` summed from 0 in dimension order. The pair loops
+    /// recompute it from the list of [`CellGrid::gather_neighbours`] with this same
+    /// arithmetic, so their r² is the one the list was selected with, bit for bit.
+    #[inline(always)]
+    pub fn separation(&self, pos: &[Vec<f64>; D], x: [f64; D], b: usize, any_periodic: bool) -> ([f64; D], f64) {
+        let r = if any_periodic {
+            self.relative(x, std::array::from_fn(|d| pos[d][b]))
+        } else {
+            std::array::from_fn(|d| x[d] - pos[d][b])
+        };
+        let mut r2 = 0.0;
+        for d in 0..D {
+            r2 += r[d] * r[d];
+        }
+        (r, r2)
+    }
+}
+
+/// Whether this CPU runs the AVX2 row kernel of [`CellGrid::gather_neighbours`] (detected
+/// at run time: the build targets plain x86-64).
+#[inline(always)]
+fn simd_rows() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// Lane positions kept for each 4-bit mask of [`compact_row_avx2`], packed to the front.
+#[cfg(target_arch = "x86_64")]
+const COMPACT_LUT: [[i32; 4]; 16] = {
+    let mut t = [[0i32; 4]; 16];
+    let mut m = 0;
+    while m < 16 {
+        let (mut k, mut lane) = (0, 0);
+        while lane < 4 {
+            if m & (1 << lane) != 0 {
+                t[m][k] = lane as i32;
+                k += 1;
+            }
+            lane += 1;
+        }
+        m += 1;
+    }
+    t
+};
+
+/// One contiguous row of candidates `s..s + px.len()` in 2D, four at a time: `r²` with the
+/// same IEEE operations as [`CellGrid::separation`] (`(x − x_b)² + (z − z_b)²`; the scalar
+/// `0 + r_x²` is `r_x²` exactly, a square is never −0), the lanes with `r² < radius2` and
+/// `b ≠ skip` kept, their indices packed by a 16-entry table and stored at `out`. Returns
+/// how many were kept. The rest of the row (under four) takes the scalar path.
+///
+/// # Safety
+/// The CPU has AVX2; `out` has room for `px.len()` values; `pz.len() == px.len()`;
+/// `s + px.len() < 2³¹`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn compact_row_avx2(
+    px: &[f64],
+    pz: &[f64],
+    x: [f64; 2],
+    s: usize,
+    radius2: f64,
+    skip: usize,
+    out: *mut u32,
+) -> usize {
+    use std::arch::x86_64::*;
+    let m = px.len();
+    debug_assert_eq!(pz.len(), m);
+    let (xa, za, r2max) = (_mm256_set1_pd(x[0]), _mm256_set1_pd(x[1]), _mm256_set1_pd(radius2));
+    let mut kept = 0usize;
+    let mut j = 0usize;
+    while j + 4 <= m {
+        let vx = _mm256_sub_pd(xa, _mm256_loadu_pd(px.as_ptr().add(j)));
+        let vz = _mm256_sub_pd(za, _mm256_loadu_pd(pz.as_ptr().add(j)));
+        let r2 = _mm256_add_pd(_mm256_mul_pd(vx, vx), _mm256_mul_pd(vz, vz));
+        let mut mask = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(r2, r2max)) as usize;
+        let off = skip.wrapping_sub(s + j);
+        if off < 4 {
+            mask &= !(1 << off);
+        }
+        let lanes = _mm_loadu_si128(COMPACT_LUT[mask].as_ptr() as *const __m128i);
+        let b = _mm_add_epi32(_mm_set1_epi32((s + j) as i32), lanes);
+        // Four slots written, `kept ≤ j` of them before: within the room of `m`.
+        _mm_storeu_si128(out.add(kept) as *mut __m128i, b);
+        kept += mask.count_ones() as usize;
+        j += 4;
+    }
+    while j < m {
+        let (vx, vz) = (x[0] - px[j], x[1] - pz[j]);
+        let mut r2 = 0.0;
+        r2 += vx * vx;
+        r2 += vz * vz;
+        *out.add(kept) = (s + j) as u32;
+        kept += usize::from((r2 < radius2) & (s + j != skip));
+        j += 1;
+    }
+    kept
 }
 
 /// Most contiguous ranges a neighbour search visits: two per row of cells (a periodic wrap),
 /// `3^(D−1)` rows for `D ≤ 3`.
 const MAX_RANGES: usize = 18;
 
-/// The neighbours of one particle (see [`CellGrid::gather_neighbours`]): index `b` and
-/// `r²`, structure of arrays (`r_ab` itself is recomputed from the positions by the pair
-/// loop, the same subtraction). The first `len` entries are the list; the arrays are only
+/// The neighbours of one particle (see [`CellGrid::gather_neighbours`]): their indices
+/// (`r_ab` and `r²` are recomputed by the pair loop with [`CellGrid::separation`], the same
+/// arithmetic). The first `len` entries are the list; the arrays are only
 /// grown, never shrunk, so a list reused from particle to particle allocates once.
 #[derive(Clone, Debug)]
 pub struct NeighbourList<const D: usize> {
@@ -435,8 +569,6 @@ pub struct NeighbourList<const D: usize> {
     pub len: usize,
     /// Neighbour indices.
     pub idx: Vec<u32>,
-    /// `|x_a − x_b|²` (m²).
-    pub r2: Vec<f64>,
     /// r² of the candidates of one cell row.
     scratch: Vec<f64>,
     /// The cell ranges of the last search.
@@ -449,7 +581,6 @@ impl<const D: usize> Default for NeighbourList<D> {
         NeighbourList {
             len: 0,
             idx: Vec::new(),
-            r2: Vec::new(),
             scratch: Vec::new(),
             ranges: [(0, 0); MAX_RANGES],
             _d: std::marker::PhantomData,
@@ -471,7 +602,6 @@ impl<const D: usize> NeighbourList<D> {
         if self.idx.len() < need {
             let grow = need.max(64).next_power_of_two();
             self.idx.resize(grow, 0);
-            self.r2.resize(grow, 0.0);
             self.scratch.resize(grow, 0.0);
         }
     }
@@ -542,9 +672,14 @@ mod tests {
                         expect.push((b as u32, r2.to_bits()));
                     }
                 });
-                g.gather_neighbours(&p.pos, p.position(i), p.cell[i] as usize, r * r, i, &mut list);
-                let found: Vec<(u32, u64)> = (0..list.len).map(|k| (list.idx[k], list.r2[k].to_bits())).collect();
-                prop_assert_eq!(found, expect);
+                for simd in [false, true] {
+                    g.gather_neighbours_with(&p.pos, p.position(i), p.cell[i] as usize, r * r, i, &mut list, simd && simd_rows());
+                    let any = per.is_some();
+                    let found: Vec<(u32, u64)> = (0..list.len)
+                        .map(|k| (list.idx[k], g.separation(&p.pos, p.position(i), list.idx[k] as usize, any).1.to_bits()))
+                        .collect();
+                    prop_assert_eq!(&found, &expect);
+                }
             }
         }
     }

@@ -402,15 +402,7 @@ impl<const D: usize> Simulation<D> {
                 let fluid_a = kind[a] == Kind::Fluid;
                 grid.gather_neighbours(pos, xa, cell[a] as usize, support2, a, list);
                 let nl = list.len;
-                let (idx, r2l) = (&list.idx[..nl], &list.r2[..nl]);
-                // r_ab, the subtraction of `gather_neighbours` (minimum image if periodic).
-                let rel = |b: usize| -> [f64; D] {
-                    if any_periodic {
-                        grid.relative(xa, std::array::from_fn(|d| pos[d][b]))
-                    } else {
-                        std::array::from_fn(|d| xa[d] - pos[d][b])
-                    }
-                };
+                let idx = &list.idx[..nl];
                 let mut drho: Real = 0.0;
                 let mut acc = [0.0 as Real; D];
                 let mut dke: (Real, Real) = (0.0, 0.0);
@@ -427,7 +419,7 @@ impl<const D: usize> Simulation<D> {
                     let nu_a = nu_t[a] + nu_mol;
                     for k in 0..nl {
                         let b = idx[k] as usize;
-                        let (r, r2) = (rel(b), r2l[k]);
+                        let (r, r2) = grid.separation(pos, xa, b, any_periodic);
                         let fluid_b = kind[b] == Kind::Fluid;
                         let fw = kern.grad_factor(r2.sqrt()) as Real;
                         let u_dot_r = u_dot_r(&r, b);
@@ -472,9 +464,9 @@ impl<const D: usize> Simulation<D> {
                         if kind[b] != Kind::Fluid {
                             continue;
                         }
-                        let r2 = r2l[k];
+                        let (r, r2) = grid.separation(pos, xa, b, any_periodic);
                         let fw = kern.grad_factor(r2.sqrt()) as Real;
-                        drho += continuity_term(mass[b], u_dot_r(&rel(b), b), fw);
+                        drho += continuity_term(mass[b], u_dot_r(&r, b), fw);
                         // (no density diffusion between wall and fluid: `DensityDiffusion::applies`)
                     }
                 }
