@@ -217,8 +217,12 @@ impl<const D: usize> CellGrid<D> {
                 offset[k] += 1;
             }
         });
-        // Reorder every array, the cell keys included (they were computed before the sort).
+        // Reorder every array; the cell keys, sorted, are rewritten from `cell_start`.
         p.permute(&self.perm, &mut self.scratch);
+        for c in 0..nc {
+            let (s, e) = (self.cell_start[c] as usize, self.cell_start[c + 1] as usize);
+            p.cell[s..e].fill(c as u32);
+        }
     }
 
     /// The permutation applied at the last rebuild: new index `i` was old index `perm()[i]`.

@@ -148,27 +148,35 @@ impl<const D: usize> Particles<D> {
         std::array::from_fn(|d| self.vel[d][i])
     }
 
-    /// Reorders the persistent fields and the cell keys so that new index `i` holds old index
-    /// `perm[i]`. Derived fields are left as they are (they are recomputed before use).
+    /// Reorders the persistent fields so that new index `i` holds old index `perm[i]`. The
+    /// cell keys are not permuted: the caller rewrites them from the sorted cell list
+    /// ([`crate::neighbours::CellGrid::rebuild`]). Derived fields are left as they are (they
+    /// are recomputed before use).
+    ///
+    /// One scratch buffer of `n` `f64` serves every field: the `f64` arrays are gathered into
+    /// it and swapped with it (no copy), the narrower ones (`id`, `kind`) are gathered into
+    /// its memory and copied back.
     pub fn permute(&mut self, perm: &[u32], scratch: &mut PermuteScratch) {
         debug_assert_eq!(perm.len(), self.len());
+        // `Real` fields go through the `f64` swap: if `Real` becomes `f32`, give them
+        // `gather_copy` (this stops compiling first).
+        let buf = &mut scratch.buf;
         for d in 0..D {
-            gather(&mut self.pos[d], perm, &mut scratch.f);
-            gather(&mut self.vel[d], perm, &mut scratch.r);
+            gather_swap(&mut self.pos[d], perm, buf);
+            gather_swap(&mut self.vel[d], perm, buf);
             if !self.vel_prev[d].is_empty() {
-                gather(&mut self.vel_prev[d], perm, &mut scratch.r);
+                gather_swap(&mut self.vel_prev[d], perm, buf);
             }
         }
         if !self.rho_prev.is_empty() {
-            gather(&mut self.rho_prev, perm, &mut scratch.r);
+            gather_swap(&mut self.rho_prev, perm, buf);
         }
-        gather(&mut self.rho, perm, &mut scratch.r);
-        gather(&mut self.mass, perm, &mut scratch.r);
-        gather(&mut self.k, perm, &mut scratch.r);
-        gather(&mut self.eps, perm, &mut scratch.r);
-        gather(&mut self.id, perm, &mut scratch.u);
-        gather(&mut self.cell, perm, &mut scratch.u);
-        gather(&mut self.kind, perm, &mut scratch.kind);
+        gather_swap(&mut self.rho, perm, buf);
+        gather_swap(&mut self.mass, perm, buf);
+        gather_swap(&mut self.k, perm, buf);
+        gather_swap(&mut self.eps, perm, buf);
+        gather_copy(&mut self.id, perm, buf);
+        gather_copy(&mut self.kind, perm, buf);
     }
 
     /// Releases the spare capacity of every array (after setup: `push` grows them by
@@ -271,32 +279,53 @@ impl<const D: usize> Particles<D> {
     }
 }
 
-/// Reusable buffers for [`Particles::permute`] (no allocation in the time loop).
+/// The reusable buffer of [`Particles::permute`] (no allocation in the time loop): `n`
+/// `f64`, one for all the fields.
 #[derive(Default, Debug, Clone)]
 pub struct PermuteScratch {
-    f: Vec<f64>,
-    r: Vec<Real>,
-    u: Vec<u32>,
-    kind: Vec<Kind>,
+    buf: Vec<f64>,
 }
 
 impl PermuteScratch {
-    /// Bytes of heap memory held by the buffers.
+    /// Bytes of heap memory held by the buffer.
     pub fn heap_bytes(&self) -> usize {
-        self.f.capacity() * 8
-            + self.r.capacity() * std::mem::size_of::<Real>()
-            + self.u.capacity() * 4
-            + self.kind.capacity()
+        self.buf.capacity() * 8
     }
 }
 
-fn gather<T: Copy + Send + Sync>(v: &mut Vec<T>, perm: &[u32], scratch: &mut Vec<T>) {
+/// `v[i] = v[perm[i]]` for an `f64` array: gathered into `scratch`, then the two swapped.
+fn gather_swap(v: &mut Vec<f64>, perm: &[u32], scratch: &mut Vec<f64>) {
     use rayon::prelude::*;
     scratch.clear();
     scratch.reserve(v.len());
     let src = &*v;
     scratch.par_extend(perm.par_iter().map(|&p| src[p as usize]));
     std::mem::swap(v, scratch);
+}
+
+/// `v[i] = v[perm[i]]` for an array of a type at most as large and as aligned as `f64`:
+/// gathered into the memory of `scratch`, then copied back.
+fn gather_copy<T: Copy + Send + Sync>(v: &mut [T], perm: &[u32], scratch: &mut Vec<f64>) {
+    use rayon::prelude::*;
+    use std::mem::{align_of, size_of, MaybeUninit};
+    const { assert!(size_of::<T>() <= size_of::<f64>() && align_of::<T>() <= align_of::<f64>()) };
+    let n = v.len();
+    scratch.clear();
+    scratch.reserve(n);
+    // SAFETY: the allocation holds at least `n` `f64`, so `n` `T` (no larger, no more
+    // aligned); `MaybeUninit` needs no initialisation; the slice ends before `scratch` is
+    // touched again.
+    let out: &mut [MaybeUninit<T>] = unsafe { std::slice::from_raw_parts_mut(scratch.as_mut_ptr().cast(), n) };
+    let src = &*v;
+    out.par_iter_mut()
+        .zip(perm.par_iter())
+        .with_min_len(4096)
+        .for_each(|(o, &p)| {
+            o.write(src[p as usize]);
+        });
+    // SAFETY: every one of the `n` slots was written just above.
+    let done: &[T] = unsafe { std::slice::from_raw_parts(out.as_ptr().cast(), n) };
+    v.copy_from_slice(done);
 }
 
 /// Per-wall-particle data that does not move with the reorder: indexed by particle `id`
