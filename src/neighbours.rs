@@ -111,12 +111,11 @@ impl<const D: usize> CellGrid<D> {
 
     #[inline(always)]
     fn cell_coord(&self, d: usize, x: f64) -> usize {
-        let c = ((x - self.origin[d]) / self.cell[d]).floor();
-        if c < 0.0 {
-            0
-        } else {
-            (c as usize).min(self.dims[d] - 1)
-        }
+        // `as usize` truncates towards zero and saturates (negative and NaN to 0): for
+        // `c ≥ 0` that is `floor`, and below 0 the clamp to cell 0 is the same, without a
+        // call to `floor` (no SSE4.1 rounding instruction in the baseline x86-64 target).
+        let c = (x - self.origin[d]) / self.cell[d];
+        (c as usize).min(self.dims[d] - 1)
     }
 
     /// Linear cell index of a point (clamped to the grid).
