@@ -111,12 +111,11 @@ impl<const D: usize> CellGrid<D> {
 
     #[inline(always)]
     fn cell_coord(&self, d: usize, x: f64) -> usize {
-        let c = ((x - self.origin[d]) / self.cell[d]).floor();
-        if c < 0.0 {
-            0
-        } else {
-            (c as usize).min(self.dims[d] - 1)
-        }
+        // `as usize` truncates towards zero and saturates (negative and NaN to 0): for
+        // `c ≥ 0` that is `floor`, and below 0 the clamp to cell 0 is the same, without a
+        // call to `floor` (no SSE4.1 rounding instruction in the baseline x86-64 target).
+        let c = (x - self.origin[d]) / self.cell[d];
+        (c as usize).min(self.dims[d] - 1)
     }
 
     /// Linear cell index of a point (clamped to the grid).
@@ -217,8 +216,12 @@ impl<const D: usize> CellGrid<D> {
                 offset[k] += 1;
             }
         });
-        // Reorder every array, the cell keys included (they were computed before the sort).
+        // Reorder every array; the cell keys, sorted, are rewritten from `cell_start`.
         p.permute(&self.perm, &mut self.scratch);
+        for c in 0..nc {
+            let (s, e) = (self.cell_start[c] as usize, self.cell_start[c + 1] as usize);
+            p.cell[s..e].fill(c as u32);
+        }
     }
 
     /// The permutation applied at the last rebuild: new index `i` was old index `perm()[i]`.
@@ -226,18 +229,14 @@ impl<const D: usize> CellGrid<D> {
         &self.perm
     }
 
-    /// Calls `f(b, r_ab, r²)` for every particle `b` with `|r_ab| < radius`, where
-    /// `r_ab = x − x_b` and `x` lies in cell `cell` (`radius ≤ reach`). Neighbours come in a
-    /// fixed order (by cell, then by index), so sums over them are deterministic.
+    /// The contiguous ranges `s..e` of particles in the cells around cell `cell` (3 cells
+    /// along dimension 0 per row of the other dimensions, wrapped in periodic dimensions), in
+    /// increasing cell order: the order every neighbour sum uses. Writes the ranges to `out`
+    /// and returns their number (at most two per row, `3^(D−1)` rows, `D ≤ 3`). `out` is the
+    /// caller's, not a returned array: returning it cost a 288-byte copy per particle.
     #[inline(always)]
-    pub fn for_each_neighbour<F: FnMut(usize, [f64; D], f64)>(
-        &self,
-        pos: &[Vec<f64>; D],
-        x: [f64; D],
-        cell: usize,
-        radius2: f64,
-        mut f: F,
-    ) {
+    fn ranges(&self, cell: usize, out: &mut [(u32, u32); MAX_RANGES]) -> usize {
+        let mut count = 0;
         // Decompose the cell index.
         let mut cc = [0usize; D];
         let mut rem = cell;
@@ -245,7 +244,6 @@ impl<const D: usize> CellGrid<D> {
             cc[d] = rem % self.dims[d];
             rem /= self.dims[d];
         }
-        let any_periodic = self.periodic.iter().any(Option::is_some);
         // Iterate over the 3^(D-1) rows; along dimension 0 take the contiguous range.
         let rows = 3usize.pow(D as u32 - 1);
         for row in 0..rows {
@@ -282,40 +280,8 @@ impl<const D: usize> CellGrid<D> {
             let nx = self.dims[0];
             let cx = cc[0];
             let mut visit = |c0: usize, c1: usize| {
-                let s = self.cell_start[base + c0] as usize;
-                let e = self.cell_start[base + c1 + 1] as usize;
-                if !any_periodic {
-                    // Fast path: contiguous slices, no minimum image, no bounds checks.
-                    let cols: [&[f64]; D] = std::array::from_fn(|d| &pos[d][s..e]);
-                    for j in 0..e - s {
-                        let mut r = [0.0; D];
-                        let mut r2 = 0.0;
-                        for d in 0..D {
-                            let v = x[d] - cols[d][j];
-                            r[d] = v;
-                            r2 += v * v;
-                        }
-                        if r2 < radius2 {
-                            f(s + j, r, r2);
-                        }
-                    }
-                    return;
-                }
-                for b in s..e {
-                    let mut r = [0.0; D];
-                    let mut r2 = 0.0;
-                    for d in 0..D {
-                        let mut v = x[d] - pos[d][b];
-                        if let Some((_, len)) = self.periodic[d] {
-                            v -= len * (v / len).round();
-                        }
-                        r[d] = v;
-                        r2 += v * v;
-                    }
-                    if r2 < radius2 {
-                        f(b, r, r2);
-                    }
-                }
+                out[count] = (self.cell_start[base + c0], self.cell_start[base + c1 + 1]);
+                count += 1;
             };
             if self.periodic[0].is_some() && nx >= 3 {
                 // Wrap: up to two ranges, visited in increasing cell order.
@@ -333,6 +299,313 @@ impl<const D: usize> CellGrid<D> {
                 let hi = (cx + 1).min(nx - 1);
                 visit(lo, hi);
             }
+        }
+        count
+    }
+
+    /// Calls `f(b, r_ab, r²)` for every particle `b` with `|r_ab| < radius`, where
+    /// `r_ab = x − x_b` and `x` lies in cell `cell` (`radius ≤ reach`). Neighbours come in a
+    /// fixed order (by cell, then by index), so sums over them are deterministic.
+    #[inline(always)]
+    pub fn for_each_neighbour<F: FnMut(usize, [f64; D], f64)>(
+        &self,
+        pos: &[Vec<f64>; D],
+        x: [f64; D],
+        cell: usize,
+        radius2: f64,
+        mut f: F,
+    ) {
+        let any_periodic = self.periodic.iter().any(Option::is_some);
+        let mut ranges = [(0u32, 0u32); MAX_RANGES];
+        let count = self.ranges(cell, &mut ranges);
+        for &(s, e) in &ranges[..count] {
+            let (s, e) = (s as usize, e as usize);
+            if !any_periodic {
+                // Fast path: contiguous slices, no minimum image, no bounds checks.
+                let cols: [&[f64]; D] = std::array::from_fn(|d| &pos[d][s..e]);
+                for j in 0..e - s {
+                    let mut r = [0.0; D];
+                    let mut r2 = 0.0;
+                    for d in 0..D {
+                        let v = x[d] - cols[d][j];
+                        r[d] = v;
+                        r2 += v * v;
+                    }
+                    if r2 < radius2 {
+                        f(s + j, r, r2);
+                    }
+                }
+                continue;
+            }
+            for b in s..e {
+                let r = self.relative(x, std::array::from_fn(|d| pos[d][b]));
+                let mut r2 = 0.0;
+                for d in 0..D {
+                    r2 += r[d] * r[d];
+                }
+                if r2 < radius2 {
+                    f(b, r, r2);
+                }
+            }
+        }
+    }
+
+    /// Fills `list` with the neighbours `b ≠ skip` of a point `x` in cell `cell` with
+    /// `|r_ab| < radius`, in the order of [`CellGrid::for_each_neighbour`], with `r_ab` and
+    /// `r²`.
+    ///
+    /// This is the first half of a pair pass split in two: the candidates of each contiguous
+    /// cell row are all tested (one subtraction and square per dimension, no branch) and the
+    /// ones inside the support are appended by advancing the list's length by the test's
+    /// outcome (a branch-free compaction: about a quarter of the candidates are inside, so a
+    /// branch on the test would be mispredicted often). The pair arithmetic then runs over
+    /// the list alone.
+    #[inline(always)]
+    pub fn gather_neighbours(
+        &self,
+        pos: &[Vec<f64>; D],
+        x: [f64; D],
+        cell: usize,
+        radius2: f64,
+        skip: usize,
+        list: &mut NeighbourList<D>,
+    ) {
+        self.gather_neighbours_with(pos, x, cell, radius2, skip, list, simd_rows());
+    }
+
+    /// [`CellGrid::gather_neighbours`], with the AVX2 row kernel when `simd` (and the grid
+    /// is 2D and not periodic), the portable loops otherwise. Both give the same list.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn gather_neighbours_with(
+        &self,
+        pos: &[Vec<f64>; D],
+        x: [f64; D],
+        cell: usize,
+        radius2: f64,
+        skip: usize,
+        list: &mut NeighbourList<D>,
+        simd: bool,
+    ) {
+        let count = self.ranges(cell, &mut list.ranges);
+        let total: usize = list.ranges[..count].iter().map(|&(s, e)| (e - s) as usize).sum();
+        list.len = 0;
+        list.reserve(total);
+        let any_periodic = self.periodic.iter().any(Option::is_some);
+        let NeighbourList {
+            idx, scratch, ranges, ..
+        } = &mut *list;
+        // Room for `total` entries: every slot written below is < `total`.
+        let idx = &mut idx[..total];
+        let mut len = 0usize;
+        #[cfg(target_arch = "x86_64")]
+        if simd && D == 2 && !any_periodic {
+            for &(s, e) in &ranges[..count] {
+                let (s, e) = (s as usize, e as usize);
+                // SAFETY: the CPU has AVX2 (`simd_rows`); `len + (e − s) ≤ total`, the room
+                // in `idx`.
+                len += unsafe {
+                    compact_row_avx2(
+                        &pos[0][s..e],
+                        &pos[1][s..e],
+                        [x[0], x[1]],
+                        s,
+                        radius2,
+                        skip,
+                        idx[len..].as_mut_ptr(),
+                    )
+                };
+            }
+            list.len = len;
+            return;
+        }
+        let _ = simd;
+        for &(s, e) in &ranges[..count] {
+            let (s, e) = (s as usize, e as usize);
+            let m = e - s;
+            // 1. r² of every candidate of the row (no branch: vectorised).
+            let row = &mut scratch[..m];
+            if any_periodic {
+                for (j, out) in row.iter_mut().enumerate() {
+                    *out = self.separation(pos, x, s + j, true).1;
+                }
+            } else {
+                // `separation`'s arithmetic on contiguous slices.
+                let cols: [&[f64]; D] = std::array::from_fn(|d| &pos[d][s..e]);
+                for (j, out) in row.iter_mut().enumerate() {
+                    let mut r2 = 0.0;
+                    for d in 0..D {
+                        let v = x[d] - cols[d][j];
+                        r2 += v * v;
+                    }
+                    *out = r2;
+                }
+            }
+            // 2. Compaction: every candidate's index is written, and kept by advancing
+            // `len` (`len ≤` the candidates seen so far `< total`).
+            for (j, &r2) in row.iter().enumerate() {
+                let b = s + j;
+                idx[len] = b as u32;
+                len += usize::from((r2 < radius2) & (b != skip));
+            }
+        }
+        list.len = len;
+    }
+
+    /// `(r_ab, r²)` of a point `x` and particle `b`: `r_ab = x − x_b` (the minimum image when
+    /// `any_periodic`), `r² = Σ_d r_d²` summed from 0 in dimension order. The pair loops
+    /// recompute it from the list of [`CellGrid::gather_neighbours`] with this same
+    /// arithmetic, so their r² is the one the list was selected with, bit for bit.
+    #[inline(always)]
+    pub fn separation(&self, pos: &[Vec<f64>; D], x: [f64; D], b: usize, any_periodic: bool) -> ([f64; D], f64) {
+        let r = if any_periodic {
+            self.relative(x, std::array::from_fn(|d| pos[d][b]))
+        } else {
+            std::array::from_fn(|d| x[d] - pos[d][b])
+        };
+        let mut r2 = 0.0;
+        for d in 0..D {
+            r2 += r[d] * r[d];
+        }
+        (r, r2)
+    }
+}
+
+/// Whether this CPU runs the AVX2 row kernel of [`CellGrid::gather_neighbours`] (detected
+/// at run time: the build targets plain x86-64).
+#[inline(always)]
+fn simd_rows() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// Lane positions kept for each 4-bit mask of [`compact_row_avx2`], packed to the front.
+#[cfg(target_arch = "x86_64")]
+const COMPACT_LUT: [[i32; 4]; 16] = {
+    let mut t = [[0i32; 4]; 16];
+    let mut m = 0;
+    while m < 16 {
+        let (mut k, mut lane) = (0, 0);
+        while lane < 4 {
+            if m & (1 << lane) != 0 {
+                t[m][k] = lane as i32;
+                k += 1;
+            }
+            lane += 1;
+        }
+        m += 1;
+    }
+    t
+};
+
+/// One contiguous row of candidates `s..s + px.len()` in 2D, four at a time: `r²` with the
+/// same IEEE operations as [`CellGrid::separation`] (`(x − x_b)² + (z − z_b)²`; the scalar
+/// `0 + r_x²` is `r_x²` exactly, a square is never −0), the lanes with `r² < radius2` and
+/// `b ≠ skip` kept, their indices packed by a 16-entry table and stored at `out`. Returns
+/// how many were kept. The rest of the row (under four) takes the scalar path.
+///
+/// # Safety
+/// The CPU has AVX2; `out` has room for `px.len()` values; `pz.len() == px.len()`;
+/// `s + px.len() < 2³¹`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn compact_row_avx2(
+    px: &[f64],
+    pz: &[f64],
+    x: [f64; 2],
+    s: usize,
+    radius2: f64,
+    skip: usize,
+    out: *mut u32,
+) -> usize {
+    use std::arch::x86_64::*;
+    let m = px.len();
+    debug_assert_eq!(pz.len(), m);
+    let (xa, za, r2max) = (_mm256_set1_pd(x[0]), _mm256_set1_pd(x[1]), _mm256_set1_pd(radius2));
+    let mut kept = 0usize;
+    let mut j = 0usize;
+    while j + 4 <= m {
+        let vx = _mm256_sub_pd(xa, _mm256_loadu_pd(px.as_ptr().add(j)));
+        let vz = _mm256_sub_pd(za, _mm256_loadu_pd(pz.as_ptr().add(j)));
+        let r2 = _mm256_add_pd(_mm256_mul_pd(vx, vx), _mm256_mul_pd(vz, vz));
+        let mut mask = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(r2, r2max)) as usize;
+        let off = skip.wrapping_sub(s + j);
+        if off < 4 {
+            mask &= !(1 << off);
+        }
+        let lanes = _mm_loadu_si128(COMPACT_LUT[mask].as_ptr() as *const __m128i);
+        let b = _mm_add_epi32(_mm_set1_epi32((s + j) as i32), lanes);
+        // Four slots written, `kept ≤ j` of them before: within the room of `m`.
+        _mm_storeu_si128(out.add(kept) as *mut __m128i, b);
+        kept += mask.count_ones() as usize;
+        j += 4;
+    }
+    while j < m {
+        let (vx, vz) = (x[0] - px[j], x[1] - pz[j]);
+        let mut r2 = 0.0;
+        r2 += vx * vx;
+        r2 += vz * vz;
+        *out.add(kept) = (s + j) as u32;
+        kept += usize::from((r2 < radius2) & (s + j != skip));
+        j += 1;
+    }
+    kept
+}
+
+/// Most contiguous ranges a neighbour search visits: two per row of cells (a periodic wrap),
+/// `3^(D−1)` rows for `D ≤ 3`.
+const MAX_RANGES: usize = 18;
+
+/// The neighbours of one particle (see [`CellGrid::gather_neighbours`]): their indices
+/// (`r_ab` and `r²` are recomputed by the pair loop with [`CellGrid::separation`], the same
+/// arithmetic). The first `len` entries are the list; the arrays are only
+/// grown, never shrunk, so a list reused from particle to particle allocates once.
+#[derive(Clone, Debug)]
+pub struct NeighbourList<const D: usize> {
+    /// Number of neighbours.
+    pub len: usize,
+    /// Neighbour indices.
+    pub idx: Vec<u32>,
+    /// r² of the candidates of one cell row.
+    scratch: Vec<f64>,
+    /// The cell ranges of the last search.
+    ranges: [(u32, u32); MAX_RANGES],
+    _d: std::marker::PhantomData<[(); D]>,
+}
+
+impl<const D: usize> Default for NeighbourList<D> {
+    fn default() -> Self {
+        NeighbourList {
+            len: 0,
+            idx: Vec::new(),
+            scratch: Vec::new(),
+            ranges: [(0, 0); MAX_RANGES],
+            _d: std::marker::PhantomData,
+        }
+    }
+}
+
+impl<const D: usize> NeighbourList<D> {
+    /// Empties the list.
+    #[inline(always)]
+    pub fn clear(&mut self) {
+        self.len = 0;
+    }
+
+    /// Makes room for `extra` more entries after the first `len`.
+    #[inline(always)]
+    fn reserve(&mut self, extra: usize) {
+        let need = self.len + extra;
+        if self.idx.len() < need {
+            let grow = need.max(64).next_power_of_two();
+            self.idx.resize(grow, 0);
+            self.scratch.resize(grow, 0.0);
         }
     }
 }
@@ -377,6 +650,39 @@ mod tests {
                 found.sort();
                 expect.sort();
                 prop_assert_eq!(found, expect);
+            }
+        }
+    }
+
+    proptest! {
+        /// `gather_neighbours` lists the neighbours of `for_each_neighbour` but `skip`, in its
+        /// order, with the same r².
+        #[test]
+        fn gather_matches_for_each(pts in proptest::collection::vec((0.0f64..1.0, 0.0f64..0.7), 1..200),
+                                   r in 0.02f64..0.2, periodic in any::<bool>()) {
+            let mut p = Particles::<2>::new();
+            for (i, (x, z)) in pts.iter().enumerate() {
+                p.push([*x, *z], [0.0; 2], 1000.0, 1.0, Kind::Fluid, i as u32);
+            }
+            let per = if periodic { Some((0.0, 1.0)) } else { None };
+            let mut g = CellGrid::<2>::new(r, [per, None]);
+            g.rebuild(&mut p);
+            let mut list = NeighbourList::<2>::default();
+            for i in 0..p.len() {
+                let mut expect = Vec::new();
+                g.for_each_neighbour(&p.pos, p.position(i), p.cell[i] as usize, r * r, |b, _, r2| {
+                    if b != i {
+                        expect.push((b as u32, r2.to_bits()));
+                    }
+                });
+                for simd in [false, true] {
+                    g.gather_neighbours_with(&p.pos, p.position(i), p.cell[i] as usize, r * r, i, &mut list, simd && simd_rows());
+                    let any = per.is_some();
+                    let found: Vec<(u32, u64)> = (0..list.len)
+                        .map(|k| (list.idx[k], g.separation(&p.pos, p.position(i), list.idx[k] as usize, any).1.to_bits()))
+                        .collect();
+                    prop_assert_eq!(&found, &expect);
+                }
             }
         }
     }
