@@ -231,6 +231,13 @@ fn lind(threshold: f64) -> String {
     format!("shifting = {{ kind = \"lind\", coefficient = 2.0, surface_threshold = {threshold} }}")
 }
 
+/// Index of the fluid particle at the lattice point `(x, z)` (m).
+fn find_fluid(p: &plunge::particles::Particles<2>, x: f64, z: f64) -> usize {
+    (0..p.len())
+        .find(|&i| p.kind[i] == Kind::Fluid && (p.pos[0][i] - x).abs() < 1e-9 && (p.pos[1][i] - z).abs() < 1e-9)
+        .expect("lattice particle")
+}
+
 /// One interior particle pushed 0.3 dx towards its right-hand neighbour sits on a
 /// concentration gradient pointing right: shifting moves it left (down the gradient, back
 /// towards its lattice site), by exactly `A h |u| δt ∇C` with `∇C = Σ_b V_b ∇_a w_ab` summed
@@ -240,12 +247,7 @@ fn shifting_moves_down_the_concentration_gradient() {
     let mut sim = tank(&lind(1.5), "[0.0, -9.81]");
     let dx = sim.params.dx;
     let p = &mut sim.particles;
-    let find = |p: &plunge::particles::Particles<2>, x: f64, z: f64| {
-        (0..p.len())
-            .find(|&i| p.kind[i] == Kind::Fluid && (p.pos[0][i] - x).abs() < 1e-9 && (p.pos[1][i] - z).abs() < 1e-9)
-            .expect("lattice particle")
-    };
-    let (a, b) = (find(p, 0.19, 0.15), find(p, 0.21, 0.15));
+    let (a, b) = (find_fluid(p, 0.19, 0.15), find_fluid(p, 0.21, 0.15));
     p.pos[0][a] += 0.3 * dx;
     for i in 0..p.len() {
         if p.kind[i] == Kind::Fluid {
@@ -306,12 +308,7 @@ fn delta_plus_shift_uses_the_largest_speed_and_the_anti_clumping_weight() {
         );
         let dx = sim.params.dx;
         let p = &mut sim.particles;
-        let find = |p: &plunge::particles::Particles<2>, x: f64, z: f64| {
-            (0..p.len())
-                .find(|&i| p.kind[i] == Kind::Fluid && (p.pos[0][i] - x).abs() < 1e-9 && (p.pos[1][i] - z).abs() < 1e-9)
-                .expect("lattice particle")
-        };
-        let (a, fast) = (find(p, 0.19, 0.15), find(p, 0.05, 0.05));
+        let (a, fast) = (find_fluid(p, 0.19, 0.15), find_fluid(p, 0.05, 0.05));
         p.pos[0][a] += 0.3 * dx;
         for i in 0..p.len() {
             if p.kind[i] == Kind::Fluid {
