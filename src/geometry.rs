@@ -465,17 +465,14 @@ fn gentle_floor_below(walls: &[WallLine], x: f64, z: f64, dx: f64) -> Option<f64
             if zl > z || zl < z - 2.0 * dx {
                 continue;
             }
-            let n = w.normals[s];
-            let gentle = n[1] > std::f64::consts::FRAC_1_SQRT_2 && !w.is_axis_aligned(s);
+            // Fluid above (normal up) and inclined less than 45°, not a flat floor.
+            let gentle = w.normals[s][1] > std::f64::consts::FRAC_1_SQRT_2 && !w.is_axis_aligned(s);
             if best.is_none_or(|(bz, _)| zl > bz) {
-                best = Some((zl, gentle && n[1] > 0.0));
+                best = Some((zl, gentle));
             }
         }
     }
-    match best {
-        Some((zl, true)) => Some(zl),
-        _ => None,
-    }
+    best.filter(|&(_, gentle)| gentle).map(|(zl, _)| zl)
 }
 
 /// Is the polygon simple (no two non-adjacent edges intersect)?

@@ -154,7 +154,12 @@ pub fn build(case: &Case) -> Result<(Simulation<2>, SetupReport), SetupError> {
     for (ib, poly) in polys.iter().enumerate() {
         let all = geometry::fill_polygon(poly, dx, &[]);
         let kept = geometry::fill_polygon(poly, dx, &lines);
-        report.dropped_near_walls += all.len().saturating_sub(kept.len());
+        // Lattice points behind a wall or within dx/2 of it (the terrain-following columns
+        // re-space the kept ones, so the counts of `all` and `kept` do not tell this).
+        report.dropped_near_walls += all
+            .iter()
+            .filter(|(p, _)| lines.iter().any(|w| w.signed_distance(*p) < 0.5 * dx - 1e-6 * dx))
+            .count();
         if kept.is_empty() {
             return Err(err(
                 format!("fluid[{ib}]"),
