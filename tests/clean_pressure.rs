@@ -433,3 +433,38 @@ fn diffusion_and_shifting_are_deterministic() {
     };
     assert_eq!(run(1), run(2));
 }
+
+/// Regression: δ⁺ shifting in a still, inviscid tank. With the free-surface normal taken from
+/// the fluid neighbours alone, it pointed into the side walls at the two top corners, the
+/// part of ∇C it left pushed the corner particles along the wall at every step, and the tank
+/// reached 0.04 m/s in 1 s (0.29 m/s in 2 s, 0.50 m/s in 4 s). With the normal of the full
+/// (fluid + wall) concentration gradient it stays at the plain scheme's level.
+#[test]
+fn shifting_keeps_a_still_tank_still() {
+    let mut sim = build(
+        r#"
+[case]
+name = "still_tank_shifting"
+end_time = 1.0
+[physics]
+viscosity = 0.0
+[numerics]
+dx = 0.02
+cfl = 0.2
+shifting = { kind = "delta_plus" }
+[turbulence]
+model = "none"
+[[fluid]]
+box = { min = [0.0, 0.0], max = [0.4, 0.3] }
+[[wall]]
+polyline = [[0.0, 0.5], [0.0, 0.0], [0.4, 0.0], [0.4, 0.5]]
+"#,
+    );
+    let mut fastest: f64 = 0.0;
+    while sim.time < 1.0 {
+        let info = sim.advance().expect("stable");
+        fastest = fastest.max(info.max_speed);
+    }
+    println!("largest fluid speed over 1 s: {fastest:.5} m/s");
+    assert!(fastest < 0.01, "still tank with δ⁺ shifting moved at {fastest} m/s");
+}

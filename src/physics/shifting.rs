@@ -14,11 +14,16 @@
 //! ```text
 //! ∇C_a   = Σ_b V_b ∇_a w_ab                     (1/m; all neighbours, fluid and wall)
 //! ∇·r_a  = −Σ_b V_b r_ab · ∇_a w_ab             (dimensionless; = D in a full support)
-//! n_a    = −∇C^f_a / |∇C^f_a|                   (outward normal, fluid neighbours only)
+//! n_a    = −∇C_a / |∇C_a|                       (outward normal, the same neighbours)
 //! ```
 //! The wall particles (edge + dummy) complete the support of the concentration: a particle
 //! near a wall sees a full kernel and is not pushed into or away from the wall by the
-//! truncation.
+//! truncation. The free-surface normal is taken from the same gradient, so it points to where
+//! neither fluid nor wall is: into the air. (A normal from the fluid neighbours alone points
+//! into the wall where the surface meets a wall; the part of ∇C it does not remove then pushes
+//! the corner particles along the wall at every step, and a still tank with δ⁺ shifting
+//! reached 0.29 m/s at its two top corners within 2 s: `shifting_keeps_a_still_tank_still`
+//! in tests/clean_pressure.rs.)
 //!
 //! **δ⁺-SPH** (`kind = "delta_plus"`), after **Sun, Colagrossi, Marrone & Zhang (2017)**,
 //! *The δplus-SPH model: simple procedures for a further improvement of the SPH scheme*,
@@ -155,7 +160,6 @@ impl<const D: usize> Shifting<D> {
                     return;
                 }
                 let xa: [f64; D] = std::array::from_fn(|d| pos[d][a]);
-                let mut gf = [0.0; D];
                 grid.for_each_neighbour(pos, xa, cell[a] as usize, support2, |b, r, r2| {
                     if b == a {
                         return;
@@ -167,15 +171,12 @@ impl<const D: usize> Shifting<D> {
                     }
                     for d in 0..D {
                         gc[d] += vf * r[d];
-                        if kind[b] == Kind::Fluid {
-                            gf[d] += vf * r[d];
-                        }
                     }
                     *div -= vf * r2;
                 });
-                let norm = gf.iter().map(|x| x * x).sum::<f64>().sqrt();
+                let norm = gc.iter().map(|x| x * x).sum::<f64>().sqrt();
                 if norm > 0.0 {
-                    *nrm = std::array::from_fn(|d| -gf[d] / norm);
+                    *nrm = std::array::from_fn(|d| -gc[d] / norm);
                 }
             });
         // Pass 2: the shift, with the normal part removed near the surface.
