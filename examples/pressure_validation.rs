@@ -2,12 +2,13 @@
 //! section "Pressure: density diffusion and shifting").
 //!
 //! ```text
-//! RAYON_NUM_THREADS=1 cargo run --release --example pressure_validation -- tank
-//! RAYON_NUM_THREADS=1 cargo run --release --example pressure_validation -- dambreak
-//! RAYON_NUM_THREADS=1 cargo run --release --example pressure_validation -- beach
-//! RAYON_NUM_THREADS=1 cargo run --release --example pressure_validation -- tgv
+//! RAYON_NUM_THREADS=1 cargo run --release --example pressure_validation -- tank1 0.2 0
+//! RAYON_NUM_THREADS=1 cargo run --release --example pressure_validation -- dambreak 0.01 2
+//! RAYON_NUM_THREADS=1 cargo run --release --example pressure_validation -- beach 0.05 30
+//! OPTS=none,fourtakas cargo run --release --example pressure_validation -- beach 0.025 30
 //! ```
-//! Each prints a markdown table and writes its figures under docs/figures/.
+//! Each prints a markdown table and writes its figures under docs/figures/. The options are
+//! the plain scheme, the three density diffusion terms, δ⁺ shifting, and Fourtakas + δ⁺.
 
 use plunge::case;
 use plunge::io::plot::{series_png, Series, SeriesStyle};
@@ -22,15 +23,35 @@ fn build(text: &str) -> Simulation<2> {
     setup::build(&c).expect("case builds").0
 }
 
-/// The options compared: (label, numerics lines).
+/// The options compared: (label, numerics lines). `OPTS=none,fourtakas,...` picks a subset.
 fn options() -> Vec<(&'static str, String)> {
     let dd = |k: &str| format!("density_diffusion = {{ kind = \"{k}\", delta = 0.1 }}");
-    vec![
+    let sh = "shifting = { kind = \"delta_plus\" }".to_string();
+    let all = vec![
         ("none", String::new()),
         ("molteni_colagrossi", dd("molteni_colagrossi")),
         ("antuono", dd("antuono")),
         ("fourtakas", dd("fourtakas")),
-    ]
+        ("delta_plus", sh.clone()),
+        ("fourtakas+delta_plus", format!("{}\n{sh}", dd("fourtakas"))),
+    ];
+    match std::env::var("OPTS") {
+        Ok(list) => {
+            let want: Vec<&str> = list.split(',').collect();
+            all.into_iter().filter(|(l, _)| want.contains(l)).collect()
+        }
+        Err(_) => all,
+    }
+}
+
+/// Applies the option's numerics lines to a case text as `numerics.key=value` overrides.
+fn with_option(base: &str, extra: &str) -> String {
+    let mut text = base.to_string();
+    for l in extra.lines() {
+        let (k, v) = l.split_once(" = ").unwrap();
+        text = case::apply_override(&text, &format!("numerics.{k}={v}")).unwrap();
+    }
+    text
 }
 
 fn line(name: &str, points: Vec<(f64, f64)>) -> Series {
@@ -160,29 +181,25 @@ fn smooth(v: &[f64], k: usize) -> Vec<f64> {
 }
 
 /// Dam break (cases/dam_break.toml at dx = `dx`): pressure at the downstream wall near the
-/// bottom, (1.6, 0.02) m, every 2 ms. Impact time (first sample above 0.1 ρ g H), the
-/// quasi-static level (mean over 0.8–1.0 s), and the noise: rms of the signal minus its 21-sample
+/// bottom, (1.6, 0.02) m, every 2 ms, to `t_end` s. Impact time (first sample above 0.1 ρ g H),
+/// the late level (mean over the last 0.5 s), and the noise: rms of the signal minus its 21-sample
 /// (42 ms) centred moving average after the impact.
-fn dambreak(dx: f64) {
+fn dambreak(dx: f64, t_end: f64) {
     let base = std::fs::read_to_string("cases/dam_break.toml").expect("cases/dam_break.toml");
     let base = case::apply_override(&base, &format!("numerics.dx={dx}")).unwrap();
-    println!("\n### Dam break, dx = {dx} m, probe at (1.6, 0.02) m\n");
+    println!("\n### Dam break, dx = {dx} m, {t_end} s, probe at (1.6, 0.02) m\n");
     println!(
-        "| option | impact time (s) | mean p 0.8–1.0 s (Pa) | noise rms after impact (Pa) | max p (Pa) | result |"
+        "| option | impact time (s) | mean p over the last 0.5 s (Pa) | noise rms after impact (Pa) | max p (Pa) | result |"
     );
     println!("|---|---|---|---|---|---|");
     let mut series = Vec::new();
     for (label, extra) in options() {
-        let mut text = base.clone();
-        for l in extra.lines() {
-            let (k, v) = l.split_once(" = ").unwrap();
-            text = case::apply_override(&text, &format!("numerics.{k}={v}")).unwrap();
-        }
+        let text = with_option(&base, &extra);
         let mut sim = build(&text);
         let (mut t, mut p) = (Vec::new(), Vec::new());
         let mut next = 0.0;
         let mut status = "ok".to_string();
-        while sim.time < 1.0 {
+        while sim.time < t_end {
             if let Err(e) = sim.advance() {
                 status = format!("{e}");
                 break;
@@ -202,7 +219,7 @@ fn dambreak(dx: f64) {
         let sm = smooth(&p, 10);
         let after: Vec<f64> = (k0..p.len()).map(|i| p[i] - sm[i]).collect();
         let noise = (after.iter().map(|x| x * x).sum::<f64>() / after.len() as f64).sqrt();
-        let late: Vec<f64> = (0..p.len()).filter(|&i| t[i] >= 0.8).map(|i| p[i]).collect();
+        let late: Vec<f64> = (0..p.len()).filter(|&i| t[i] >= t_end - 0.5).map(|i| p[i]).collect();
         let (m, _) = if late.is_empty() {
             (f64::NAN, 0.0)
         } else {
@@ -214,7 +231,7 @@ fn dambreak(dx: f64) {
             t[k0]
         );
     }
-    let name = format!("docs/figures/pressure_dambreak_dx{dx}.png");
+    let name = format!("docs/figures/pressure_dambreak_dx{dx}_t{t_end}.png");
     series_png(
         Path::new(&name),
         &format!("Dam break: wall pressure at (1.6, 0.02) m, dx = {dx} m"),
@@ -226,50 +243,41 @@ fn dambreak(dx: f64) {
     println!("\n![]({})", name.trim_start_matches("docs/"));
 }
 
-/// Still water over the paper's 1:15 beach: flat bottom 2 m, then the slope from x = 2 m,
-/// still-water depth d = 0.5 m (shoreline at x = 9.5 m), dx given, `t_end` s, cfl 0.2,
-/// ν = `nu`. Max |u| after 1 s against 0.01 √(g d), the free surface at x = 1, 4, 7, 9 m against
-/// d, and the fluid kernel sum at the particles near the slope (clumping: ≫ 1, void: ≪ 1).
-fn beach(dx: f64, t_end: f64, nu: f64) {
+/// Still water over the paper's 1:15 beach (`cases/validation/still_beach.toml`: the flume of
+/// `cases/issa_violeau_2008.toml` with the piston held still, constant ν_T = 1e-4 m²/s) at `dx`
+/// for `t_end` s. Max |u| per 5 s window and over the run against 0.01 √(g d), the free surface
+/// at six stations against d (in dx), and near the slope the smallest fluid–fluid spacing
+/// (clumping: ≪ dx) and the largest distance from a fluid particle to its nearest edge particle
+/// (a void along the slope: ≫ dx).
+fn beach(dx: f64, t_end: f64) {
     let (g, d): (f64, f64) = (9.81, 0.5);
-    println!("\n### Still water over the 1:15 beach, dx = {dx} m, {t_end} s, cfl 0.2, ν = {nu} m²/s\n");
-    println!("| option | max \\|u\\| t>1 s / √(gd) | surface − d at x = 1, 4, 7, 9 m (dx) | near the slope: min fluid spacing / dx, max distance to the bed particles / dx | result |");
-    println!("|---|---|---|---|---|");
+    let limit = 0.01 * (g * d).sqrt();
+    let base = std::fs::read_to_string("cases/validation/still_beach.toml")
+        .expect("cases/validation/still_beach.toml");
+    let base = case::apply_override(&base, &format!("numerics.dx={dx}")).unwrap();
+    let base = case::apply_override(&base, &format!("case.end_time={t_end}")).unwrap();
+    println!("\n### Still water over the 1:15 beach (still_beach.toml), dx = {dx} m, {t_end} s\n");
+    println!("limit 0.01 √(g d) = {limit:.4} m/s\n");
+    println!("| option | max \\|u\\| over the run (m/s) | max \\|u\\| per 5 s (m/s) | surface − d at x = 2.5, 5, 8, 10, 11, 12 m (dx) | near the slope: min fluid spacing / dx, max distance to the bed / dx | result |");
+    println!("|---|---|---|---|---|---|");
     let mut series = Vec::new();
     for (label, extra) in options() {
-        let text = format!(
-            r#"
-[case]
-name = "beach"
-end_time = {t_end}
-[physics]
-viscosity = {nu}
-[numerics]
-dx = {dx}
-cfl = 0.2
-{extra}
-[turbulence]
-model = "none"
-[[fluid]]
-polygon = [[0.0, 0.0], [2.0, 0.0], [9.5, 0.5], [0.0, 0.5]]
-[[wall]]
-polyline = [[0.0, 0.8], [0.0, 0.0], [2.0, 0.0], [11.0, 0.6]]
-"#
-        );
+        let text = with_option(&base, &extra);
         let mut sim = build(&text);
         let mut umax: f64 = 0.0;
+        let mut windows = vec![0.0f64; (t_end / 5.0).ceil() as usize];
         let mut sig = Vec::new();
         let mut next = 0.0;
         let mut status = "ok".to_string();
         while sim.time < t_end {
             match sim.advance() {
                 Ok(info) => {
-                    if sim.time > 1.0 {
-                        umax = umax.max(info.max_speed);
-                    }
+                    umax = umax.max(info.max_speed);
+                    let w = ((sim.time / 5.0) as usize).min(windows.len() - 1);
+                    windows[w] = windows[w].max(info.max_speed);
                     if sim.time >= next {
                         next += 0.1;
-                        sig.push((sim.time, info.max_speed / (g * d).sqrt()));
+                        sig.push((sim.time, info.max_speed / limit));
                     }
                 }
                 Err(e) => {
@@ -279,14 +287,11 @@ polyline = [[0.0, 0.8], [0.0, 0.0], [2.0, 0.0], [11.0, 0.6]]
             }
         }
         series.push(line(label, sig));
-        let eta: Vec<String> = [1.0, 4.0, 7.0, 9.0]
+        let eta: Vec<String> = [2.5, 5.0, 8.0, 10.0, 11.0, 12.0]
             .iter()
             .map(|&x| format!("{:+.2}", (probes::elevation(&sim, x) - d) / dx))
             .collect();
-        // Near the slope (x in 2.5..8.5 m, within 2 dx of the bed, below the surface): the
-        // smallest fluid–fluid distance (clumping: ≪ dx) and the largest distance from a fluid
-        // particle to its nearest edge particle (a void along the slope: ≫ dx; ≈ dx on the
-        // initial lattice).
+        // Near the slope (x in 5.5..11.5 m, within 2 dx of the bed, below the surface).
         let p = &sim.particles;
         let (mut lo, mut hi): (f64, f64) = (f64::INFINITY, 0.0);
         let s2 = sim.params.support().powi(2);
@@ -295,8 +300,8 @@ polyline = [[0.0, 0.8], [0.0, 0.0], [2.0, 0.0], [11.0, 0.6]]
                 continue;
             }
             let (x, z) = (p.pos[0][i], p.pos[1][i]);
-            let bed = (x - 2.0) / 15.0;
-            if x > 2.5 && x < 8.5 && z - bed < 2.0 * dx && z < d - 3.0 * dx {
+            let bed = (x - 5.0) / 15.0;
+            if x > 5.5 && x < 11.5 && z - bed < 2.0 * dx && z < d - 3.0 * dx {
                 let mut edge: f64 = f64::INFINITY;
                 sim.grid
                     .for_each_neighbour(&p.pos, [x, z], p.cell[i] as usize, s2, |b, _, r2| {
@@ -310,18 +315,19 @@ polyline = [[0.0, 0.8], [0.0, 0.0], [2.0, 0.0], [11.0, 0.6]]
             }
         }
         let (lo, hi) = (lo / dx, hi / dx);
+        let w: Vec<String> = windows.iter().map(|v| format!("{v:.4}")).collect();
         println!(
-            "| {label} | {:.4} | {} | {lo:.3} / {hi:.3} | {status} |",
-            umax / (g * d).sqrt(),
+            "| {label} | {umax:.4} | {} | {} | {lo:.3} / {hi:.3} | {status} |",
+            w.join(", "),
             eta.join(", ")
         );
     }
-    let name = format!("docs/figures/pressure_beach_dx{dx}.png");
+    let name = format!("docs/figures/pressure_beach_dx{dx}_t{t_end}.png");
     series_png(
         Path::new(&name),
-        &format!("Still water over a 1:15 beach: max |u| / √(gd), dx = {dx} m"),
+        &format!("Still water over the 1:15 beach: max |u| / (0.01 √(gd)), dx = {dx} m"),
         "t (s)",
-        "max |u| / √(gd)",
+        "max |u| / (0.01 √(gd))",
         &series,
     )
     .expect("plot");
@@ -337,17 +343,19 @@ fn main() {
                 tank(cfl, nu);
             }
         }
-        "dambreak" => dambreak(0.02),
-        "beach" => beach(0.05, 30.0, 0.0),
-        "beach1" => {
+        "dambreak" => {
             let a: Vec<f64> = std::env::args().skip(2).map(|s| s.parse().unwrap()).collect();
-            beach(a[0], a[1], a[2]);
+            dambreak(a.first().copied().unwrap_or(0.02), a.get(1).copied().unwrap_or(1.0));
+        }
+        "beach" => {
+            let a: Vec<f64> = std::env::args().skip(2).map(|s| s.parse().unwrap()).collect();
+            beach(a.first().copied().unwrap_or(0.05), a.get(1).copied().unwrap_or(30.0));
         }
         "tank1" => {
             let a: Vec<f64> = std::env::args().skip(2).map(|s| s.parse().unwrap()).collect();
             tank(a[0], a[1]);
         }
-        _ => eprintln!("usage: pressure_validation tank|tank1 CFL NU|dambreak|beach|tgv"),
+        _ => eprintln!("usage: pressure_validation tank | tank1 CFL NU | dambreak [DX T] | beach [DX T]   (OPTS=none,fourtakas,... picks options)"),
     }
     let _ = Kind::Fluid;
 }
