@@ -182,16 +182,19 @@ fn smooth(v: &[f64], k: usize) -> Vec<f64> {
 
 /// Dam break (cases/dam_break.toml at dx = `dx`): pressure at the downstream wall near the
 /// bottom, (1.6, 0.02) m, every 2 ms, to `t_end` s. Impact time (first sample above 0.1 ρ g H),
-/// the late level (mean over the last 0.5 s), and the noise: rms of the signal minus its 21-sample
+/// the late level (mean over the second half of the run, against the hydrostatic level at
+/// rest), the share of dry samples (the probe reads 0) after the impact, and the noise: rms of the signal minus its 21-sample
 /// (42 ms) centred moving average after the impact.
 fn dambreak(dx: f64, t_end: f64) {
     let base = std::fs::read_to_string("cases/dam_break.toml").expect("cases/dam_break.toml");
     let base = case::apply_override(&base, &format!("numerics.dx={dx}")).unwrap();
     println!("\n### Dam break, dx = {dx} m, {t_end} s, probe at (1.6, 0.02) m\n");
     println!(
-        "| option | impact time (s) | mean p over the last 0.5 s (Pa) | noise rms after impact (Pa) | max p (Pa) | result |"
+        "| option | impact time (s) | mean p over the second half of the run (Pa) | dry samples (%) | noise rms after impact (Pa) | max p (Pa) | result |"
     );
-    println!("|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|");
+    // At rest the 0.6 m × 1.2 m column spreads over the 1.6 m tank: depth 0.45 m.
+    println!("(hydrostatic level at rest: ρ g (0.45 − 0.02) = {:.0} Pa)\n", 1000.0 * 9.81 * (0.45 - 0.02));
     let mut series = Vec::new();
     for (label, extra) in options() {
         let text = with_option(&base, &extra);
@@ -213,21 +216,22 @@ fn dambreak(dx: f64, t_end: f64) {
         series.push(line(label, t.iter().cloned().zip(p.iter().cloned()).collect()));
         let thr = 0.1 * 1000.0 * 9.81 * 1.2;
         let Some(k0) = p.iter().position(|&v| v > thr) else {
-            println!("| {label} | no impact | | | | {status} |");
+            println!("| {label} | no impact | | | | | {status} |");
             continue;
         };
         let sm = smooth(&p, 10);
         let after: Vec<f64> = (k0..p.len()).map(|i| p[i] - sm[i]).collect();
         let noise = (after.iter().map(|x| x * x).sum::<f64>() / after.len() as f64).sqrt();
-        let late: Vec<f64> = (0..p.len()).filter(|&i| t[i] >= t_end - 0.5).map(|i| p[i]).collect();
+        let late: Vec<f64> = (0..p.len()).filter(|&i| t[i] >= 0.5 * t_end).map(|i| p[i]).collect();
         let (m, _) = if late.is_empty() {
             (f64::NAN, 0.0)
         } else {
             mean_std(&late)
         };
         let pmax = p.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        let dry = 100.0 * p[k0..].iter().filter(|&&v| v == 0.0).count() as f64 / (p.len() - k0) as f64;
         println!(
-            "| {label} | {:.3} | {m:.0} | {noise:.0} | {pmax:.0} | {status} |",
+            "| {label} | {:.3} | {m:.0} | {dry:.1} | {noise:.0} | {pmax:.0} | {status} |",
             t[k0]
         );
     }
