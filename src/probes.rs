@@ -8,16 +8,19 @@
 //!   `p(x) = Σ_b V_b w(x − x_b) [p_b + ρ_b g·(x − x_b)] / Σ_b V_b w(x − x_b)`, `V_b = m_b/ρ_b`.
 //!   The hydrostatic carry makes the interpolation exact for a fluid at rest even when the
 //!   point sits on a wall, where only one side of the kernel holds fluid. Wall particles are
-//!   not used: their pressure is a boundary device, not a fluid value. When the fluid's
-//!   kernel sum at the point is below 0.1 the point is dry and the probe reads 0 (the
-//!   atmospheric reference of the Tait law).
+//!   not used: their pressure is a boundary device, not a fluid value. The point is dry, and
+//!   the probe reads 0 (the atmospheric reference of the Tait law), when the fluid's kernel
+//!   sum is below 0.1 of the part of the kernel the walls leave free (see [`is_dry`]): in the
+//!   open that is 0.1, in a corner of two walls, where the wall particles fill about three
+//!   quarters of the kernel and the fluid keeps a gap of about a particle spacing from them,
+//!   0.025.
 //! * `elevation`: the free surface above `x`: the highest `z` at which the fluid's kernel sum
 //!   `Σ_b V_b w` equals 0.5 (half a kernel of fluid), found by scanning down from the top of the
 //!   fluid column near `x` and refining by bisection. NaN when no fluid is near `x`.
 //! * `velocity`: Shepard-interpolated velocity at a point (0 when dry).
 //! * `line`: fields at evenly spaced points of a segment ([`line`]): `u`, `w`, `rho`, `k`,
 //!   `epsilon`, `nu_t`, `S` Shepard-interpolated over fluid particles, `p` as the `pressure`
-//!   probe; NaN for every field at a dry point (fluid kernel sum below [`DRY_THRESHOLD`]).
+//!   probe; NaN for every field at a dry point ([`is_dry`]).
 
 use crate::case::schema::LineField;
 use crate::kernel::{Kernel, SphKernel};
@@ -28,8 +31,21 @@ use crate::with_kernel;
 /// Fluid neighbours a particle needs to count as part of the fluid body (not a droplet).
 pub const MIN_NEIGHBOURS: usize = 4;
 
-/// Fluid kernel sum below which a point is dry.
+/// Fraction of the wall-free part of the kernel that fluid must fill for a point to be wet.
 pub const DRY_THRESHOLD: f64 = 0.1;
+
+/// Whether a point is dry: its fluid kernel sum `fluid = Σ_fluid V_b w` is below
+/// [`DRY_THRESHOLD`] × the part of the kernel the walls leave free, `1 − Σ_wall V_b w`
+/// (taken at least 0.1, so that some fluid is always needed).
+///
+/// A fixed threshold on the fluid sum alone called a wetted corner dry: at the bottom corner
+/// of a dam-break tank, (1.6, 0.02) m at dx = 0.02 m, the fluid sum is often below 0.1
+/// because the walls fill most of the kernel and the fluid keeps about one spacing from their
+/// particles; the wall pressure probe there read 0 in 35 % of the samples after the impact
+/// (`corner_pressure_probe_is_not_dry`, tests/validation_quick.rs).
+pub fn is_dry(fluid: f64, wall: f64) -> bool {
+    fluid < DRY_THRESHOLD * (1.0 - wall).clamp(0.1, 1.0)
+}
 
 /// Number of fluid neighbours of particle `i` within the kernel support.
 pub fn fluid_neighbours(sim: &Simulation<2>, i: usize) -> usize {
@@ -58,19 +74,21 @@ pub fn front(sim: &Simulation<2>) -> f64 {
     f64::NAN
 }
 
-/// Shepard sums at a point over fluid particles: (Σ V w, Σ V w p_hydro, Σ V w u, Σ V w w).
-fn sums<K: SphKernel>(sim: &Simulation<2>, x: [f64; 2]) -> [f64; 4] {
+/// Shepard sums at a point over fluid particles: (Σ V w, Σ V w p_hydro, Σ V w u, Σ V w w),
+/// and last the walls' kernel sum Σ_wall V w.
+fn sums<K: SphKernel>(sim: &Simulation<2>, x: [f64; 2]) -> [f64; 5] {
     let k = Kernel::<K>::new(sim.params.h, 2);
     let p = &sim.particles;
     let g = sim.params.gravity;
     let cell = sim.grid.cell_of(x);
-    let mut s = [0.0; 4];
+    let mut s = [0.0; 5];
     sim.grid.for_each_neighbour(&p.pos, x, cell, k.support2, |b, r, r2| {
-        if p.kind[b] != Kind::Fluid {
-            return;
-        }
         let rho = p.rho[b] as f64;
         let v = p.mass[b] as f64 / rho * k.w(r2.sqrt());
+        if p.kind[b] != Kind::Fluid {
+            s[4] += v;
+            return;
+        }
         let ph = p.p[b] as f64 + rho * (g[0] * r[0] + g[1] * r[1]);
         s[0] += v;
         s[1] += v * ph;
@@ -118,7 +136,7 @@ fn occupied<K: SphKernel>(sim: &Simulation<2>, x: [f64; 2]) -> f64 {
 /// Interpolated pressure at a point (Pa).
 pub fn pressure(sim: &Simulation<2>, x: [f64; 2]) -> f64 {
     let s = with_kernel!(sim.params.kernel, K => sums::<K>(sim, x));
-    if s[0] < DRY_THRESHOLD {
+    if is_dry(s[0], s[4]) {
         0.0
     } else {
         s[1] / s[0]
@@ -128,7 +146,7 @@ pub fn pressure(sim: &Simulation<2>, x: [f64; 2]) -> f64 {
 /// Interpolated velocity at a point (m/s).
 pub fn velocity(sim: &Simulation<2>, x: [f64; 2]) -> [f64; 2] {
     let s = with_kernel!(sim.params.kernel, K => sums::<K>(sim, x));
-    if s[0] < DRY_THRESHOLD {
+    if is_dry(s[0], s[4]) {
         [0.0, 0.0]
     } else {
         [s[2] / s[0], s[3] / s[0]]
@@ -293,17 +311,18 @@ pub fn runup(sim: &Simulation<2>) -> f64 {
 }
 
 /// Shepard sums over fluid particles at a point of `[Σ V w, Σ V w φ …]` for
-/// φ = u, w, ρ, k, ε, ν_T, S.
-fn field_sums<K: SphKernel>(sim: &Simulation<2>, x: [f64; 2]) -> [f64; 8] {
+/// φ = u, w, ρ, k, ε, ν_T, S, and last the walls' kernel sum Σ_wall V w.
+fn field_sums<K: SphKernel>(sim: &Simulation<2>, x: [f64; 2]) -> [f64; 9] {
     let k = Kernel::<K>::new(sim.params.h, 2);
     let p = &sim.particles;
     let cell = sim.grid.cell_of(x);
-    let mut s = [0.0; 8];
+    let mut s = [0.0; 9];
     sim.grid.for_each_neighbour(&p.pos, x, cell, k.support2, |b, _, r2| {
+        let v = p.mass[b] as f64 / p.rho[b] as f64 * k.w(r2.sqrt());
         if p.kind[b] != Kind::Fluid {
+            s[8] += v;
             return;
         }
-        let v = p.mass[b] as f64 / p.rho[b] as f64 * k.w(r2.sqrt());
         let f = [
             1.0,
             p.vel[0][b] as f64,
@@ -325,7 +344,7 @@ fn field_sums<K: SphKernel>(sim: &Simulation<2>, x: [f64; 2]) -> [f64; 8] {
 pub fn fields_at(sim: &Simulation<2>, x: [f64; 2], fields: &[LineField]) -> Vec<f64> {
     let x = [sim.grid.wrap(0, x[0]), x[1]];
     let s = with_kernel!(sim.params.kernel, K => field_sums::<K>(sim, x));
-    let dry = s[0] < DRY_THRESHOLD;
+    let dry = is_dry(s[0], s[8]);
     fields
         .iter()
         .map(|f| {

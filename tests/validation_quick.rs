@@ -171,3 +171,49 @@ polyline = [[0.0, {top}], [0.0, 0.0], [{len}, 0.0], [{len}, {top}]]
         "no offset within the experiment's uncertainty brings Z within 10 %: best ΔT = {shift}, error {err}"
     );
 }
+
+/// Regression: the pressure probe at a wetted corner read dry. In the dam break at
+/// dx = 0.02 m the wall probe at (1.6, 0.02) m, in the bottom corner, read 0 in 35 % of the
+/// samples after the impact (1 cm higher or further in: never), because the walls fill most of
+/// the kernel there and the fluid keeps a gap from their particles, so the fluid kernel sum fell
+/// below the fixed dry threshold 0.1. The threshold now applies to the part of the kernel the
+/// walls leave free. Here a tank at rest has its water moved 1 dx away from the right wall
+/// (the gap of the dam break's corner): the corner probe must read the hydrostatic pressure,
+/// while a point in the air above the water next to the wall still reads dry.
+#[test]
+fn corner_pressure_probe_is_not_dry() {
+    let dx = 0.02;
+    let mut sim = build(
+        r#"
+[case]
+name = "corner"
+end_time = 1.0
+[numerics]
+dx = 0.02
+h = 1.3
+[turbulence]
+model = "none"
+[[fluid]]
+box = { min = [0.0, 0.0], max = [0.6, 0.3] }
+[[wall]]
+polyline = [[0.0, 0.6], [0.0, 0.0], [0.6, 0.0], [0.6, 0.6]]
+"#,
+    );
+    sim.advance().expect("one step at rest"); // fills the particle pressures
+    let n = sim.particles.len();
+    for i in 0..n {
+        if sim.particles.kind[i] == Kind::Fluid {
+            sim.particles.pos[0][i] -= dx;
+        }
+    }
+    sim.grid.rebuild(&mut sim.particles);
+    let corner = [0.6, dx];
+    let fraction = probes::fluid_fraction(&sim, corner);
+    let p = probes::pressure(&sim, corner);
+    let expect = 1000.0 * 9.81 * (0.3 - dx);
+    let air = probes::pressure(&sim, [0.6, 0.3 + 2.0 * dx]);
+    println!("corner: fluid kernel sum {fraction:.4}, p = {p:.1} Pa (hydrostatic {expect:.1}); air: {air}");
+    assert!(fraction < 0.1, "the set-up should be dry by the old rule: {fraction}");
+    assert!((p - expect).abs() < 0.05 * expect, "corner probe {p} Pa vs {expect} Pa");
+    assert_eq!(air, 0.0, "a point in the air next to the wall must read dry");
+}
