@@ -23,8 +23,9 @@ use std::time::Instant;
 
 /// The benchmark dam break case text (`cases/bench/dam_break.toml`).
 pub const DAM_BREAK: &str = include_str!("../cases/bench/dam_break.toml");
-/// The paper's flume at the paper's resolution (`cases/issa_violeau_2008.toml`).
-pub const FLUME: &str = include_str!("../cases/issa_violeau_2008.toml");
+/// The paper's flume at the paper's resolution with the paper's one-equation k closure and
+/// wall functions (`cases/issa_violeau_2008_k.toml`).
+pub const FLUME: &str = include_str!("../cases/issa_violeau_2008_k.toml");
 
 /// A standard problem.
 #[derive(Clone, Debug)]
@@ -73,10 +74,10 @@ pub fn problems() -> Vec<Problem> {
             default: true,
         },
         Problem {
-            // The case as configured (symplectic, adaptive step, `constant` closure until
-            // the k model lands).
+            // The paper's case with the k model (symplectic, adaptive step, eq. 27-31, wall
+            // functions): the "paper's flume with the k model".
             name: "flume",
-            source: "cases/issa_violeau_2008.toml",
+            source: "cases/issa_violeau_2008_k.toml",
             text: FLUME,
             overrides: Vec::new(),
             steps: 5,

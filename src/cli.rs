@@ -75,6 +75,10 @@ pub enum Command {
         /// Run only the named problem (repeatable): dam_break, dam_break_1e5, dam_break_1e6, flume.
         #[arg(long)]
         only: Vec<String>,
+        /// Override a key of every selected problem's case, after its own overrides
+        /// (repeatable), e.g. `--only flume --set numerics.dx=0.01`.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
     },
     /// Validate a case and print particle counts, time step, memory and run-time estimates.
     Check {
@@ -203,6 +207,17 @@ fn set_threads(threads: Option<usize>) -> Result<(), ExitCode> {
     Ok(())
 }
 
+/// Runs `f` on a thread of the global rayon pool, so that the parallel loops of the time
+/// loop start on a worker thread instead of being handed to the pool by a waiting main
+/// thread. Called from the main thread, each of the hundred or so parallel loops of a step
+/// would put the main thread to sleep until a worker picked the loop up: on a loaded
+/// machine every hand-over waits for the scheduler (measured: a 1-thread run of
+/// `cases/validation/solitary_flat.toml` took 96.6 s of wall time for 9.0 s of CPU time,
+/// with 27 000 voluntary context switches in 453 steps).
+fn on_pool<R: Send>(f: impl FnOnce() -> R + Send) -> R {
+    rayon::scope(|_| f())
+}
+
 /// Prints the outcome of a run or resume and gives its exit status.
 fn finish(r: Result<run::Summary, RunError>, out: &Path, term: &Terminal) -> ExitCode {
     if let Some(b) = &term.bar {
@@ -285,7 +300,7 @@ pub fn main_with(cli: Cli) -> ExitCode {
             let mut term = Terminal::new(c.end_time, fancy);
             term.stop = install_stop_handlers();
             eprintln!("plunge: running {} into {}", path.display(), out.display());
-            let r = run::run_with(&c, &path, &out, &mut term, run::RunOptions { force });
+            let r = on_pool(|| run::run_with(&c, &path, &out, &mut term, run::RunOptions { force }));
             finish(r, &out, &term)
         }
         Command::Resume {
@@ -301,7 +316,7 @@ pub fn main_with(cli: Cli) -> ExitCode {
             let mut term = Terminal::new(1.0, fancy);
             term.stop = install_stop_handlers();
             eprintln!("plunge: resuming the run in {}", dir.display());
-            let r = run::resume(&dir, &mut term, run::RunOptions { force });
+            let r = on_pool(|| run::resume(&dir, &mut term, run::RunOptions { force }));
             finish(r, &dir, &term)
         }
         Command::Bench {
@@ -309,7 +324,8 @@ pub fn main_with(cli: Cli) -> ExitCode {
             json,
             steps,
             only,
-        } => bench_command(threads, json, steps, &only),
+            set,
+        } => bench_command(threads, json, steps, &only, &set),
         Command::Check { case: path, set } => {
             let c = match load_case(&path, &set) {
                 Ok(c) => c,
@@ -333,8 +349,11 @@ pub fn main_with(cli: Cli) -> ExitCode {
 }
 
 /// `plunge bench`: exit status 2 for a bad argument, 3 if a problem fails.
-fn bench_command(threads: Option<usize>, json: bool, steps: Option<u64>, only: &[String]) -> ExitCode {
-    let all = crate::bench::problems();
+fn bench_command(threads: Option<usize>, json: bool, steps: Option<u64>, only: &[String], set: &[String]) -> ExitCode {
+    let mut all = crate::bench::problems();
+    for p in &mut all {
+        p.overrides.extend(set.iter().cloned());
+    }
     for o in only {
         if !all.iter().any(|p| p.name == o) {
             let names: Vec<&str> = all.iter().map(|p| p.name).collect();

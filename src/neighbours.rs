@@ -15,7 +15,7 @@
 //! with an integer number of cells, neighbour cells wrap, and relative positions use the
 //! minimum image.
 
-use crate::particles::{Particles, PermuteScratch};
+use crate::particles::Particles;
 
 /// Smallest number of particles per parallel task in the rebuild.
 const MIN_CHUNK: usize = 4096;
@@ -50,7 +50,6 @@ pub struct CellGrid<const D: usize> {
     pub cell_start: Vec<u32>,
     counts: Vec<u32>,
     perm: Vec<u32>,
-    scratch: PermuteScratch,
 }
 
 impl<const D: usize> CellGrid<D> {
@@ -65,14 +64,13 @@ impl<const D: usize> CellGrid<D> {
             cell_start: vec![0, 0],
             counts: Vec::new(),
             perm: Vec::new(),
-            scratch: PermuteScratch::default(),
         }
     }
 
-    /// Bytes of heap memory held by the cell list (offsets, per-chunk counts, permutation,
-    /// reorder scratch).
+    /// Bytes of heap memory held by the cell list (offsets, per-chunk counts, permutation; the
+    /// reorder borrows the particles' `drho` array as its scratch).
     pub fn heap_bytes(&self) -> usize {
-        (self.cell_start.capacity() + self.counts.capacity() + self.perm.capacity()) * 4 + self.scratch.heap_bytes()
+        (self.cell_start.capacity() + self.counts.capacity() + self.perm.capacity()) * 4
     }
 
     /// Total number of cells.
@@ -217,7 +215,7 @@ impl<const D: usize> CellGrid<D> {
             }
         });
         // Reorder every array; the cell keys, sorted, are rewritten from `cell_start`.
-        p.permute(&self.perm, &mut self.scratch);
+        p.permute(&self.perm);
         for c in 0..nc {
             let (s, e) = (self.cell_start[c] as usize, self.cell_start[c + 1] as usize);
             p.cell[s..e].fill(c as u32);

@@ -151,32 +151,35 @@ impl<const D: usize> Particles<D> {
     /// Reorders the persistent fields so that new index `i` holds old index `perm[i]`. The
     /// cell keys are not permuted: the caller rewrites them from the sorted cell list
     /// ([`crate::neighbours::CellGrid::rebuild`]). Derived fields are left as they are (they
-    /// are recomputed before use).
+    /// are recomputed before use), except `drho`, which is left with unspecified values.
     ///
-    /// One scratch buffer of `n` `f64` serves every field: the `f64` arrays are gathered into
-    /// it and swapped with it (no copy), the narrower ones (`id`, `kind`) are gathered into
-    /// its memory and copied back.
-    pub fn permute(&mut self, perm: &[u32], scratch: &mut PermuteScratch) {
+    /// No scratch buffer of its own: the memory of `drho` (a rate, recomputed by every
+    /// continuity pass before it is read) serves every field. The narrower ones (`id`,
+    /// `kind`) are gathered into it and copied back, then each `f64` array is gathered into
+    /// it and the two swapped (no copy); the array last swapped out becomes `drho`.
+    pub fn permute(&mut self, perm: &[u32]) {
         debug_assert_eq!(perm.len(), self.len());
+        let mut buf = std::mem::take(&mut self.drho);
+        gather_copy(&mut self.id, perm, &mut buf);
+        gather_copy(&mut self.kind, perm, &mut buf);
         // `Real` fields go through the `f64` swap: if `Real` becomes `f32`, give them
         // `gather_copy` (this stops compiling first).
-        let buf = &mut scratch.buf;
         for d in 0..D {
-            gather_swap(&mut self.pos[d], perm, buf);
-            gather_swap(&mut self.vel[d], perm, buf);
+            gather_swap(&mut self.pos[d], perm, &mut buf);
+            gather_swap(&mut self.vel[d], perm, &mut buf);
             if !self.vel_prev[d].is_empty() {
-                gather_swap(&mut self.vel_prev[d], perm, buf);
+                gather_swap(&mut self.vel_prev[d], perm, &mut buf);
             }
         }
         if !self.rho_prev.is_empty() {
-            gather_swap(&mut self.rho_prev, perm, buf);
+            gather_swap(&mut self.rho_prev, perm, &mut buf);
         }
-        gather_swap(&mut self.rho, perm, buf);
-        gather_swap(&mut self.mass, perm, buf);
-        gather_swap(&mut self.k, perm, buf);
-        gather_swap(&mut self.eps, perm, buf);
-        gather_copy(&mut self.id, perm, buf);
-        gather_copy(&mut self.kind, perm, buf);
+        gather_swap(&mut self.rho, perm, &mut buf);
+        gather_swap(&mut self.mass, perm, &mut buf);
+        gather_swap(&mut self.k, perm, &mut buf);
+        gather_swap(&mut self.eps, perm, &mut buf);
+        debug_assert_eq!(buf.len(), perm.len());
+        self.drho = buf;
     }
 
     /// Releases the spare capacity of every array (after setup: `push` grows them by
@@ -279,20 +282,6 @@ impl<const D: usize> Particles<D> {
     }
 }
 
-/// The reusable buffer of [`Particles::permute`] (no allocation in the time loop): `n`
-/// `f64`, one for all the fields.
-#[derive(Default, Debug, Clone)]
-pub struct PermuteScratch {
-    buf: Vec<f64>,
-}
-
-impl PermuteScratch {
-    /// Bytes of heap memory held by the buffer.
-    pub fn heap_bytes(&self) -> usize {
-        self.buf.capacity() * 8
-    }
-}
-
 /// `v[i] = v[perm[i]]` for an `f64` array: gathered into `scratch`, then the two swapped.
 fn gather_swap(v: &mut Vec<f64>, perm: &[u32], scratch: &mut Vec<f64>) {
     use rayon::prelude::*;
@@ -378,8 +367,8 @@ mod tests {
             );
         }
         let perm: Vec<u32> = (0..10).rev().collect();
-        let mut s = PermuteScratch::default();
-        p.permute(&perm, &mut s);
+        p.permute(&perm);
+        assert_eq!(p.drho.len(), 10);
         for i in 0..10 {
             let id = p.id[i] as f64;
             assert_eq!(p.pos[0][i], id);

@@ -167,7 +167,8 @@ pub struct Simulation<const D: usize> {
     pub wall_time: f64,
     /// Density diffusion term of the continuity equation (none: the paper's scheme).
     pub diffusion: DensityDiffusion<D>,
-    /// Antuono's renormalised density gradient per particle (kg/m⁴), zero unless needed.
+    /// Antuono's renormalised density gradient per particle (kg/m⁴): zero for a diffusion
+    /// term without it, empty (not read) without density diffusion.
     density_gradient: Vec<[Real; D]>,
     /// `p/ρ²` per particle (m⁵/(kg s²)), refreshed at the start of each momentum pass.
     pressure_term: Vec<Real>,
@@ -326,13 +327,14 @@ impl<const D: usize> Simulation<D> {
     }
 
     /// Antuono's renormalised density gradient, for the δ-SPH diffusion term only (one gather
-    /// pass; otherwise the buffer is kept at zero).
+    /// pass; for another diffusion term the buffer is kept at zero, without diffusion it is
+    /// left empty).
     fn density_gradient(&mut self) {
         let n = self.particles.len();
         if self.diffusion.needs_gradient() {
             let (grid, p, out) = (&self.grid, &self.particles, &mut self.density_gradient);
             with_kernel!(self.params.kernel, K => density_gradient(&Kernel::<K>::new(self.params.h, D), grid, p, out));
-        } else if self.density_gradient.len() != n {
+        } else if self.diffusion.is_on() && self.density_gradient.len() != n {
             self.density_gradient.clear();
             self.density_gradient.resize(n, [0.0; D]);
         }
@@ -748,18 +750,29 @@ impl<const D: usize> Simulation<D> {
         turbulence::integrate_k_eps(&self.params.turbulence, p, Some((&b.k, &b.eps)), dt);
     }
 
-    /// Bytes of heap memory held by the solver state (particle arrays, integrator backup,
-    /// cell list and reorder scratch, the `p/ρ²` buffer), from the `Vec` capacities.
+    /// Bytes of heap memory held by the solver state, from the `Vec` capacities: particle
+    /// arrays, integrator backup, cell list and permutation, the `p/ρ²` buffer, the
+    /// turbulence state (mixing length, wall distance, free-surface flags, ∇·r, u*, the
+    /// wall-distance grid), the density-gradient buffer, the shifting buffers and the wall
+    /// table.
     pub fn heap_bytes(&self) -> usize {
-        let b = &self.backup;
-        let backup = b.pos.iter().map(|v| v.capacity() * 8).sum::<usize>()
-            + b.vel
-                .iter()
-                .map(|v| v.capacity() * std::mem::size_of::<Real>())
-                .sum::<usize>()
-            + b.rho.capacity() * std::mem::size_of::<Real>();
-        let scratch = self.pressure_term.capacity() * std::mem::size_of::<Real>();
-        self.particles.heap_bytes() + backup + scratch + self.grid.heap_bytes() + self.walls.heap_bytes()
+        fn b<T>(v: &Vec<T>) -> usize {
+            v.capacity() * std::mem::size_of::<T>()
+        }
+        let bk = &self.backup;
+        let backup = bk.pos.iter().map(b).sum::<usize>()
+            + bk.vel.iter().map(b).sum::<usize>()
+            + b(&bk.rho)
+            + b(&bk.k)
+            + b(&bk.eps);
+        let scratch = b(&self.pressure_term) + b(&self.density_gradient) + b(&self.wall_kinematics);
+        self.particles.heap_bytes()
+            + backup
+            + scratch
+            + self.grid.heap_bytes()
+            + self.walls.heap_bytes()
+            + self.turb.heap_bytes()
+            + self.shifting.heap_bytes()
     }
 
     /// Total momentum Σ m u of fluid particles (kg m/s per unit width), summed in index order.

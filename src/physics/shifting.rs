@@ -89,6 +89,12 @@ pub struct Shifting<const D: usize> {
 }
 
 impl<const D: usize> Shifting<D> {
+    /// Bytes of heap memory held by the per-particle buffers (from the `Vec` capacities).
+    pub fn heap_bytes(&self) -> usize {
+        let v = std::mem::size_of::<[f64; D]>();
+        (self.grad_c.capacity() + self.normal.capacity() + self.shift.capacity()) * v + self.divergence.capacity() * 8
+    }
+
     /// The shifting `kind` with coefficient `A`, free-surface threshold on `∇·r`,
     /// anti-clumping weight `R` and the initial particle spacing `dx` (m).
     pub fn new(kind: ShiftingKind, coefficient: f64, surface_threshold: f64, anti_clumping: f64, dx: f64) -> Self {

@@ -51,6 +51,7 @@
 //! diffusion sums. The `constant` closure gives every particle, wall or fluid, the same ν_T.
 use crate::case::schema::{MixingLength, Production, Turbulence, TurbulenceModel};
 use crate::kernel::{Kernel, SphKernel};
+use crate::neighbours::NeighbourList;
 use crate::particles::{Kind, Particles, Real, WallTable};
 use crate::physics::wall_functions::{WallFunctionParams, WallValues};
 use crate::simulation::Simulation;
@@ -327,6 +328,14 @@ pub struct EdgeGrid<const D: usize> {
     items: Vec<u32>,
     scratch: Vec<u32>,
     fill: Vec<u32>,
+    /// The search radius in cells of [`EdgeGrid::distance`] for the `y_cap` given to the
+    /// last rebuild (`None`: no cap, `near` unused).
+    ring_cap: Option<i64>,
+    /// Per cell: whether an edge particle lies in a cell within `ring_cap` cells (Chebyshev).
+    /// Where it does not, the search would visit only empty cells.
+    near: Vec<bool>,
+    /// Scratch of the dilation (reused: no allocation in the time loop).
+    dilation: [Vec<u32>; 2],
 }
 
 impl<const D: usize> Default for EdgeGrid<D> {
@@ -339,14 +348,19 @@ impl<const D: usize> Default for EdgeGrid<D> {
             items: Vec::new(),
             scratch: Vec::new(),
             fill: Vec::new(),
+            ring_cap: None,
+            near: Vec::new(),
+            dilation: [Vec::new(), Vec::new()],
         }
     }
 }
 
 impl<const D: usize> EdgeGrid<D> {
-    /// Buckets the edge particles of `p` in cells of size `cell` (m).
-    pub fn rebuild(&mut self, p: &Particles<D>, cell: f64) {
+    /// Buckets the edge particles of `p` in cells of size `cell` (m), for searches out to
+    /// `y_cap` (m, the `y_cap` later given to [`EdgeGrid::distance`]; infinite: no cap).
+    pub fn rebuild(&mut self, p: &Particles<D>, cell: f64, y_cap: f64) {
         self.cell = cell;
+        self.ring_cap = None;
         let mut lo = [f64::INFINITY; D];
         let mut hi = [f64::NEG_INFINITY; D];
         self.scratch.clear();
@@ -390,6 +404,57 @@ impl<const D: usize> EdgeGrid<D> {
             self.items[self.fill[c] as usize] = i;
             self.fill[c] += 1;
         }
+        if y_cap.is_finite() {
+            let cap = Self::ring_cap(y_cap, cell);
+            self.ring_cap = Some(cap);
+            self.dilate(n, cap);
+        }
+    }
+
+    /// The largest ring [`EdgeGrid::distance`] visits for `y_cap` (m) and cells of `cell` (m).
+    fn ring_cap(y_cap: f64, cell: f64) -> i64 {
+        ((y_cap / cell).ceil() + 2.0) as i64
+    }
+
+    /// `near[c]`: some non-empty cell within Chebyshev distance `r` of cell `c` (of `n`):
+    /// the occupancy dilated by a window of `2r + 1` cells along each dimension in turn,
+    /// each by a running count along the lines of that dimension.
+    fn dilate(&mut self, n: usize, r: i64) {
+        let [mut occ, mut out] = std::mem::take(&mut self.dilation);
+        occ.clear();
+        occ.extend((0..n).map(|c| u32::from(self.start[c + 1] > self.start[c])));
+        out.clear();
+        out.resize(n, 0);
+        let mut stride = 1usize;
+        for d in 0..D {
+            let len = self.dims[d];
+            let r = (r.max(0) as usize).min(len);
+            for base in 0..n {
+                // `base` is the first cell of a line along `d` when its coordinate `d` is 0.
+                if (base / stride) % len != 0 {
+                    continue;
+                }
+                let at = |i: usize| base + i * stride;
+                let mut run = 0u32;
+                for i in 0..r.min(len) {
+                    run += occ[at(i)];
+                }
+                for i in 0..len {
+                    if i + r < len {
+                        run += occ[at(i + r)];
+                    }
+                    out[at(i)] = run;
+                    if i >= r {
+                        run -= occ[at(i - r)];
+                    }
+                }
+            }
+            std::mem::swap(&mut occ, &mut out);
+            stride *= len;
+        }
+        self.near.clear();
+        self.near.extend(occ.iter().map(|&c| c > 0));
+        self.dilation = [occ, out];
     }
 
     fn coords(&self, x: [f64; D]) -> [i64; D] {
@@ -420,6 +485,14 @@ impl<const D: usize> EdgeGrid<D> {
             return f64::INFINITY;
         }
         let c = self.coords(x);
+        if let Some(cap) = self.ring_cap {
+            debug_assert_eq!(cap, Self::ring_cap(y_cap, self.cell));
+            let inside = (0..D).all(|d| c[d] >= 0 && c[d] < self.dims[d] as i64);
+            if inside && !self.near[self.cell_index(x)] {
+                // Every cell the search below would visit is empty.
+                return f64::INFINITY;
+            }
+        }
         // Largest ring that still meets the grid.
         let mut r_max = 0i64;
         for d in 0..D {
@@ -432,41 +505,45 @@ impl<const D: usize> EdgeGrid<D> {
         let mut best2 = f64::INFINITY;
         let mut best_e = usize::MAX;
         for r in 0..=r_max {
-            // Cells with Chebyshev distance exactly r from c.
+            // Cells with Chebyshev distance exactly r from c: the offsets of the first D − 1
+            // dimensions, and along the last one all of −r..=r where those are on the shell,
+            // else only ±r. (The nearest edge, ties to the lower index, does not depend on
+            // the order of the cells.)
             let side = (2 * r + 1) as usize;
-            let total = side.pow(D as u32);
+            let total = side.pow(D as u32 - 1);
             for code in 0..total {
                 let mut rem = code;
                 let mut off = [0i64; D];
-                let mut on_shell = false;
-                for o in off.iter_mut() {
+                let mut prefix_on_shell = false;
+                for o in off.iter_mut().take(D - 1) {
                     *o = (rem % side) as i64 - r;
                     rem /= side;
-                    on_shell |= o.abs() == r;
+                    prefix_on_shell |= o.abs() == r;
                 }
-                if !on_shell {
-                    continue;
-                }
-                let mut idx = 0usize;
-                let mut inside = true;
-                for d in (0..D).rev() {
-                    let q = c[d] + off[d];
-                    if q < 0 || q >= self.dims[d] as i64 {
-                        inside = false;
-                        break;
+                let step = if prefix_on_shell || r == 0 { 1 } else { 2 * r as usize };
+                for last in (-r..=r).step_by(step) {
+                    off[D - 1] = last;
+                    let mut idx = 0usize;
+                    let mut inside = true;
+                    for d in (0..D).rev() {
+                        let q = c[d] + off[d];
+                        if q < 0 || q >= self.dims[d] as i64 {
+                            inside = false;
+                            break;
+                        }
+                        idx = idx * self.dims[d] + q as usize;
                     }
-                    idx = idx * self.dims[d] + q as usize;
-                }
-                if !inside {
-                    continue;
-                }
-                for &e in &self.items[self.start[idx] as usize..self.start[idx + 1] as usize] {
-                    let e = e as usize;
-                    let rel = relative(x, p.position(e));
-                    let d2: f64 = rel.iter().map(|v| v * v).sum();
-                    if d2 < best2 || (d2 == best2 && e < best_e) {
-                        best2 = d2;
-                        best_e = e;
+                    if !inside {
+                        continue;
+                    }
+                    for &e in &self.items[self.start[idx] as usize..self.start[idx + 1] as usize] {
+                        let e = e as usize;
+                        let rel = relative(x, p.position(e));
+                        let d2: f64 = rel.iter().map(|v| v * v).sum();
+                        if d2 < best2 || (d2 == best2 && e < best_e) {
+                            best2 = d2;
+                            best_e = e;
+                        }
                     }
                 }
             }
@@ -514,22 +591,41 @@ pub struct TurbulenceState<const D: usize> {
     pub wall_speed: Vec<f64>,
 }
 
+impl<const D: usize> TurbulenceState<D> {
+    /// Bytes of heap memory held by the per-particle arrays and scratch (from the `Vec`
+    /// capacities).
+    pub fn heap_bytes(&self) -> usize {
+        use std::mem::size_of;
+        let e = &self.edges;
+        (self.mixing_length.capacity() + self.div_r.capacity() + self.u_star.capacity()) * size_of::<Real>()
+            + (self.wall_distance.capacity() + self.column_top.capacity() + self.wall_speed.capacity()) * 8
+            + self.free_surface.capacity()
+            + self.wall_values.capacity() * size_of::<(usize, WallValues<D>)>()
+            + (e.start.capacity() + e.items.capacity() + e.scratch.capacity() + e.fill.capacity()) * 4
+            + (e.dilation[0].capacity() + e.dilation[1].capacity()) * 4
+            + e.near.capacity()
+    }
+}
+
 impl<const D: usize> Simulation<D> {
     /// Step 4: the velocity gradient, strain rate and free-surface flags (one neighbour pass),
     /// then the eddy viscosity of the chosen closure for every particle.
     pub(crate) fn turbulence_closure(&mut self) {
         let n = self.particles.len();
         let tp = &self.params.turbulence;
-        let st = &mut self.turb;
-        st.mixing_length.resize(n, 0.0);
-        st.wall_distance.resize(n, f64::INFINITY);
-        st.free_surface.resize(n, false);
-        st.div_r.resize(n, 0.0);
         if tp.model == TurbulenceModel::None {
             self.particles.nu_t.iter_mut().for_each(|v| *v = 0.0);
             self.particles.strain.iter_mut().for_each(|v| *v = 0.0);
             return;
         }
+        // Per-particle arrays only for the closures that use them (memory, issue 5).
+        let st = &mut self.turb;
+        if tp.needs_mixing_length() {
+            st.mixing_length.resize(n, 0.0);
+            st.wall_distance.resize(n, f64::INFINITY);
+        }
+        st.free_surface.resize(n, false);
+        st.div_r.resize(n, 0.0);
         with_kernel!(self.params.kernel, K => self.strain_pass::<K>());
         let tp = self.params.turbulence.clone();
         if tp.model == TurbulenceModel::Constant {
@@ -601,13 +697,14 @@ impl<const D: usize> Simulation<D> {
         let (pos, vel, rho, mass, kind, cell) = (&p.pos, &p.vel, &p.rho, &p.mass, &p.kind, &p.cell);
         let support2 = kern.support2;
         let st = &mut self.turb;
+        let any_periodic = grid.periodic.iter().any(Option::is_some);
         p.strain
             .par_iter_mut()
             .zip(st.div_r.par_iter_mut())
             .zip(st.free_surface.par_iter_mut())
             .enumerate()
             .with_min_len(512)
-            .for_each(|(a, ((s_out, div_out), fs_out))| {
+            .for_each_init(NeighbourList::<D>::default, |list, (a, ((s_out, div_out), fs_out))| {
                 if kind[a] != Kind::Fluid {
                     *s_out = 0.0;
                     *div_out = 0.0;
@@ -618,10 +715,12 @@ impl<const D: usize> Simulation<D> {
                 let ua: [Real; D] = std::array::from_fn(|d| vel[d][a]);
                 let mut g = [[0.0f64; D]; D];
                 let mut m = [[0.0f64; D]; D];
-                grid.for_each_neighbour(pos, xa, cell[a] as usize, support2, |b, r, r2| {
-                    if b == a {
-                        return;
-                    }
+                // The neighbours b ≠ a inside the support, in cell order (the vectorised
+                // candidate scan of the interactions pass), then the sums in that order.
+                grid.gather_neighbours(pos, xa, cell[a] as usize, support2, a, list);
+                for &b in &list.idx[..list.len] {
+                    let b = b as usize;
+                    let (r, r2) = grid.separation(pos, xa, b, any_periodic);
                     let fw = kern.grad_factor(r2.sqrt());
                     let mb = mass[b] as f64;
                     for i in 0..D {
@@ -631,7 +730,7 @@ impl<const D: usize> Simulation<D> {
                             m[i][j] += mb * r[i] * fw * r[j];
                         }
                     }
-                });
+                }
                 let inv_rho = -1.0 / rho[a] as f64;
                 let mut trace = 0.0;
                 for i in 0..D {
@@ -681,7 +780,7 @@ impl<const D: usize> Simulation<D> {
             _ => f64::INFINITY,
         };
         let support = self.params.support();
-        st.edges.rebuild(p, 2.0 * support);
+        st.edges.rebuild(p, 2.0 * support, y_cap);
         let grid = &self.grid;
         let walls = &self.walls;
         let edges = &st.edges;
