@@ -41,7 +41,10 @@ fn main() {
         .map(|t| t.parse().expect("times: comma-separated numbers"))
         .collect();
     let offset = env_f64("OFFSET").unwrap_or(0.4);
-    let (xmin, xmax) = (env_f64("XMIN").unwrap_or(f64::NEG_INFINITY), env_f64("XMAX").unwrap_or(f64::INFINITY));
+    let (xmin, xmax) = (
+        env_f64("XMIN").unwrap_or(f64::NEG_INFINITY),
+        env_f64("XMAX").unwrap_or(f64::INFINITY),
+    );
     let mut series = Vec::new();
     for run in &args[2..] {
         let (label, dir) = run.split_once('=').expect("runs as LABEL=RUN_DIR");

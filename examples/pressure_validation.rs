@@ -194,7 +194,10 @@ fn dambreak(dx: f64, t_end: f64) {
     );
     println!("|---|---|---|---|---|---|---|");
     // At rest the 0.6 m × 1.2 m column spreads over the 1.6 m tank: depth 0.45 m.
-    println!("(hydrostatic level at rest: ρ g (0.45 − 0.02) = {:.0} Pa)\n", 1000.0 * 9.81 * (0.45 - 0.02));
+    println!(
+        "(hydrostatic level at rest: ρ g (0.45 − 0.02) = {:.0} Pa)\n",
+        1000.0 * 9.81 * (0.45 - 0.02)
+    );
     let mut series = Vec::new();
     for (label, extra) in options() {
         let text = with_option(&base, &extra);
@@ -256,8 +259,7 @@ fn dambreak(dx: f64, t_end: f64) {
 fn beach(dx: f64, t_end: f64) {
     let (g, d): (f64, f64) = (9.81, 0.5);
     let limit = 0.01 * (g * d).sqrt();
-    let base = std::fs::read_to_string("cases/validation/still_beach.toml")
-        .expect("cases/validation/still_beach.toml");
+    let base = std::fs::read_to_string("cases/validation/still_beach.toml").expect("cases/validation/still_beach.toml");
     let base = case::apply_override(&base, &format!("numerics.dx={dx}")).unwrap();
     let base = case::apply_override(&base, &format!("case.end_time={t_end}")).unwrap();
     println!("\n### Still water over the 1:15 beach (still_beach.toml), dx = {dx} m, {t_end} s\n");
@@ -339,6 +341,16 @@ fn beach(dx: f64, t_end: f64) {
 }
 
 fn main() {
+    // Drive the time loop from inside the pool: from the main thread every parallel loop of a
+    // step is a hand-over to the workers, about 12 × slower on a loaded machine
+    // (docs/performance.md).
+    rayon::ThreadPoolBuilder::new()
+        .build()
+        .expect("thread pool")
+        .install(run);
+}
+
+fn run() {
     let what = std::env::args().nth(1).unwrap_or_default();
     std::fs::create_dir_all("docs/figures").ok();
     match what.as_str() {
