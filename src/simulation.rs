@@ -368,6 +368,8 @@ impl<const D: usize> Simulation<D> {
         let (diffusion, grad) = (&self.diffusion, &self.density_gradient);
         let diffuses = diffusion.is_on();
         let (walls, no_slip) = (&self.walls, self.params.turbulence.wall_functions.is_none());
+        let half_dx = 0.5 * self.params.dx;
+        let shear = &self.turb.wall_shear;
         if MOMENTUM {
             pressure_terms(&p.p, &p.rho, &mut self.pressure_term);
         }
@@ -435,18 +437,30 @@ impl<const D: usize> Simulation<D> {
                             // momentum (eq. 21-23)
                             // no-slip walls: the wall particle's velocity extrapolated (Morris et al. 1997)
                             let u_dot_r_visc = if no_slip && !fluid_b {
-                                no_slip_factor(walls, id[b] as usize, &r) as Real * u_dot_r
+                                no_slip_factor(walls, id[b] as usize, &r, half_dx) as Real * u_dot_r
                             } else {
                                 u_dot_r
                             };
-                            let pi = viscous_pi(
-                                dim,
-                                nu_a + nu_t[b] + nu_mol,
-                                rho_a + rho[b],
-                                u_dot_r_visc,
-                                r2 as Real,
-                                eta2,
-                            );
+                            // wall functions: the wall's shear is the log law's ρ u*², spread
+                            // over the edge particles' fluid neighbours, not the viscous term
+                            let pi = if !no_slip && !fluid_b {
+                                if kind[b] == Kind::Edge {
+                                    let w = kern.w(r2.sqrt()) / rho_a as f64;
+                                    for d in 0..D {
+                                        acc[d] -= (shear[b][d] * w) as Real;
+                                    }
+                                }
+                                0.0
+                            } else {
+                                viscous_pi(
+                                    dim,
+                                    nu_a + nu_t[b] + nu_mol,
+                                    rho_a + rho[b],
+                                    u_dot_r_visc,
+                                    r2 as Real,
+                                    eta2,
+                                )
+                            };
                             let c = momentum_coefficient(m_b, pa, pr2[b], pi, fw);
                             for d in 0..D {
                                 acc[d] -= c * r[d] as Real;

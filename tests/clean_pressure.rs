@@ -116,10 +116,12 @@ polyline = [[0.0, 0.9], [0.0, 0.0], [0.8, 0.0], [0.8, 0.9]]
     assert_eq!(h, GOLDEN, "the plain scheme changed: {h:#018x}");
 }
 
-/// Re-minted once: Morris et al.'s extrapolated wall velocity (β ≤ 1.5) for walls without
+/// Re-minted twice: Morris et al.'s extrapolated wall velocity (β ≤ 1.5) for walls without
 /// wall functions (`wall_functions::no_slip_factor`, turbulence branch) changed the plain
 /// scheme's viscous wall term on purpose; the hash before it was 0xbe3f_0eb8_d802_8407.
-const GOLDEN: u64 = 0x27fb_4fa3_1e44_aeef;
+/// Then (turb2 branch) the bound β ≤ 1.5 became the floor d_a ≥ dx/2, after the Poiseuille
+/// validation passed with it (steady L2 1.54 %); the hash before was 0x27fb_4fa3_1e44_aeef.
+const GOLDEN: u64 = 0x29d5_7638_adc8_5006;
 
 /// Uniform density at rest, no gravity: every diffusion term is zero to round-off.
 #[test]

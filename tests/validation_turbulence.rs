@@ -123,6 +123,75 @@ fn poiseuille_flow_follows_morris_series_solution() {
     }
 }
 
+/// No-slip walls (Morris et al.'s extrapolated wall velocity, `wall_functions::no_slip_factor`)
+/// on the Poiseuille lattice, one evaluation, no time stepping:
+/// - a linear shear `u = γ z` between the plates (the top wall moving at γ L) has zero viscous
+///   acceleration at every fluid particle: the extrapolated wall particles continue the
+///   linear field through both wall lines (the old bound β ≤ 1.5 left the first rows with
+///   an acceleration of the order ν γ / dx);
+/// - the exact steady parabola: the walls transmit the momentum balance's shear F L/2 each
+///   within 5 %: mean du/dt = 0.041 F (1.85 % of it is the lattice Laplacian, which every
+///   row has, the centre rows included; the rest is the linear extrapolation dropping part of
+///   the parabola's curvature at the first rows). A 1D model of the same lattice operator
+///   gives 0.041 F; with Morris's bound β ≤ 1.5 it gives 0.32 F (the walls transmit 68 %).
+#[test]
+fn no_slip_walls_continue_the_linear_field() {
+    let across = 40;
+    let dx = 1e-3 / across as f64;
+    let gamma = 1.0;
+    let mut sim =
+        build(&poiseuille_case("quintic", 2.0, 5, across).replace("gravity = [1e-4, 0.0]", "gravity = [0.0, 0.0]"));
+    let set = |sim: &mut Simulation<2>, f: &dyn Fn(f64) -> f64| {
+        let p = &mut sim.particles;
+        for i in 0..p.len() {
+            let z = p.pos[1][i];
+            p.vel[0][i] = match p.kind[i] {
+                Kind::Fluid => f(z),
+                _ if z > 0.5e-3 => f(1e-3),
+                _ => 0.0,
+            };
+            p.vel[1][i] = 0.0;
+        }
+        sim.rebuild_neighbours();
+        sim.evaluate();
+    };
+    set(&mut sim, &|z| gamma * z);
+    let scale = 1e-6 * gamma / dx;
+    let p = &sim.particles;
+    let worst = (0..p.len())
+        .filter(|&i| p.kind[i] == Kind::Fluid)
+        .map(|i| p.acc[0][i].abs().max(p.acc[1][i].abs()))
+        .fold(0.0f64, f64::max);
+    assert!(
+        worst < 1e-9 * scale,
+        "linear shear: |du/dt| up to {worst:e} m/s² (ν γ/dx = {scale:e})"
+    );
+
+    // The exact steady parabola, with the body force F: mean du/dt over F and the centre row.
+    let f = 1e-4;
+    sim.params.gravity = [f, 0.0];
+    set(&mut sim, &|z| poiseuille_exact(z, 1e3));
+    let p = &sim.particles;
+    let (mut mean, mut n, mut centre, mut nc) = (0.0, 0, 0.0, 0);
+    for i in 0..p.len() {
+        if p.kind[i] == Kind::Fluid {
+            mean += p.acc[0][i];
+            n += 1;
+            if (p.pos[1][i] - 0.5e-3).abs() < dx {
+                centre += p.acc[0][i];
+                nc += 1;
+            }
+        }
+    }
+    let (mean, centre) = (mean / n as f64 / f, centre / nc as f64 / f);
+    println!("exact parabola: mean du/dt = {mean:.4} F, centre rows {centre:.4} F");
+    assert!(
+        mean.abs() < 0.05,
+        "exact parabola: mean du/dt = {mean:.4} F (wall shear off by that)"
+    );
+    assert!(centre.abs() < 0.025, "exact parabola: centre du/dt = {centre:.4} F");
+}
+
 /// The steady state of the Poiseuille flow (t = 1 s): L2 error against the 2 % target.
 /// Long: `cargo test --release --test validation_turbulence -- --ignored --nocapture poiseuille_steady`.
 #[test]
@@ -223,11 +292,21 @@ struct ChannelStats {
     u: Vec<f64>,
     /// Mean k per layer (m²/s²).
     k: Vec<f64>,
+    /// Mean strain rate S per layer (1/s).
+    s: Vec<f64>,
+    /// Mean ν_T per layer (m²/s).
+    nu_t: Vec<f64>,
     /// Mean u* of the edge particles (m/s).
     u_star: f64,
 }
 
 fn run_channel(text: &str, spin_up: f64, average: f64) -> ChannelStats {
+    let env = |k: &str, v: f64| std::env::var(k).ok().and_then(|s| s.parse().ok()).unwrap_or(v);
+    let (spin_up, average) = (
+        env("PLUNGE_CHANNEL_SPIN_UP", spin_up),
+        env("PLUNGE_CHANNEL_AVERAGE", average),
+    );
+    println!("spin-up {spin_up} s, average {average} s");
     let mut sim = build(text);
     let dx = sim.params.dx;
     let len = sim.params.periodic[0].unwrap().1;
@@ -235,13 +314,48 @@ fn run_channel(text: &str, spin_up: f64, average: f64) -> ChannelStats {
     let mut st = ChannelStats {
         u: vec![0.0; n + 2],
         k: vec![0.0; n + 2],
+        s: vec![0.0; n + 2],
+        nu_t: vec![0.0; n + 2],
         ..Default::default()
     };
     let mut counts = vec![0usize; n + 2];
     let mut samples = 0usize;
     let gx = sim.params.gravity[0];
+    // Progress every second of flow time: mean du/dt / (g S) over that second (the bed
+    // shear's deficit) and the mean u of the fluid, to see the flow settle before averaging.
+    let (mut next, mut acc_sum, mut acc_n) = (1.0, 0.0, 0usize);
+    let clock = std::time::Instant::now();
     while sim.time < spin_up + average {
         sim.advance().expect("stable");
+        let p = &sim.particles;
+        let (mut ma, mut mt) = (0.0, 0.0);
+        for i in 0..p.len() {
+            if p.kind[i] == Kind::Fluid {
+                ma += p.mass[i] * p.acc[0][i];
+                mt += p.mass[i];
+            }
+        }
+        acc_sum += ma / mt / gx;
+        acc_n += 1;
+        if sim.time >= next {
+            let (mut um, mut nf) = (0.0, 0);
+            for i in 0..p.len() {
+                if p.kind[i] == Kind::Fluid {
+                    um += p.vel[0][i];
+                    nf += 1;
+                }
+            }
+            println!(
+                "  t = {:.2} s: mean du/dt = {:+.4} g S over the last second, mean u = {:.5} m/s ({:.0} s wall)",
+                sim.time,
+                acc_sum / acc_n as f64,
+                um / nf as f64,
+                clock.elapsed().as_secs_f64()
+            );
+            next += 1.0;
+            acc_sum = 0.0;
+            acc_n = 0;
+        }
         if sim.time < spin_up {
             continue;
         }
@@ -256,6 +370,8 @@ fn run_channel(text: &str, spin_up: f64, average: f64) -> ChannelStats {
                     let j = ((p.pos[1][i] / dx).floor().max(0.0) as usize).min(n + 1);
                     st.u[j] += p.vel[0][i];
                     st.k[j] += p.k[i];
+                    st.s[j] += p.strain[i];
+                    st.nu_t[j] += p.nu_t[i];
                     counts[j] += 1;
                 }
                 Kind::Edge => {
@@ -275,6 +391,8 @@ fn run_channel(text: &str, spin_up: f64, average: f64) -> ChannelStats {
         if counts[j] > 0 {
             st.u[j] /= counts[j] as f64;
             st.k[j] /= counts[j] as f64;
+            st.s[j] /= counts[j] as f64;
+            st.nu_t[j] /= counts[j] as f64;
         }
     }
     st
@@ -297,13 +415,19 @@ fn print_profile(st: &ChannelStats, exact: &dyn Fn(f64) -> f64) {
     let dx = CH_DEPTH / CH_LAYERS as f64;
     for j in 0..CH_LAYERS {
         let y = (j as f64 + 0.5) * dx;
+        // du/dy of the mean profile (central differences, one-sided at the ends)
+        let (a, b) = (j.saturating_sub(1), (j + 1).min(CH_LAYERS - 1));
+        let dudy = (st.u[b] - st.u[a]) / ((b - a) as f64 * dx);
         println!(
-            "  y/h = {:.3}: u = {:.4} m/s, exact {:.4} ({:+.1} %), k = {:.3e}",
+            "  y/h = {:.3}: u = {:.4} m/s, exact {:.4} ({:+.1} %), k = {:.3e}, S = {:.2} 1/s ({:.2} d<u>/dy), ν_T = {:.3e}",
             y / CH_DEPTH,
             st.u[j],
             exact(y),
             100.0 * (st.u[j] / exact(y) - 1.0),
-            st.k[j]
+            st.k[j],
+            st.s[j],
+            st.s[j] / dudy,
+            st.nu_t[j]
         );
     }
 }
@@ -317,7 +441,11 @@ fn channel_constant_eddy_viscosity() {
     let us = u_star_exact();
     let nu_t = KAPPA / 6.0 * us * CH_DEPTH;
     let exact = move |y: f64| us * us / nu_t * (y - y * y / (2.0 * CH_DEPTH));
+    let only = std::env::var("PLUNGE_CHANNEL_KERNEL").ok();
     for (kernel, hr, layers) in [("quartic", 1.3, 3), ("quintic", 2.0, 6)] {
+        if only.as_deref().is_some_and(|k| k != kernel) {
+            continue;
+        }
         let text = channel_case(
             &format!("[turbulence]\nmodel = \"constant\"\neddy_viscosity = {nu_t}\n[wall_functions]\nenabled = false"),
             kernel,
@@ -393,4 +521,186 @@ fn report_turbulent(name: &str, st: &ChannelStats, exact: &dyn Fn(f64) -> f64) {
         100.0 * (st.k[0] / k1 - 1.0)
     );
     print_profile(st, exact);
+}
+
+/// Diagnosis of a channel closure at t = 0+: the fluid set to the exact target profile (and
+/// k to u*²(1 − y/h)/√C_μ for the k model), one evaluation. Prints per layer du/dt / (g S),
+/// the shear stress τ(y) = Σ_{layers above y} m (g S − du/dt)/L against ρ g S (h − y), ν_T
+/// against the exact ν_T, S against du/dy of the target, and returns the mean du/dt / (g S).
+fn channel_balance(
+    name: &str,
+    text: &str,
+    exact: &dyn Fn(f64) -> f64,
+    nu_exact: &dyn Fn(f64) -> f64,
+    k_exact: Option<&dyn Fn(f64) -> f64>,
+) -> f64 {
+    let mut sim = build(text);
+    let dx = sim.params.dx;
+    let len = sim.params.periodic[0].unwrap().1;
+    let gs = sim.params.gravity[0];
+    if let Some(kf) = k_exact {
+        let p = &mut sim.particles;
+        for i in 0..p.len() {
+            if p.kind[i] == Kind::Fluid {
+                p.k[i] = kf(p.pos[1][i]);
+            }
+        }
+    }
+    sim.rebuild_neighbours();
+    sim.evaluate();
+    let p = &sim.particles;
+    let n = CH_LAYERS;
+    let (mut acc, mut mass, mut nu, mut s, mut cnt) =
+        (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0usize; n]);
+    let (mut wall_u, mut wall_us) = (0.0, 0.0);
+    let mut nw = 0;
+    for i in 0..p.len() {
+        if p.kind[i] == Kind::Edge {
+            wall_u += p.vel[0][i];
+            wall_us += sim.turb.u_star.get(p.id[i] as usize).copied().unwrap_or(0.0);
+            nw += 1;
+        }
+        if p.kind[i] != Kind::Fluid {
+            continue;
+        }
+        let j = ((p.pos[1][i] / dx).floor() as usize).min(n - 1);
+        acc[j] += p.mass[i] * p.acc[0][i];
+        mass[j] += p.mass[i];
+        nu[j] += p.nu_t[i];
+        s[j] += p.strain[i];
+        cnt[j] += 1;
+    }
+    let rho_ghs = 1000.0 * gs * CH_DEPTH;
+    println!(
+        "{name}: edge particles' u = {:.4} m/s, u* = {:.5} ({:.4} √(ghS))",
+        wall_u / nw.max(1) as f64,
+        wall_us / nw.max(1) as f64,
+        wall_us / nw.max(1) as f64 / u_star_exact()
+    );
+    let mut tau_above = 0.0;
+    let mut rows = Vec::new();
+    for j in (0..n).rev() {
+        tau_above += (mass[j] * gs - acc[j]) / len;
+        rows.push(j);
+        let y = (j as f64 + 0.5) * dx;
+        let c = cnt[j] as f64;
+        let dudy = (exact(y + 1e-6) - exact(y - 1e-6)) / 2e-6;
+        println!(
+            "  y/h = {:.3}: du/dt = {:+.3} gS, τ(y − dx/2) = {:.4} ρgS(h − y) , ν_T = {:.3e} ({:.3} exact), S = {:.3} du/dy",
+            y / CH_DEPTH,
+            acc[j] / mass[j] / gs,
+            tau_above / (rho_ghs * (1.0 - j as f64 * dx / CH_DEPTH)),
+            nu[j] / c,
+            nu[j] / c / nu_exact(y),
+            s[j] / c / dudy
+        );
+    }
+    let mean = acc.iter().sum::<f64>() / mass.iter().sum::<f64>() / gs;
+    println!(
+        "{name}: mean du/dt = {mean:+.4} g S, bed shear {:.4} ρghS",
+        tau_above / rho_ghs
+    );
+    mean
+}
+
+/// `cargo test --release --test validation_turbulence -- --ignored --nocapture channel_initial`.
+#[test]
+#[ignore]
+fn channel_initial_balance() {
+    let us = u_star_exact();
+    let nu_t = KAPPA / 6.0 * us * CH_DEPTH;
+    let parabola = move |y: f64| us * us / nu_t * (y - y * y / (2.0 * CH_DEPTH));
+    let only = std::env::var("PLUNGE_CHANNEL_KERNEL").ok();
+    for (kernel, hr, layers) in [("quartic", 1.3, 3), ("quintic", 2.0, 6)] {
+        if only.as_deref().is_some_and(|k| k != kernel) {
+            continue;
+        }
+        let text = channel_case(
+            &format!("[turbulence]\nmodel = \"constant\"\neddy_viscosity = {nu_t}\n[wall_functions]\nenabled = false"),
+            kernel,
+            hr,
+            layers,
+            &parabola,
+        );
+        channel_balance(
+            &format!("constant {kernel} h = {hr} dx"),
+            &text,
+            &parabola,
+            &|_| nu_t,
+            None,
+        );
+    }
+    let log = move |y: f64| us * ((y / CH_XI).ln() / KAPPA + 8.5);
+    let nu_log = move |y: f64| KAPPA * us * y * (1.0 - y / CH_DEPTH);
+    let text = channel_case(
+        "[turbulence]\nmodel = \"mixing_length\"\nmixing_length = { kind = \"channel\" }",
+        "quartic",
+        1.3,
+        3,
+        &log,
+    );
+    channel_balance("mixing length", &text, &log, &nu_log, None);
+    let k_ex = move |y: f64| us * us * (1.0 - y / CH_DEPTH).max(0.0) / 0.09f64.sqrt();
+    let text = channel_case(
+        &format!(
+            "[turbulence]\nmodel = \"k\"\nmixing_length = {{ kind = \"channel\" }}\ninitial_k = {}",
+            k_ex(0.0)
+        ),
+        "quartic",
+        1.3,
+        3,
+        &log,
+    );
+    channel_balance("k", &text, &log, &nu_log, Some(&k_ex));
+}
+
+/// Wall functions: the bed takes from the fluid exactly the log law's shear ρ0 u*² per unit
+/// of wall, spread over the edge particles' fluid neighbours (`wall_functions`, the
+/// `wall_shear` of the edge particles). One evaluation of the rough channel at the exact log
+/// profile: the momentum balance −Σ m (du/dt − g S)/L equals ρ0 ⟨u*²⟩ of the edge particles
+/// to round-off (the fluid pairs cancel, the wall pressure is symmetric in x). The edge
+/// particles' slip velocity in the viscous term (the scheme before) gave 0.32 ρghS here for
+/// ρ0 u*² = 0.95 ρghS: the wall held the flow with a third of its law's stress.
+#[test]
+fn wall_function_shear_enters_the_fluid_as_rho_u_star_squared() {
+    let us = u_star_exact();
+    let log = move |y: f64| us * ((y / CH_XI).ln() / KAPPA + 8.5);
+    let text = channel_case(
+        "[turbulence]\nmodel = \"mixing_length\"\nmixing_length = { kind = \"channel\" }",
+        "quartic",
+        1.3,
+        3,
+        &log,
+    );
+    let mut sim = build(&text);
+    sim.rebuild_neighbours();
+    sim.evaluate();
+    let len = sim.params.periodic[0].unwrap().1;
+    let gs = sim.params.gravity[0];
+    let p = &sim.particles;
+    let (mut force, mut us2, mut ne) = (0.0, 0.0, 0);
+    for i in 0..p.len() {
+        match p.kind[i] {
+            Kind::Fluid => force += p.mass[i] * (gs - p.acc[0][i]),
+            Kind::Edge => {
+                us2 += (sim.turb.u_star[p.id[i] as usize] as f64).powi(2);
+                ne += 1;
+            }
+            Kind::Dummy => {}
+        }
+    }
+    let (tau, tau_law) = (force / len, 1000.0 * us2 / ne as f64);
+    println!(
+        "bed shear {tau:.6} Pa, ρ0 <u*²> = {tau_law:.6} Pa, ρghS = {:.6} Pa",
+        1000.0 * gs * CH_DEPTH
+    );
+    assert!(
+        tau_law > 0.9 * 1000.0 * gs * CH_DEPTH,
+        "u* = {}",
+        (us2 / ne as f64).sqrt()
+    );
+    assert!(
+        (tau / tau_law - 1.0).abs() < 1e-9,
+        "bed shear {tau} Pa vs ρ0 u*² = {tau_law} Pa"
+    );
 }

@@ -509,7 +509,11 @@ pub struct TurbulenceState<const D: usize> {
     /// Column tops for the channel mixing length: highest fluid z per column of width dx.
     pub column_top: Vec<f64>,
     /// Scratch of the wall-function pass: the values of each wall particle.
-    pub wall_values: Vec<(usize, WallValues<D>)>,
+    pub wall_values: Vec<(usize, WallValues<D>, [f64; D])>,
+    /// Wall shear of the wall functions per particle index (valid for one evaluation): for
+    /// an edge particle `e`, `ρ0 Δs_e u*² e_e / Σ_b V_b w_eb` (kg/s² per m of depth), so that
+    /// fluid particle `a` receives `−coef · w_ae / ρ_a` (m/s²); zero for other particles.
+    pub wall_shear: Vec<[f64; D]>,
     /// Scratch of the wall-function pass: each wall's velocity (m/s).
     pub wall_speed: Vec<f64>,
 }

@@ -30,6 +30,19 @@
 //!    first fluid layers, for which they are the log-layer equilibrium. (The `constant`
 //!    closure keeps its ν_T on walls.)
 //!
+//! 6. **The wall shear.** The wall holds the fluid back with the log law's stress `ρ0 u*²`
+//!    along `−e`, per unit of wall: edge particle `e`, which stands for the length
+//!    `Δs_e = m_e/(ρ0 dx)` of wall, takes the force `ρ0 u*² Δs_e` from its fluid neighbours
+//!    `a` in the shares `V_a w_ae / Σ_b V_b w_be` (so the shares sum to the whole force and
+//!    momentum is conserved to round-off); in the momentum equation fluid particle `a` gets
+//!    `−ρ0 Δs_e u*² e w_ae / (ρ_a Σ_b V_b w_be)` (`TurbulenceState::wall_shear`), and the
+//!    viscous term Π_aw (eq. 23) is left out for wall particles. Why: with the wall
+//!    particles sliding at `u_δ` and carrying `ν_T,w`, eq. 23 is the only path of the wall
+//!    shear, and what it transmits depends on the lattice, δ and the first rows' ν_T, not
+//!    on the law: in the rough channel of docs/validation.md at the exact log profile it
+//!    gave 0.32 ρghS for ρ0 u*² = 0.95 ρghS. The slip velocity, `k_w`, `ε_w` and `ν_T,w`
+//!    still enter the velocity gradient (S) and the k and ε diffusion.
+//!
 //! `u*` is stored per wall particle id in `TurbulenceState::u_star` and written to the frames.
 //! Edge and dummy particles are treated alike (a dummy would otherwise stand still under a
 //! slipping edge particle, halving the slip the fluid sees).
@@ -40,30 +53,39 @@ use crate::simulation::{Simulation, TurbulenceModel};
 use crate::with_kernel;
 use rayon::prelude::*;
 
-/// Largest extrapolation factor β of the no-slip wall velocity (Morris et al. 1997).
-pub const NO_SLIP_BETA_MAX: f64 = 1.5;
-
 /// No-slip walls (wall functions off): the factor β by which the velocity difference
 /// `u_a − u_w` of a fluid particle `a` and a wall particle `w` is multiplied in the viscous
-/// term Π_aw (eq. 23), `β = min(β_max, 1 + d_w/d_a)`, after Morris, Fox & Zhu (1997). It gives
-/// the wall particle the velocity `u_w − (d_w/d_a)(u_a − u_w)` extrapolated through the wall
-/// line, where the flow's velocity equals the wall's: `d_w` is the wall particle's depth
-/// behind the wall line, `d_a = n_w · r_aw − d_w` the fluid particle's distance in front of it
-/// along the wall particle's normal. Without it the wall particles at rest behind the wall
-/// line act as a wall a fraction of a spacing further out (Poiseuille flow 4 % fast after
-/// 0.11 s with 40 particles across, docs/validation.md). `r_aw = x_a − x_w` (m).
+/// term Π_aw (eq. 23), `β = 1 + d_w / max(d_a, d_min)`, after Morris, Fox & Zhu (1997). It
+/// gives the wall particle the velocity `u_w − (d_w/d_a)(u_a − u_w)` extrapolated linearly
+/// through the wall line, where the flow's velocity equals the wall's: `d_w` is the wall
+/// particle's depth behind the wall line, `d_a = n_w · r_aw − d_w` the fluid particle's
+/// distance in front of it along the wall particle's normal. A linear shear flow over the wall
+/// then has zero viscous acceleration at every fluid particle (the wall particles continue the
+/// field), and Poiseuille flow with 40 particles across is 2.1 % fast at the centre at steady
+/// state, the lattice Laplacian's share (docs/validation.md).
+///
+/// `d_min` (m) is the half spacing `dx/2`, the distance of the first fluid row from the wall
+/// line (setup drops fluid closer than that): a particle that comes closer, or a particle
+/// beside the end of a wall line (`d_a ≤ 0`), gets the first row's factor instead of an
+/// unbounded one. Morris et al. bound β by `β_max = 1.5` instead; on a lattice that bound
+/// is reached by every pair of the first fluid row (β = 2 with the edge particles, more with
+/// the dummy layers), and the walls then transmit a fraction of the shear: the same
+/// Poiseuille flow ran 4.6 % fast (L2 4.1 % of the peak; a 1D model of the lattice operator
+/// gives 4.11 % and 1.55 % for the bound and the floor). `r_aw = x_a − x_w` (m).
 #[inline(always)]
-pub fn no_slip_factor<const D: usize>(walls: &crate::particles::WallTable<D>, wall_id: usize, r_aw: &[f64; D]) -> f64 {
+pub fn no_slip_factor<const D: usize>(
+    walls: &crate::particles::WallTable<D>,
+    wall_id: usize,
+    r_aw: &[f64; D],
+    d_min: f64,
+) -> f64 {
     let n = walls.normal[wall_id];
     let d_w = walls.depth[wall_id];
     let mut d_a = -d_w;
     for d in 0..D {
         d_a += n[d] * r_aw[d];
     }
-    if d_a <= 0.0 {
-        return NO_SLIP_BETA_MAX;
-    }
-    (1.0 + d_w / d_a).min(NO_SLIP_BETA_MAX)
+    1.0 + d_w / d_a.max(d_min)
 }
 
 /// Fluid kernel sum at `M` below which the sampling point is dry (no wall shear).
@@ -125,6 +147,10 @@ pub struct WallValues<const D: usize> {
     pub eps: f64,
     /// Eddy viscosity of the wall particle κ u* y₁ (m²/s).
     pub nu_t: f64,
+    /// Kinematic wall shear stress `u*² e` (m²/s²), `e` the direction of the fluid's
+    /// tangential velocity relative to the wall at M: the wall pulls the fluid with the
+    /// stress `−ρ u*² e`.
+    pub shear: [f64; D],
 }
 
 /// Steps 2–5 for one wall particle of wall `wall`: from the interpolated fluid velocity at M
@@ -158,6 +184,7 @@ pub fn wall_values<const D: usize>(
             k: 0.0,
             eps: 0.0,
             nu_t: 0.0,
+            shear: [0.0; D],
         };
     }
     let u_star = wf.friction_velocity(wall, ut);
@@ -169,6 +196,7 @@ pub fn wall_values<const D: usize>(
         k: wall_k(u_star, wf.c_mu),
         eps: wall_epsilon(u_star, wf.law.kappa, y1),
         nu_t: wf.law.kappa * u_star * y1,
+        shear: std::array::from_fn(|d| u_star * u_star * rel[d] / ut),
     }
 }
 
@@ -200,6 +228,7 @@ impl<const D: usize> Simulation<D> {
         let walls = &self.walls;
         let (pos, vel, rho, mass, kind, id) = (&p.pos, &p.vel, &p.rho, &p.mass, &p.kind, &p.id);
         let support2 = kern.support2;
+        let dx = self.params.dx;
         // One gather per wall particle, written to its own slot.
         st.wall_values.clear();
         let iter = (0..p.len())
@@ -228,11 +257,31 @@ impl<const D: usize> Simulation<D> {
                 let u_m: [f64; D] = std::array::from_fn(|d| if dry { 0.0 } else { su[d] / s });
                 let mut v_wall = [0.0; D];
                 v_wall[0] = v_walls[iw];
-                (i, wall_values(&wf, iw, u_m, dry, nrm, v_wall))
+                let v = wall_values(&wf, iw, u_m, dry, nrm, v_wall);
+                // The wall shear of an edge particle, spread over its fluid neighbours.
+                let mut coef = [0.0; D];
+                if kind[i] == Kind::Edge && v.u_star > 0.0 {
+                    let xe: [f64; D] = std::array::from_fn(|d| pos[d][i]);
+                    let mut se = 0.0;
+                    grid.for_each_neighbour(pos, xe, grid.cell_of(xe), support2, |b, _r, r2| {
+                        if kind[b] == Kind::Fluid {
+                            se += mass[b] as f64 / rho[b] as f64 * kern.w(r2.sqrt());
+                        }
+                    });
+                    if se > 0.0 {
+                        // ρ0 Δs = m_e / dx: the edge particle's share of the wall, times ρ0.
+                        let rho_ds = mass[i] as f64 / dx;
+                        coef = std::array::from_fn(|d| rho_ds * v.shear[d] / se);
+                    }
+                }
+                (i, v, coef)
             });
         st.wall_values.par_extend(iter);
         let keeps_constant = model == TurbulenceModel::Constant;
-        for &(i, v) in &st.wall_values {
+        st.wall_shear.clear();
+        st.wall_shear.resize(p.len(), [0.0; D]);
+        for &(i, v, coef) in &st.wall_values {
+            st.wall_shear[i] = coef;
             for d in 0..D {
                 p.vel[d][i] = v.velocity[d] as Real;
             }
