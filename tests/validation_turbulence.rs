@@ -432,27 +432,44 @@ fn print_profile(st: &ChannelStats, exact: &dyn Fn(f64) -> f64) {
     }
 }
 
+/// A channel case: kernel name, h/dx, case text.
+type ChannelCase = (&'static str, f64, String);
+
+/// The constant-ν_T channel, ν_T = (κ/6) u* h, no wall functions: ν_T, its exact parabola
+/// u = (u*²/ν_T)(y − y²/2h), and the case text per kernel (quartic h = 1.3 dx, quintic
+/// h = 2 dx; `PLUNGE_CHANNEL_KERNEL=quartic|quintic` keeps one) as `(kernel, h/dx, text)`.
+fn constant_channel_cases() -> (f64, impl Fn(f64) -> f64 + Copy, Vec<ChannelCase>) {
+    let us = u_star_exact();
+    let nu_t = KAPPA / 6.0 * us * CH_DEPTH;
+    let exact = move |y: f64| us * us / nu_t * (y - y * y / (2.0 * CH_DEPTH));
+    let only = std::env::var("PLUNGE_CHANNEL_KERNEL").ok();
+    let cases = [("quartic", 1.3, 3), ("quintic", 2.0, 6)]
+        .into_iter()
+        .filter(|(kernel, _, _)| only.as_deref().is_none_or(|k| k == *kernel))
+        .map(|(kernel, hr, layers)| {
+            let text = channel_case(
+                &format!(
+                    "[turbulence]\nmodel = \"constant\"\neddy_viscosity = {nu_t}\n[wall_functions]\nenabled = false"
+                ),
+                kernel,
+                hr,
+                layers,
+                &exact,
+            );
+            (kernel, hr, text)
+        })
+        .collect();
+    (nu_t, exact, cases)
+}
+
 /// Constant ν_T = (κ/6) u* h: the exact profile is the parabola u = (u*²/ν_T)(y − y²/2h),
 /// no slip at the bed (wall functions off). Long: `cargo test --release --test
 /// validation_turbulence -- --ignored --nocapture channel_constant`.
 #[test]
 #[ignore]
 fn channel_constant_eddy_viscosity() {
-    let us = u_star_exact();
-    let nu_t = KAPPA / 6.0 * us * CH_DEPTH;
-    let exact = move |y: f64| us * us / nu_t * (y - y * y / (2.0 * CH_DEPTH));
-    let only = std::env::var("PLUNGE_CHANNEL_KERNEL").ok();
-    for (kernel, hr, layers) in [("quartic", 1.3, 3), ("quintic", 2.0, 6)] {
-        if only.as_deref().is_some_and(|k| k != kernel) {
-            continue;
-        }
-        let text = channel_case(
-            &format!("[turbulence]\nmodel = \"constant\"\neddy_viscosity = {nu_t}\n[wall_functions]\nenabled = false"),
-            kernel,
-            hr,
-            layers,
-            &exact,
-        );
+    let (_, exact, cases) = constant_channel_cases();
+    for (kernel, hr, text) in cases {
         let st = run_channel(&text, 3.0, 2.0);
         let tau0 = 1000.0 * 9.81 * CH_DEPTH * CH_SLOPE;
         println!(
@@ -608,20 +625,8 @@ fn channel_balance(
 #[ignore]
 fn channel_initial_balance() {
     let us = u_star_exact();
-    let nu_t = KAPPA / 6.0 * us * CH_DEPTH;
-    let parabola = move |y: f64| us * us / nu_t * (y - y * y / (2.0 * CH_DEPTH));
-    let only = std::env::var("PLUNGE_CHANNEL_KERNEL").ok();
-    for (kernel, hr, layers) in [("quartic", 1.3, 3), ("quintic", 2.0, 6)] {
-        if only.as_deref().is_some_and(|k| k != kernel) {
-            continue;
-        }
-        let text = channel_case(
-            &format!("[turbulence]\nmodel = \"constant\"\neddy_viscosity = {nu_t}\n[wall_functions]\nenabled = false"),
-            kernel,
-            hr,
-            layers,
-            &parabola,
-        );
+    let (nu_t, parabola, cases) = constant_channel_cases();
+    for (kernel, hr, text) in cases {
         channel_balance(
             &format!("constant {kernel} h = {hr} dx"),
             &text,
