@@ -11,9 +11,8 @@
 //!   not used: their pressure is a boundary device, not a fluid value. The point is dry, and
 //!   the probe reads 0 (the atmospheric reference of the Tait law), when the fluid's kernel
 //!   sum is below 0.1 of the part of the kernel the walls leave free (see [`is_dry`]): in the
-//!   open that is 0.1, in a corner of two walls, where the wall particles fill about three
-//!   quarters of the kernel and the fluid keeps a gap of about a particle spacing from them,
-//!   0.025.
+//!   open that is 0.1; on a wall line or in a corner, where wall particles fill part of the
+//!   kernel and the fluid keeps a gap from them, it is lower in proportion.
 //! * `elevation`: the free surface above `x`: the highest `z` at which the fluid's kernel sum
 //!   `Σ_b V_b w` equals 0.5 (half a kernel of fluid), found by scanning down from the top of the
 //!   fluid column near `x` and refining by bisection. NaN when no fluid is near `x`.
