@@ -233,6 +233,17 @@ fn lind(threshold: f64) -> String {
     format!("shifting = {{ kind = \"lind\", coefficient = 2.0, surface_threshold = {threshold} }}")
 }
 
+/// Moves fluid particle `a` by 0.3 dx along x and gives every fluid particle u = 0.5 m/s (a
+/// shift needs a speed).
+fn displace_in_a_stream(p: &mut plunge::particles::Particles<2>, a: usize, dx: f64) {
+    p.pos[0][a] += 0.3 * dx;
+    for i in 0..p.len() {
+        if p.kind[i] == Kind::Fluid {
+            p.vel[0][i] = 0.5;
+        }
+    }
+}
+
 /// Index of the fluid particle at the lattice point `(x, z)` (m).
 fn find_fluid(p: &plunge::particles::Particles<2>, x: f64, z: f64) -> usize {
     (0..p.len())
@@ -250,12 +261,7 @@ fn shifting_moves_down_the_concentration_gradient() {
     let dx = sim.params.dx;
     let p = &mut sim.particles;
     let (a, b) = (find_fluid(p, 0.19, 0.15), find_fluid(p, 0.21, 0.15));
-    p.pos[0][a] += 0.3 * dx;
-    for i in 0..p.len() {
-        if p.kind[i] == Kind::Fluid {
-            p.vel[0][i] = 0.5;
-        }
-    }
+    displace_in_a_stream(p, a, dx);
     let (ida, idb) = (p.id[a], p.id[b]);
     sim.rebuild_neighbours();
     let before = |sim: &Simulation<2>, id: u32| {
@@ -311,12 +317,7 @@ fn delta_plus_shift_uses_the_largest_speed_and_the_anti_clumping_weight() {
         let dx = sim.params.dx;
         let p = &mut sim.particles;
         let (a, fast) = (find_fluid(p, 0.19, 0.15), find_fluid(p, 0.05, 0.05));
-        p.pos[0][a] += 0.3 * dx;
-        for i in 0..p.len() {
-            if p.kind[i] == Kind::Fluid {
-                p.vel[0][i] = 0.5;
-            }
-        }
+        displace_in_a_stream(p, a, dx);
         p.vel[0][fast] = 2.0;
         let ida = p.id[a];
         sim.rebuild_neighbours();

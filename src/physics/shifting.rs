@@ -49,10 +49,13 @@
 //! al. 2012 and DualSPHysics use the same test). It is *near the surface* when it is a
 //! free-surface particle or one of its fluid neighbours within the support is. Near the
 //! surface, the shift normal to the surface is removed (Lind et al. 2012, eq. 29):
-//! `δr_a = −D_a (I − n_a ⊗ n_a) ∇C_a`. Away from walls the concentration gradient of a
-//! surface particle is along its normal, so the surface particles are not shifted at all and
-//! the particles below it move only along it: the surface is neither smeared nor thickened.
-//! Far from the surface the full `δr_a = −D_a ∇C_a` applies.
+//! `δr_a = −D_a (I − n_a ⊗ n_a) ∇C_a`. Since `n_a` is each particle's own `−∇C_a/|∇C_a|`,
+//! this removes the whole of `∇C_a` (to round-off): particles near the surface, i.e. within
+//! one support of a free-surface particle, are not shifted at all, so the surface is neither
+//! smeared nor thickened, and the shifting acts only in the interior. (Lind et al. use the
+//! normal of the surface itself, which leaves a tangential shift below it; a normal per
+//! particle from a smoothed surface field would be needed for that, not done.) Far from the
+//! surface the full `δr_a = −D_a ∇C_a` applies.
 //!
 //! Two gather passes (concentration/divergence/normal, then the shift), written each to its
 //! own slot in fixed neighbour order, then the positions are moved: deterministic whatever
