@@ -205,10 +205,15 @@ fn dambreak(dx: f64, t_end: f64) {
         let (mut t, mut p) = (Vec::new(), Vec::new());
         let mut next = 0.0;
         let mut status = "ok".to_string();
+        let fluid0 = sim.particles.kind.iter().filter(|&&k| k == Kind::Fluid).count();
+        let mut removed = 0;
         while sim.time < t_end {
-            if let Err(e) = sim.advance() {
-                status = format!("{e}");
-                break;
+            match sim.advance() {
+                Ok(info) => removed += info.removed,
+                Err(e) => {
+                    status = format!("{e}");
+                    break;
+                }
             }
             if sim.time >= next {
                 next += 0.002;
@@ -233,8 +238,12 @@ fn dambreak(dx: f64, t_end: f64) {
         };
         let pmax = p.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
         let dry = 100.0 * p[k0..].iter().filter(|&&v| v == 0.0).count() as f64 / (p.len() - k0) as f64;
+        // The level at rest of the water left in the tank (splashes thrown over a wall are
+        // removed: `[domain] remove_outside`).
+        let left = 1.0 - removed as f64 / fluid0 as f64;
+        let rest = 1000.0 * 9.81 * (0.45 * left - 0.02);
         println!(
-            "| {label} | {:.3} | {m:.0} | {dry:.1} | {noise:.0} | {pmax:.0} | {status} |",
+            "| {label} | {:.3} | {m:.0} (rest {rest:.0}) | {dry:.1} | {noise:.0} | {pmax:.0} | {status}, {removed} particles removed |",
             t[k0]
         );
     }

@@ -1,7 +1,8 @@
 //! What went wrong when a run became unstable: which check of the watch fired
 //! (`crate::watch`), which particles (ids, positions, velocities, densities), where and when,
-//! and the likely cause: a time step too large, a sound speed too low for the flow speed, or
-//! the resolution. Written to the terminal and to `diagnosis.json` in the output folder
+//! and the likely cause: fluid that left the walls (a splash over an open tank's wall, falling
+//! freely ever faster), a time step too large, a sound speed too low for the flow speed, or the
+//! resolution. Written to the terminal and to `diagnosis.json` in the output folder
 //! (fields in `docs/reliability.md`); the run then exits with status 3.
 
 use crate::io;
@@ -71,7 +72,7 @@ pub struct FlowNumbers {
 /// A likely cause.
 #[derive(Clone, Debug, Serialize)]
 pub struct Cause {
-    /// `time_step_too_large`, `sound_speed_too_low` or `resolution`.
+    /// `left_the_walls`, `time_step_too_large`, `sound_speed_too_low` or `resolution`.
     pub cause: &'static str,
     /// The numbers behind it and what to change.
     pub explanation: String,
@@ -148,7 +149,11 @@ pub fn diagnose(
         }
     }
     let flow = flow_numbers(sim, report, max_speed, *dt);
-    let likely_causes = causes(sim, *check, &flow);
+    let mut likely_causes = Vec::new();
+    if let Some(c) = left_the_walls(sim, &particles) {
+        likely_causes.push(c);
+    }
+    likely_causes.extend(causes(sim, *check, &flow));
     Diagnosis {
         check: check.name(),
         message: what.clone(),
@@ -188,6 +193,71 @@ fn flow_numbers(sim: &Simulation<2>, report: &SetupReport, max_speed: f64, dt: f
         h: pr.h,
         particles_over_depth: report.fluid_height / pr.dx,
     }
+}
+
+/// The box around every wall particle (edge and dummy) at the current state, `None` without
+/// walls: `([x_min, z_min], [x_max, z_max])` (m).
+fn wall_extent(sim: &Simulation<2>) -> Option<([f64; 2], [f64; 2])> {
+    let p = &sim.particles;
+    let mut ext: Option<([f64; 2], [f64; 2])> = None;
+    for i in (0..p.len()).filter(|&i| p.kind[i] != Kind::Fluid) {
+        let x = [p.pos[0][i], p.pos[1][i]];
+        let e = ext.get_or_insert((x, x));
+        for d in 0..2 {
+            e.0[d] = e.0[d].min(x[d]);
+            e.1[d] = e.1[d].max(x[d]);
+        }
+    }
+    ext
+}
+
+/// A fluid particle among those reported that is more than one kernel support beside or below
+/// the box of the walls (in a direction that is not periodic; above an open tank is a splash
+/// that comes back) has left the region the walls bound: thrown over an open tank's wall, say.
+/// Nothing holds it up, so it falls freely and gains speed until the step cannot follow it
+/// (the neighbour margin) — which is where the run stops, not where it went wrong. The remedy
+/// is to remove such fluid (`[domain] bounds` with `remove_outside = true`) or to extend the
+/// walls; the suggested bounds are the walls' box grown by one support at the sides and the
+/// bottom and by the walls' height at the top (room for splashes that fall back in).
+fn left_the_walls(sim: &Simulation<2>, reported: &[ParticleReport]) -> Option<Cause> {
+    let (lo, hi) = wall_extent(sim)?;
+    let s = sim.params.support();
+    let outside = |x: &[f64; 2]| {
+        let beside = sim.params.periodic[0].is_none() && (x[0] < lo[0] - s || x[0] > hi[0] + s);
+        let below = sim.params.periodic[1].is_none() && x[1] < lo[1] - s;
+        beside || below
+    };
+    let out: Vec<&ParticleReport> = reported
+        .iter()
+        .filter(|r| r.kind == "fluid" && r.position.iter().all(|x| x.is_finite()) && outside(&r.position))
+        .collect();
+    let first = out.first()?;
+    let (bmin, bmax) = ([lo[0] - s, lo[1] - s], [hi[0] + s, 2.0 * hi[1] - lo[1]]);
+    Some(Cause {
+        cause: "left_the_walls",
+        explanation: format!(
+            "{} of the particles listed (particle {} at [{:.3}, {:.3}] m, {:.3} m/s) {} beside or below the \
+             walls' extent [{:.3}, {:.3}] × [{:.3}, {:.3}] m by more than one support ({:.4} m): fluid that \
+             left over a wall (a splash or overtopping) falls freely, ever faster, until the step cannot \
+             follow it; remove such fluid with `[domain] bounds = {{ min = [{:.3}, {:.3}], max = [{:.3}, \
+             {:.3}] }}` and `remove_outside = true` (docs/case-format.md), or extend the walls",
+            out.len(),
+            first.id,
+            first.position[0],
+            first.position[1],
+            first.velocity[0].hypot(first.velocity[1]),
+            if out.len() == 1 { "is" } else { "are" },
+            lo[0],
+            hi[0],
+            lo[1],
+            hi[1],
+            s,
+            bmin[0],
+            bmin[1],
+            bmax[0],
+            bmax[1]
+        ),
+    })
 }
 
 /// The likely causes, most likely first: a fixed step above the CFL bound; a flow faster

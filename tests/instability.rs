@@ -171,3 +171,35 @@ fn leaving_the_bounds_stops_the_run_or_removes_the_particles() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("domain.bounds"), "{err}");
 }
+
+/// Regression: the dam break of `cases/dam_break.toml` at dx = 0.02 m with Fourtakas'
+/// diffusion stopped at 3.05 s on the neighbour margin with "sound speed too low" as the only
+/// cause; the particles named were at x = −4.5 m, z = −16 m, falling at 22 m/s: they had been
+/// thrown over the 1.8 m wall by the run-up jet. The diagnosis now says so first and names the
+/// remedy (`[domain] bounds`, `remove_outside`). Here a small block of water near the top of
+/// the tank is thrown over its right wall and falls freely until it outruns the neighbour
+/// margin.
+#[test]
+fn fluid_falling_outside_the_walls_is_diagnosed_as_having_left_them() {
+    let outside = BASE
+        .replace(
+            "box = { min = [0.0, 0.0], max = [0.3, 0.6] }",
+            "box = { min = [0.8, 0.7], max = [0.9, 0.8] }\nvelocity = [2.0, 3.0]",
+        )
+        .replace("end_time = 0.3", "end_time = 5.0");
+    let (code, err, out, _tmp) = run("outside", &outside);
+    assert_eq!(code, 3, "{err}");
+    let d = diagnosis(&out);
+    assert_eq!(d["check"], "neighbour_margin", "{d}");
+    assert_eq!(d["likely_causes"][0]["cause"], "left_the_walls", "{d}");
+    let why = d["likely_causes"][0]["explanation"].as_str().unwrap();
+    assert!(
+        why.contains("remove_outside = true") && why.contains("[domain] bounds"),
+        "{why}"
+    );
+    assert!(err.contains("left_the_walls"), "{err}");
+    // The particle named is below the walls' bottom (it fell past the tank), not merely above
+    // an open tank's top (a splash that comes back).
+    let z = d["particles"][0]["position"][1].as_f64().unwrap();
+    assert!(z < -0.2, "{d}");
+}
