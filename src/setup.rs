@@ -386,6 +386,8 @@ fn turbulence_params(case: &Case) -> Result<TurbulenceParams, SetupError> {
             roughness: case.walls.iter().map(|w| w.roughness).collect(),
             viscosity: case.physics.viscosity,
             c_mu: case.turbulence.c_mu,
+            log_law_strain: wf.log_law_strain,
+            sampling: wf.sampling,
         })
     } else {
         None

@@ -168,6 +168,7 @@ box = { min = [0.0, 0.0], max = [1.0, 0.5] }
         );
         assert_eq!(c.turbulence.production, Production::Standard);
         assert!(!c.turbulence.free_surface_k_zero);
+        assert_eq!(c.turbulence.strain_filter, plunge::case::schema::StrainFilter::None);
         assert_eq!(
             (c.turbulence.c_mu, c.turbulence.sigma_k, c.turbulence.kappa),
             (0.09, 1.0, 0.41)
@@ -184,7 +185,9 @@ box = { min = [0.0, 0.0], max = [1.0, 0.5] }
                 distance: None,
                 edge_offset: None,
                 b_smooth: 5.2,
-                d_rough: 8.5
+                d_rough: 8.5,
+                log_law_strain: false,
+                sampling: plunge::case::schema::WallSampling::Point
             }
         );
         assert_eq!(c.wall_functions.distance_or_default(0.01), 0.02);

@@ -121,6 +121,126 @@ fn strain_rate_of_a_linear_field_is_exact() {
     assert!(s.particles.strain.iter().all(|&v| v.abs() < 1e-12));
 }
 
+/// The Shepard strain filter (`turbulence.strain_filter = "shepard"`): S is taken from
+/// `Ḡ_a = Σ_b V_b w_ab G_b / Σ_b V_b w_ab` over the fluid particles of the support, `a`
+/// included, `G` the renormalised eq. 26.
+/// - A linear field: `G` is exact at every particle, so `Ḡ` and S are exact to round-off at
+///   every particle, interior and block edges alike (a filter that forgot to normalise, or
+///   left `a` out of one of the two sums, would be off by the lattice sum, ~1e-3, or more).
+/// - A disordered field (a shear plus per-particle noise): S equals the brute-force average
+///   of the kept gradients, recomputed here over all pairs with the kernel (index, weights,
+///   self term), and the filter off gives `S = sqrt(2 s:s)` of the particle's own `G`
+///   (eq. 26 unchanged).
+/// - Noise: with velocity noise uniform in ±γ dx/2 per component on a shear γ, the raw S
+///   scatters and is biased high (the noise enters `sqrt(2 s:s)`); the filtered S scatters
+///   less (measured: rms 0.105 → 0.056, mean +0.013 → +0.003 of γ).
+#[test]
+fn shepard_strain_filter_is_exact_for_linear_fields_and_averages_the_gradient() {
+    use plunge::case::schema::StrainFilter;
+    use plunge::kernel::{Kernel, QuarticSpline};
+    let a = [[0.3, 0.7], [-0.2, -0.1]];
+    let s_exact = (2.0f64 * (0.09 + 2.0 * 0.0625 + 0.01)).sqrt();
+    let filtered = |m: TurbulenceModel| TurbulenceParams {
+        strain_filter: StrainFilter::Shepard,
+        ..model(m)
+    };
+    for kernel in [KernelKind::Quartic, KernelKind::Cubic, KernelKind::Wendland2] {
+        let s = evaluated(
+            lattice(
+                15,
+                |x, z| [a[0][0] * x + a[0][1] * z, a[1][0] * x + a[1][1] * z],
+                |_, _| 0.0,
+            ),
+            params(kernel, filtered(TurbulenceModel::MixingLength)),
+        );
+        for (i, &v) in s.particles.strain.iter().enumerate() {
+            assert!(
+                (v - s_exact).abs() < 1e-12 * s_exact,
+                "{kernel:?}: filtered S = {v} vs {s_exact} at {:?}",
+                s.particles.position(i)
+            );
+        }
+    }
+    // A shear u = γ z with noise of 0.1 γ dx per particle (a fixed hash), quartic kernel.
+    let gamma = 2.0;
+    // splitmix64 of the lattice indices: uniform in [−1, 1).
+    let noise = |x: f64, z: f64| {
+        let mut v = ((x / DX).round() as u64) << 32 | (z / DX).round() as u64;
+        v = v.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        v = (v ^ (v >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        v = (v ^ (v >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        v ^= v >> 31;
+        (v >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    };
+    let amp = 0.5 * gamma * DX;
+    let field = |x: f64, z: f64| [gamma * z + amp * noise(x, z), amp * noise(z + 0.5 * DX, x)];
+    let on = evaluated(
+        lattice(30, field, |_, _| 0.0),
+        params(KernelKind::Quartic, filtered(TurbulenceModel::MixingLength)),
+    );
+    let off = evaluated(
+        lattice(30, field, |_, _| 0.0),
+        params(KernelKind::Quartic, model(TurbulenceModel::MixingLength)),
+    );
+    let (p, g) = (&on.particles, &on.turb.grad);
+    assert_eq!(g.len(), p.len());
+    assert!(off.turb.grad.is_empty(), "the filter off keeps no gradients");
+    let kern = Kernel::<QuarticSpline>::new(1.3 * DX, 2);
+    let (mut err_raw, mut err_filtered, mut n) = ([0.0; 2], [0.0; 2], 0);
+    for i in 0..p.len() {
+        // Filter off: S of the particle's own gradient (same order of particles: same setup).
+        let raw = turb::strain_rate(&g[i]);
+        assert!(
+            (off.particles.strain[i] - raw).abs() < 1e-12 * raw.max(1.0),
+            "raw S at {i}"
+        );
+        let (mut sum, mut avg) = (0.0, [[0.0; 2]; 2]);
+        for b in 0..p.len() {
+            let r = ((p.pos[0][i] - p.pos[0][b]).powi(2) + (p.pos[1][i] - p.pos[1][b]).powi(2)).sqrt();
+            let v = p.mass[b] / p.rho[b] * kern.w(r);
+            sum += v;
+            for (row, gb) in avg.iter_mut().zip(&g[b]) {
+                for (x, y) in row.iter_mut().zip(gb) {
+                    *x += v * y;
+                }
+            }
+        }
+        for row in avg.iter_mut() {
+            for x in row.iter_mut() {
+                *x /= sum;
+            }
+        }
+        let want = turb::strain_rate(&avg);
+        assert!(
+            (p.strain[i] - want).abs() < 1e-10 * want,
+            "filtered S {} vs brute force {want} at {i}",
+            p.strain[i]
+        );
+        let (x, z) = (p.pos[0][i], p.pos[1][i]);
+        if x > 0.05 && x < 0.24 && z > 0.05 && z < 0.24 {
+            for (e, s) in [(&mut err_raw, raw), (&mut err_filtered, p.strain[i])] {
+                e[0] += s / gamma - 1.0;
+                e[1] += (s / gamma - 1.0).powi(2);
+            }
+            n += 1;
+        }
+    }
+    let stats = |e: [f64; 2]| (e[0] / n as f64, (e[1] / n as f64).sqrt());
+    let (raw, filtered) = (stats(err_raw), stats(err_filtered));
+    println!(
+        "noisy shear, interior S/γ − 1 (mean, rms): raw {:+.4}, {:.4}; filtered {:+.4}, {:.4} ({n} particles)",
+        raw.0, raw.1, filtered.0, filtered.1
+    );
+    assert!(n > 300);
+    assert!(filtered.1 < 0.7 * raw.1, "rms: raw {}, filtered {}", raw.1, filtered.1);
+    assert!(
+        filtered.0.abs() < 0.5 * raw.0.abs(),
+        "bias: raw {}, filtered {}",
+        raw.0,
+        filtered.0
+    );
+}
+
 /// The k-equation diffusion (eq. 28) conserves Σ (m/ρ) k without sources: the pair term is
 /// antisymmetric. It lowers a peak, raises its neighbours, and approximates ∇·(ν_T/σ_k ∇k):
 /// for k = x² with constant ν_T, dk/dt = 2 ν_T/σ_k in the interior (to the lattice Laplacian,
@@ -367,6 +487,8 @@ fn wf_params(roughness: Option<f64>) -> WallFunctionParams {
         roughness: vec![roughness],
         viscosity: 1e-6,
         c_mu: 0.09,
+        log_law_strain: false,
+        sampling: plunge::case::schema::WallSampling::Point,
     }
 }
 

@@ -279,6 +279,30 @@ const CH_XI: f64 = 1e-3;
 const CH_C0: f64 = 4.0;
 const KAPPA: f64 = 0.41;
 
+/// The closures' strain and wall options of the turbulent channel cases, lines for
+/// `[turbulence]` and `[wall_functions]`: `PLUNGE_CHANNEL_STRAIN_FILTER` (`none` | `shepard`,
+/// default shepard), `PLUNGE_CHANNEL_LOG_LAW_STRAIN` (`true` | `false`, default true) and
+/// `PLUNGE_CHANNEL_SAMPLING` (`point` | `kernel`, default kernel). All three at `none`,
+/// `false`, `point` give the paper's scheme.
+fn strain_options() -> (String, String) {
+    let var = |k: &str, d: &str| std::env::var(k).unwrap_or_else(|_| d.into());
+    let filter = var("PLUNGE_CHANNEL_STRAIN_FILTER", "shepard");
+    let law = var("PLUNGE_CHANNEL_LOG_LAW_STRAIN", "true");
+    let sampling = var("PLUNGE_CHANNEL_SAMPLING", "kernel");
+    println!("strain_filter = {filter}, log_law_strain = {law}, sampling = {sampling}");
+    (
+        format!("strain_filter = \"{filter}\""),
+        format!("[wall_functions]\nlog_law_strain = {law}\nsampling = \"{sampling}\""),
+    )
+}
+
+/// `[turbulence]` and `[wall_functions]` lines of a turbulent channel case: `model_lines` (the
+/// `[turbulence]` keys) with the strain options of [`strain_options`].
+fn turbulent_lines(model_lines: &str) -> String {
+    let (filter, law) = strain_options();
+    format!("[turbulence]\n{model_lines}\n{filter}\n{law}")
+}
+
 fn u_star_exact() -> f64 {
     (9.81 * CH_DEPTH * CH_SLOPE).sqrt()
 }
@@ -491,7 +515,7 @@ fn channel_mixing_length_log_law() {
     let us = u_star_exact();
     let exact = move |y: f64| us * ((y / CH_XI).ln() / KAPPA + 8.5);
     let text = channel_case(
-        "[turbulence]\nmodel = \"mixing_length\"\nmixing_length = { kind = \"channel\" }",
+        &turbulent_lines("model = \"mixing_length\"\nmixing_length = { kind = \"channel\" }"),
         "quartic",
         1.3,
         3,
@@ -510,7 +534,9 @@ fn channel_k_model() {
     let exact = move |y: f64| us * ((y / CH_XI).ln() / KAPPA + 8.5);
     let k0 = 0.5 * us * us / 0.3;
     let text = channel_case(
-        &format!("[turbulence]\nmodel = \"k\"\nmixing_length = {{ kind = \"channel\" }}\ninitial_k = {k0}"),
+        &turbulent_lines(&format!(
+            "model = \"k\"\nmixing_length = {{ kind = \"channel\" }}\ninitial_k = {k0}"
+        )),
         "quartic",
         1.3,
         3,
@@ -638,7 +664,7 @@ fn channel_initial_balance() {
     let log = move |y: f64| us * ((y / CH_XI).ln() / KAPPA + 8.5);
     let nu_log = move |y: f64| KAPPA * us * y * (1.0 - y / CH_DEPTH);
     let text = channel_case(
-        "[turbulence]\nmodel = \"mixing_length\"\nmixing_length = { kind = \"channel\" }",
+        &turbulent_lines("model = \"mixing_length\"\nmixing_length = { kind = \"channel\" }"),
         "quartic",
         1.3,
         3,
@@ -647,10 +673,10 @@ fn channel_initial_balance() {
     channel_balance("mixing length", &text, &log, &nu_log, None);
     let k_ex = move |y: f64| us * us * (1.0 - y / CH_DEPTH).max(0.0) / 0.09f64.sqrt();
     let text = channel_case(
-        &format!(
-            "[turbulence]\nmodel = \"k\"\nmixing_length = {{ kind = \"channel\" }}\ninitial_k = {}",
+        &turbulent_lines(&format!(
+            "model = \"k\"\nmixing_length = {{ kind = \"channel\" }}\ninitial_k = {}",
             k_ex(0.0)
-        ),
+        )),
         "quartic",
         1.3,
         3,
@@ -708,4 +734,115 @@ fn wall_function_shear_enters_the_fluid_as_rho_u_star_squared() {
         (tau / tau_law - 1.0).abs() < 1e-9,
         "bed shear {tau} Pa vs ρ0 u*² = {tau_law} Pa"
     );
+}
+
+/// `wall_functions.log_law_strain`, one evaluation of the rough channel:
+/// - at the exact log profile, every fluid particle closer to the bed's wall line than M
+///   (y < y_M = 1.5 dx) has the log law's S = u*/(κ y), u* of the edge particles (all equal:
+///   a uniform periodic bed), y = z its height above the wall line (≥ dx/2); the SPH S there
+///   is below 0.8 of it (0.6 on the first row: the log profile's curvature over the support);
+///   particles more than a support above the wall line keep their S bit for bit;
+/// - for a linear shear u = γ z, where the wall particles' slip (the log law at δ) does not
+///   continue the field, S = γ to round-off at every particle with y ≥ y_M: the gradient is
+///   the fluid's alone. Without the option the rows above M see the jump to the slip.
+#[test]
+fn log_law_strain_below_the_sampling_point() {
+    let us = u_star_exact();
+    let log = move |y: f64| us * ((y / CH_XI).ln() / KAPPA + 8.5);
+    let lines = |law: bool| {
+        format!(
+            "[turbulence]\nmodel = \"mixing_length\"\nmixing_length = {{ kind = \"channel\" }}\n[wall_functions]\nlog_law_strain = {law}"
+        )
+    };
+    let eval = |law: bool, u0: &dyn Fn(f64) -> f64| {
+        let mut sim = build(&channel_case(&lines(law), "quartic", 1.3, 3, u0));
+        sim.rebuild_neighbours();
+        sim.evaluate();
+        sim
+    };
+    let (on, off) = (eval(true, &log), eval(false, &log));
+    let dx = on.params.dx;
+    let (y_m, support) = (1.5 * dx, 2.5 * 1.3 * dx);
+    let p = &on.particles;
+    let edge_u_star: Vec<f64> = (0..p.len())
+        .filter(|&i| p.kind[i] == Kind::Edge)
+        .map(|i| on.turb.u_star[p.id[i] as usize])
+        .collect();
+    let u_star = edge_u_star[0];
+    assert!(u_star > 0.9 * us);
+    assert!(edge_u_star.iter().all(|&u| (u / u_star - 1.0).abs() < 1e-12));
+    let (mut near, mut far) = (0, 0);
+    for i in 0..p.len() {
+        if p.kind[i] != Kind::Fluid {
+            continue;
+        }
+        let z = p.pos[1][i];
+        let j = (0..off.particles.len())
+            .find(|&j| off.particles.id[j] == p.id[i])
+            .unwrap();
+        let (s_on, s_off) = (p.strain[i], off.particles.strain[j]);
+        let want = u_star / (KAPPA * z.max(0.5 * dx));
+        if z < y_m - 1e-9 * dx {
+            assert!(
+                (s_on / want - 1.0).abs() < 1e-9,
+                "z = {z}: S = {s_on} vs u*/(κ y) = {want}"
+            );
+            assert!(s_off < 0.8 * want, "z = {z}: SPH S {s_off} vs {want}");
+            near += 1;
+        } else if z > support {
+            assert_eq!(s_on, s_off, "z = {z}: S changed more than a support above the wall");
+            far += 1;
+        }
+    }
+    assert!(near >= 16 && far > near, "{near} near, {far} far");
+    // A linear shear: the fluid's own gradient above M.
+    let gamma = 5.0;
+    let (on, off) = (eval(true, &|z| gamma * z), eval(false, &|z| gamma * z));
+    let worst = |sim: &Simulation<2>| {
+        let p = &sim.particles;
+        (0..p.len())
+            .filter(|&i| p.kind[i] == Kind::Fluid && p.pos[1][i] > y_m - 1e-9 * dx)
+            .map(|i| (p.strain[i] / gamma - 1.0).abs())
+            .fold(0.0f64, f64::max)
+    };
+    let (w_on, w_off) = (worst(&on), worst(&off));
+    println!("linear shear above M: max |S/γ − 1| {w_on:.2e} (fluid gradient), {w_off:.3} (with the walls)");
+    assert!(w_on < 1e-9, "S/γ − 1 up to {w_on}");
+    assert!(w_off > 0.01, "the walls' slip should show without the option: {w_off}");
+}
+
+/// `wall_functions.sampling = "kernel"`: u* from the rough law fitted to the kernel-weighted
+/// sample at M, `u* = Σ V_b w_Mb u_t,b / Σ V_b w_Mb u⁺(y_b)`. At the exact log profile of the
+/// rough channel (each layer at its centre's log-law speed) it returns √(ghS) to round-off at
+/// every edge particle, where the point law at y_M (the paper's) returns 0.9755 √(ghS): the
+/// Shepard average of the concave log profile is below its value at y_M.
+#[test]
+fn kernel_sampling_reads_the_exact_u_star_from_a_log_profile() {
+    let us = u_star_exact();
+    let log = move |y: f64| us * ((y / CH_XI).ln() / KAPPA + 8.5);
+    let eval = |sampling: &str| {
+        let text = channel_case(
+            &format!(
+                "[turbulence]\nmodel = \"mixing_length\"\nmixing_length = {{ kind = \"channel\" }}\n[wall_functions]\nsampling = \"{sampling}\""
+            ),
+            "quartic",
+            1.3,
+            3,
+            &log,
+        );
+        let mut sim = build(&text);
+        sim.rebuild_neighbours();
+        sim.evaluate();
+        let p = &sim.particles;
+        (0..p.len())
+            .filter(|&i| p.kind[i] != Kind::Fluid)
+            .map(|i| sim.turb.u_star[p.id[i] as usize] / us)
+            .collect::<Vec<f64>>()
+    };
+    let (kernel, point) = (eval("kernel"), eval("point"));
+    assert!(kernel.len() > 30);
+    for (&k, &p) in kernel.iter().zip(&point) {
+        assert!((k - 1.0).abs() < 1e-12, "kernel sampling: u* = {k} √(ghS)");
+        assert!((p - 0.9755).abs() < 5e-4, "point law: u* = {p} √(ghS)");
+    }
 }

@@ -245,6 +245,9 @@ pub struct Turbulence {
     pub production: Production,
     /// Impose k = 0 at the free surface. Default false.
     pub free_surface_k_zero: bool,
+    /// Which velocity gradient the closures' strain rate S is taken from. Default
+    /// [`StrainFilter::None`] (eq. 26 of the particle velocities, the paper).
+    pub strain_filter: StrainFilter,
     /// C_μ (> 0). Default 0.09.
     pub c_mu: f64,
     /// σ_k (> 0). Default 1.0.
@@ -309,6 +312,19 @@ pub enum MixingLength {
     Channel,
 }
 
+/// Strain rate of the closures (`turbulence.strain_filter`): from the particles' own velocity
+/// gradient, or from its kernel (Shepard) average over the fluid neighbours, the gradient of
+/// the mean flow at the kernel scale (`physics::turbulence`, docs/validation.md "Turbulence").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StrainFilter {
+    /// S of the renormalised eq. 26 at each particle (`"none"`, the paper).
+    None,
+    /// S of `Σ_b V_b w_ab G_b / Σ_b V_b w_ab`, `G` the renormalised eq. 26, over the fluid
+    /// particles `b` of the support, `a` itself included (`"shepard"`).
+    Shepard,
+}
+
 /// Production term of the k equation (`turbulence.production`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -337,6 +353,24 @@ pub struct WallFunctions {
     pub b_smooth: f64,
     /// Rough-wall log-law constant D (eq. 39, 41). Default 8.5.
     pub d_rough: f64,
+    /// Strain rate of the fluid particles between the wall line and M (`y < y_M`) from the
+    /// log law, `S = u*/(κ y)`, instead of the SPH gradient (mixing-length and k closures).
+    /// Default false.
+    pub log_law_strain: bool,
+    /// How u* is read from the fluid at M. Default [`WallSampling::Point`] (the paper).
+    pub sampling: WallSampling,
+}
+
+/// How the wall functions read u* from the fluid (`wall_functions.sampling`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WallSampling {
+    /// The log law at `y_M` solved for the Shepard-interpolated `u_M` (eq. 37–39, `"point"`).
+    Point,
+    /// Rough walls: the rough law fitted to the same kernel-weighted sample,
+    /// `u* = Σ_b V_b w_Mb u_t,b / Σ_b V_b w_Mb u⁺(y_b)`, `y_b` each particle's own distance
+    /// from the wall line (`"kernel"`; exact for a log profile; smooth walls keep `point`).
+    Kernel,
 }
 
 impl WallFunctions {

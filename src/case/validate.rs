@@ -51,6 +51,7 @@ const TURBULENCE_KEYS: &[&str] = &[
     "mixing_length",
     "production",
     "free_surface_k_zero",
+    "strain_filter",
     "c_mu",
     "sigma_k",
     "c_eps1",
@@ -60,7 +61,15 @@ const TURBULENCE_KEYS: &[&str] = &[
     "initial_k",
     "initial_epsilon",
 ];
-const WALL_FUNCTION_KEYS: &[&str] = &["enabled", "distance", "edge_offset", "b_smooth", "d_rough"];
+const WALL_FUNCTION_KEYS: &[&str] = &[
+    "enabled",
+    "distance",
+    "edge_offset",
+    "b_smooth",
+    "d_rough",
+    "log_law_strain",
+    "sampling",
+];
 const DOMAIN_KEYS: &[&str] = &["periodic_x", "periodic_z", "bounds", "remove_outside"];
 const FLUID_KEYS: &[&str] = &["box", "polygon", "velocity"];
 const WALL_KEYS: &[&str] = &["polyline", "fluid_side", "layers", "roughness", "motion"];
@@ -530,6 +539,12 @@ fn turbulence(t: &Tbl) -> Result<Turbulence, CaseError> {
             "production term",
         )?,
         free_surface_k_zero: t.bool_or("free_surface_k_zero", false, "impose k = 0 at the free surface")?,
+        strain_filter: t.choice_or(
+            "strain_filter",
+            StrainFilter::None,
+            &[("none", StrainFilter::None), ("shepard", StrainFilter::Shepard)],
+            "strain-rate filter",
+        )?,
         c_mu: positive("c_mu", 0.09, "the constant C_μ, a positive number (usually 0.09)")?,
         sigma_k: positive("sigma_k", 1.0, "the constant σ_k, a positive number (usually 1.0)")?,
         c_eps1: positive("c_eps1", 1.44, "the constant C_ε1, a positive number (usually 1.44)")?,
@@ -582,6 +597,17 @@ fn wall_functions(t: &Tbl, model: TurbulenceModel) -> Result<WallFunctions, Case
             8.5,
             Lim::Any,
             "the rough-wall log-law constant D, a finite number (usually 8.5)",
+        )?,
+        log_law_strain: t.bool_or(
+            "log_law_strain",
+            false,
+            "whether the strain rate between the wall and M is the log law's u*/(κ y)",
+        )?,
+        sampling: t.choice_or(
+            "sampling",
+            WallSampling::Point,
+            &[("point", WallSampling::Point), ("kernel", WallSampling::Kernel)],
+            "wall-function sampling",
         )?,
     })
 }

@@ -49,7 +49,7 @@
 //! the fluid; molecular viscosity still acts at the wall). With wall functions on, they carry
 //! the Dirichlet k (and ε) and the eddy viscosity set by `wall_functions`, and enter the
 //! diffusion sums. The `constant` closure gives every particle, wall or fluid, the same ν_T.
-use crate::case::schema::{MixingLength, Production, Turbulence, TurbulenceModel};
+use crate::case::schema::{MixingLength, Production, StrainFilter, Turbulence, TurbulenceModel};
 use crate::kernel::{Kernel, SphKernel};
 use crate::neighbours::NeighbourList;
 use crate::particles::{Kind, Particles, Real, WallTable};
@@ -93,6 +93,8 @@ pub struct TurbulenceParams {
     pub kappa: f64,
     /// Free-surface threshold on `∇·r / d` (-), default 0.75.
     pub surface_divergence: f64,
+    /// Where S comes from: each particle's gradient, or its Shepard average.
+    pub strain_filter: StrainFilter,
     /// Wall functions (section 6), `None` when off.
     pub wall_functions: Option<WallFunctionParams>,
 }
@@ -113,6 +115,7 @@ impl TurbulenceParams {
             sigma_eps: 1.3,
             kappa: 0.41,
             surface_divergence: 0.75,
+            strain_filter: StrainFilter::None,
             wall_functions: None,
         }
     }
@@ -132,6 +135,7 @@ impl TurbulenceParams {
             sigma_eps: t.sigma_eps,
             kappa: t.kappa,
             surface_divergence: 0.75,
+            strain_filter: t.strain_filter,
             wall_functions,
         }
     }
@@ -481,8 +485,22 @@ impl<const D: usize> EdgeGrid<D> {
         x: [f64; D],
         y_cap: f64,
     ) -> f64 {
+        self.nearest(p, walls, relative, x, y_cap).0
+    }
+
+    /// [`EdgeGrid::distance`] and the index of the nearest edge particle (`usize::MAX` with
+    /// the distance `f64::INFINITY` when none lies within `y_cap`).
+    pub fn nearest(
+        &self,
+        p: &Particles<D>,
+        walls: &WallTable<D>,
+        relative: impl Fn([f64; D], [f64; D]) -> [f64; D],
+        x: [f64; D],
+        y_cap: f64,
+    ) -> (f64, usize) {
+        const NONE: (f64, usize) = (f64::INFINITY, usize::MAX);
         if self.items.is_empty() {
-            return f64::INFINITY;
+            return NONE;
         }
         let c = self.coords(x);
         if let Some(cap) = self.ring_cap {
@@ -490,7 +508,7 @@ impl<const D: usize> EdgeGrid<D> {
             let inside = (0..D).all(|d| c[d] >= 0 && c[d] < self.dims[d] as i64);
             if inside && !self.near[self.cell_index(x)] {
                 // Every cell the search below would visit is empty.
-                return f64::INFINITY;
+                return NONE;
             }
         }
         // Largest ring that still meets the grid.
@@ -553,7 +571,7 @@ impl<const D: usize> EdgeGrid<D> {
             }
         }
         if best_e == usize::MAX || best2.sqrt() > y_cap + self.cell {
-            return f64::INFINITY;
+            return NONE;
         }
         let id = p.id[best_e] as usize;
         let rel = relative(x, p.position(best_e));
@@ -562,7 +580,7 @@ impl<const D: usize> EdgeGrid<D> {
         for d in 0..D {
             y += n[d] * rel[d];
         }
-        y.max(0.0)
+        (y.max(0.0), best_e)
     }
 }
 
@@ -575,6 +593,12 @@ pub struct TurbulenceState<const D: usize> {
     pub mixing_length: Vec<Real>,
     /// Distance to the nearest wall line y (m) per fluid particle (∞ when not computed).
     pub wall_distance: Vec<f64>,
+    /// Index of the nearest edge particle per fluid particle (`u32::MAX`: none), kept with
+    /// `wall_distance` when `wall_functions.log_law_strain` is on.
+    pub nearest_edge: Vec<u32>,
+    /// Renormalised velocity gradient per particle (1/s), `grad[a][i][j] = ∂u_i/∂x_j`, kept
+    /// for the Shepard strain filter only.
+    pub grad: Vec<[[f64; D]; D]>,
     /// Free-surface flag per particle (fluid only).
     pub free_surface: Vec<bool>,
     /// Divergence of position ∇·r per particle (-).
@@ -603,6 +627,8 @@ impl<const D: usize> TurbulenceState<D> {
         let e = &self.edges;
         (self.mixing_length.capacity() + self.div_r.capacity() + self.u_star.capacity()) * size_of::<Real>()
             + (self.wall_distance.capacity() + self.column_top.capacity() + self.wall_speed.capacity()) * 8
+            + self.nearest_edge.capacity() * 4
+            + self.grad.capacity() * size_of::<[[f64; D]; D]>()
             + self.free_surface.capacity()
             + self.wall_values.capacity() * size_of::<(usize, WallValues<D>)>()
             + (e.start.capacity() + e.items.capacity() + e.scratch.capacity() + e.fill.capacity()) * 4
@@ -647,6 +673,7 @@ impl<const D: usize> Simulation<D> {
         }
         if tp.needs_mixing_length() {
             self.mixing_lengths();
+            self.log_law_strain();
         }
         let p = &mut self.particles;
         let st = &self.turb;
@@ -692,76 +719,198 @@ impl<const D: usize> Simulation<D> {
     }
 
     /// The neighbour pass of eq. 26: renormalised velocity gradient → S, and ∇·r → the
-    /// free-surface flag, for every fluid particle (walls get S = 0).
+    /// free-surface flag, for every fluid particle (walls get S = 0). With the Shepard strain
+    /// filter the gradients are kept and a second pass averages them before S is taken.
     fn strain_pass<K: SphKernel>(&mut self) {
         let kern = Kernel::<K>::new(self.params.h, D);
         let threshold = self.params.turbulence.surface_divergence * D as f64;
+        let filter = self.params.turbulence.strain_filter;
         let p = &mut self.particles;
         let grid = &self.grid;
         let (pos, vel, rho, mass, kind, cell) = (&p.pos, &p.vel, &p.rho, &p.mass, &p.kind, &p.cell);
         let support2 = kern.support2;
         let st = &mut self.turb;
         let any_periodic = grid.periodic.iter().any(Option::is_some);
-        p.strain
+        let keep = filter == StrainFilter::Shepard;
+        // `wall_functions.log_law_strain`: the gradient of the fluid alone (see
+        // `log_law_strain`).
+        let fluid_only = self.params.turbulence.needs_mixing_length()
+            && self
+                .params
+                .turbulence
+                .wall_functions
+                .as_ref()
+                .is_some_and(|w| w.log_law_strain);
+        if keep {
+            st.grad.resize(p.len(), [[0.0; D]; D]);
+        } else {
+            st.grad.clear();
+        }
+        let mut grads = std::mem::take(&mut st.grad);
+        // The renormalised gradient and ∇·r of fluid particle `a` (`None` for walls).
+        let gradient = |list: &mut NeighbourList<D>, a: usize| -> Option<([[f64; D]; D], f64)> {
+            if kind[a] != Kind::Fluid {
+                return None;
+            }
+            let xa: [f64; D] = std::array::from_fn(|d| pos[d][a]);
+            let ua: [Real; D] = std::array::from_fn(|d| vel[d][a]);
+            let mut g = [[0.0f64; D]; D];
+            // `m`: the renormalisation of `g` (over the same neighbours); `m_all`: over all
+            // neighbours, for ∇·r (walls are not a free surface).
+            let mut m = [[0.0f64; D]; D];
+            let mut m_all = [[0.0f64; D]; D];
+            // The neighbours b ≠ a inside the support, in cell order (the vectorised
+            // candidate scan of the interactions pass), then the sums in that order.
+            grid.gather_neighbours(pos, xa, cell[a] as usize, support2, a, list);
+            for &b in &list.idx[..list.len] {
+                let b = b as usize;
+                let (r, r2) = grid.separation(pos, xa, b, any_periodic);
+                let fw = kern.grad_factor(r2.sqrt());
+                let mb = mass[b] as f64;
+                let in_gradient = !fluid_only || kind[b] == Kind::Fluid;
+                for i in 0..D {
+                    let du = (ua[i] - vel[i][b]) as f64;
+                    for j in 0..D {
+                        let mr = mb * r[i] * fw * r[j];
+                        m_all[i][j] += mr;
+                        if in_gradient {
+                            g[i][j] += mb * du * fw * r[j];
+                            m[i][j] += mr;
+                        }
+                    }
+                }
+            }
+            let inv_rho = -1.0 / rho[a] as f64;
+            let mut trace = 0.0;
+            for i in 0..D {
+                for j in 0..D {
+                    g[i][j] *= inv_rho;
+                    m[i][j] *= inv_rho;
+                }
+                trace += m_all[i][i] * inv_rho;
+            }
+            let grad = match invert(&m) {
+                Some(mi) if determinant(&m) >= MIN_RENORMALISATION_DET => {
+                    let mut out = [[0.0; D]; D];
+                    for i in 0..D {
+                        for j in 0..D {
+                            for k in 0..D {
+                                out[i][j] += g[i][k] * mi[k][j];
+                            }
+                        }
+                    }
+                    out
+                }
+                _ => g,
+            };
+            Some((grad, trace))
+        };
+        let write = |r: Option<([[f64; D]; D], f64)>, s_out: &mut Real, div_out: &mut Real, fs_out: &mut bool| {
+            let (s, div, fs) = match r {
+                Some((grad, trace)) => (strain_rate(&grad) as Real, trace as Real, trace < threshold),
+                None => (0.0, 0.0, false),
+            };
+            (*s_out, *div_out, *fs_out) = (s, div, fs);
+        };
+        let outputs = p
+            .strain
             .par_iter_mut()
             .zip(st.div_r.par_iter_mut())
             .zip(st.free_surface.par_iter_mut())
             .enumerate()
-            .with_min_len(512)
-            .for_each_init(NeighbourList::<D>::default, |list, (a, ((s_out, div_out), fs_out))| {
-                if kind[a] != Kind::Fluid {
-                    *s_out = 0.0;
-                    *div_out = 0.0;
-                    *fs_out = false;
-                    return;
-                }
-                let xa: [f64; D] = std::array::from_fn(|d| pos[d][a]);
-                let ua: [Real; D] = std::array::from_fn(|d| vel[d][a]);
-                let mut g = [[0.0f64; D]; D];
-                let mut m = [[0.0f64; D]; D];
-                // The neighbours b ≠ a inside the support, in cell order (the vectorised
-                // candidate scan of the interactions pass), then the sums in that order.
-                grid.gather_neighbours(pos, xa, cell[a] as usize, support2, a, list);
-                for &b in &list.idx[..list.len] {
-                    let b = b as usize;
-                    let (r, r2) = grid.separation(pos, xa, b, any_periodic);
-                    let fw = kern.grad_factor(r2.sqrt());
-                    let mb = mass[b] as f64;
-                    for i in 0..D {
-                        let du = (ua[i] - vel[i][b]) as f64;
-                        for j in 0..D {
-                            g[i][j] += mb * du * fw * r[j];
-                            m[i][j] += mb * r[i] * fw * r[j];
+            .with_min_len(512);
+        if keep {
+            outputs.zip(grads.par_iter_mut()).for_each_init(
+                NeighbourList::<D>::default,
+                |list, ((a, ((s_out, div_out), fs_out)), g_out)| {
+                    let r = gradient(list, a);
+                    *g_out = r.map_or([[0.0; D]; D], |(g, _)| g);
+                    write(r, s_out, div_out, fs_out);
+                },
+            );
+        } else {
+            outputs.for_each_init(NeighbourList::<D>::default, |list, (a, ((s_out, div_out), fs_out))| {
+                write(gradient(list, a), s_out, div_out, fs_out)
+            });
+        }
+        if keep {
+            // The Shepard average of the gradient over the fluid particles of the support,
+            // `a` itself included: Σ_b V_b w_ab G_b / Σ_b V_b w_ab.
+            let w0 = kern.w(0.0);
+            let grads = &grads;
+            p.strain.par_iter_mut().enumerate().with_min_len(512).for_each_init(
+                NeighbourList::<D>::default,
+                |list, (a, s_out)| {
+                    if kind[a] != Kind::Fluid {
+                        return;
+                    }
+                    let xa: [f64; D] = std::array::from_fn(|d| pos[d][a]);
+                    let va = mass[a] as f64 / rho[a] as f64 * w0;
+                    let mut sum = va;
+                    let mut g = grads[a];
+                    for row in g.iter_mut() {
+                        for v in row.iter_mut() {
+                            *v *= va;
                         }
                     }
-                }
-                let inv_rho = -1.0 / rho[a] as f64;
-                let mut trace = 0.0;
-                for i in 0..D {
-                    for j in 0..D {
-                        g[i][j] *= inv_rho;
-                        m[i][j] *= inv_rho;
-                    }
-                    trace += m[i][i];
-                }
-                let grad = match invert(&m) {
-                    Some(mi) if determinant(&m) >= MIN_RENORMALISATION_DET => {
-                        let mut out = [[0.0; D]; D];
+                    grid.gather_neighbours(pos, xa, cell[a] as usize, support2, a, list);
+                    for &b in &list.idx[..list.len] {
+                        let b = b as usize;
+                        if kind[b] != Kind::Fluid {
+                            continue;
+                        }
+                        let (_, r2) = grid.separation(pos, xa, b, any_periodic);
+                        let vb = mass[b] as f64 / rho[b] as f64 * kern.w(r2.sqrt());
+                        sum += vb;
                         for i in 0..D {
                             for j in 0..D {
-                                for k in 0..D {
-                                    out[i][j] += g[i][k] * mi[k][j];
-                                }
+                                g[i][j] += vb * grads[b][i][j];
                             }
                         }
-                        out
                     }
-                    _ => g,
-                };
-                *s_out = strain_rate(&grad) as Real;
-                *div_out = trace as Real;
-                *fs_out = trace < threshold;
-            });
+                    for row in g.iter_mut() {
+                        for v in row.iter_mut() {
+                            *v /= sum;
+                        }
+                    }
+                    *s_out = strain_rate(&g) as Real;
+                },
+            );
+        }
+        self.turb.grad = grads;
+    }
+
+    /// `wall_functions.log_law_strain`: the strain rate of a fluid particle closer to the wall
+    /// line than the sampling point M (`y < y_M`) is the log law's, `S = u*/(κ y)`, `u*` that
+    /// of its nearest edge particle (this evaluation's wall functions) and `y` floored at the
+    /// first fluid row's `dx/2`. Not where that `u*` is 0 (dry M). With the option on, the
+    /// velocity gradient of every fluid particle (eq. 26, renormalised) is also taken over its
+    /// fluid neighbours only (`strain_pass`): the wall particles carry the
+    /// log law's slip at δ, a boundary value, not a sample of the velocity field, and on the
+    /// rows above M the jump to it made S 1.07–1.26 du/dy at the exact log profile.
+    fn log_law_strain(&mut self) {
+        let Some(wf) = self.params.turbulence.wall_functions.as_ref() else {
+            return;
+        };
+        if !wf.log_law_strain || !self.params.turbulence.needs_mixing_length() {
+            return;
+        }
+        let (y_m, y_min, kappa) = (wf.y_m(), 0.5 * self.params.dx, wf.law.kappa);
+        let p = &mut self.particles;
+        let st = &self.turb;
+        for a in 0..p.len() {
+            if p.kind[a] != Kind::Fluid {
+                continue;
+            }
+            let (y, e) = (st.wall_distance[a], st.nearest_edge[a]);
+            if y >= y_m || e == u32::MAX {
+                continue;
+            }
+            let us = st.u_star.get(p.id[e as usize] as usize).copied().unwrap_or(0.0) as f64;
+            if us > 0.0 {
+                p.strain[a] = (us / (kappa * y.max(y_min))) as Real;
+            }
+        }
     }
 
     /// L_m per fluid particle for the mixing-length and k closures.
@@ -788,15 +937,18 @@ impl<const D: usize> Simulation<D> {
         let grid = &self.grid;
         let walls = &self.walls;
         let edges = &st.edges;
+        st.nearest_edge.resize(n, u32::MAX);
         st.wall_distance
             .par_iter_mut()
+            .zip(st.nearest_edge.par_iter_mut())
             .enumerate()
             .with_min_len(256)
-            .for_each(|(i, y)| {
-                *y = if p.kind[i] == Kind::Fluid {
-                    edges.distance(p, walls, |a, b| grid.relative(a, b), p.position(i), y_cap)
+            .for_each(|(i, (y, e))| {
+                (*y, *e) = if p.kind[i] == Kind::Fluid {
+                    let (y, e) = edges.nearest(p, walls, |a, b| grid.relative(a, b), p.position(i), y_cap);
+                    (y, if e == usize::MAX { u32::MAX } else { e as u32 })
                 } else {
-                    f64::INFINITY
+                    (f64::INFINITY, u32::MAX)
                 };
             });
         match ml {

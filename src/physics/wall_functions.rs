@@ -46,6 +46,7 @@
 //! `u*` is stored per wall particle id in `TurbulenceState::u_star` and written to the frames.
 //! Edge and dummy particles are treated alike (a dummy would otherwise stand still under a
 //! slipping edge particle, halving the slip the fluid sees).
+use crate::case::schema::WallSampling;
 use crate::kernel::{Kernel, SphKernel};
 use crate::particles::{Kind, Real};
 use crate::physics::log_law::{wall_epsilon, wall_k, LogLaw};
@@ -108,6 +109,11 @@ pub struct WallFunctionParams {
     pub viscosity: f64,
     /// C_μ (-) for the Dirichlet k.
     pub c_mu: f64,
+    /// Strain rate of the fluid particles with `y < y_M` from the log law, `S = u*/(κ y)`
+    /// (`wall_functions.log_law_strain`; mixing-length and k closures, `physics::turbulence`).
+    pub log_law_strain: bool,
+    /// How u* is read from the fluid (`wall_functions.sampling`).
+    pub sampling: WallSampling,
 }
 
 impl WallFunctionParams {
@@ -164,6 +170,21 @@ pub fn wall_values<const D: usize>(
     n: [f64; D],
     v_wall: [f64; D],
 ) -> WallValues<D> {
+    wall_values_sampled(wf, wall, u_m, dry, n, v_wall, None)
+}
+
+/// [`wall_values`] with, for `sampling = "kernel"`, the kernel-weighted mean of the rough
+/// law's `u⁺(y_b)` over the fluid particles sampled at M (`u_plus_m`): then
+/// `u* = |u_t| / u_plus_m` instead of the log law at `y_M` (`None`: the point law).
+pub fn wall_values_sampled<const D: usize>(
+    wf: &WallFunctionParams,
+    wall: usize,
+    u_m: [f64; D],
+    dry: bool,
+    n: [f64; D],
+    v_wall: [f64; D],
+    u_plus_m: Option<f64>,
+) -> WallValues<D> {
     let y1 = wf.edge_depth;
     let mut rel = [0.0; D];
     let mut un = 0.0;
@@ -187,7 +208,10 @@ pub fn wall_values<const D: usize>(
             shear: [0.0; D],
         };
     }
-    let u_star = wf.friction_velocity(wall, ut);
+    let u_star = match u_plus_m {
+        Some(up) if up > 0.0 => ut / up,
+        _ => wf.friction_velocity(wall, ut),
+    };
     let slip = wf.edge_velocity(wall, u_star);
     let velocity = std::array::from_fn(|d| v_wall[d] + slip * rel[d] / ut);
     WallValues {
@@ -241,9 +265,17 @@ impl<const D: usize> Simulation<D> {
                 let iw = walls.wall[wid] as usize;
                 let reach = wf.distance + walls.depth[wid] - wf.edge_depth;
                 let xm: [f64; D] = std::array::from_fn(|d| grid.wrap(d, pos[d][i] + reach * nrm[d]));
+                // `sampling = "kernel"` on a rough wall: also Σ V_b w_Mb u⁺(y_b), with
+                // y_b = y_M − n·(x_M − x_b) the particle's distance from the wall line.
+                let xi = match wf.sampling {
+                    WallSampling::Kernel => wf.roughness.get(iw).copied().flatten(),
+                    WallSampling::Point => None,
+                };
+                let y_m = wf.y_m();
                 let mut s = 0.0;
                 let mut su = [0.0; D];
-                grid.for_each_neighbour(pos, xm, grid.cell_of(xm), support2, |b, _r, r2| {
+                let mut s_plus = 0.0;
+                grid.for_each_neighbour(pos, xm, grid.cell_of(xm), support2, |b, r, r2| {
                     if kind[b] != Kind::Fluid {
                         return;
                     }
@@ -252,12 +284,20 @@ impl<const D: usize> Simulation<D> {
                     for d in 0..D {
                         su[d] += v * vel[d][b] as f64;
                     }
+                    if let Some(xi) = xi {
+                        let mut y_b = y_m;
+                        for d in 0..D {
+                            y_b -= nrm[d] * r[d];
+                        }
+                        s_plus += v * wf.law.rough_u_plus(y_b, xi);
+                    }
                 });
                 let dry = s < DRY_SUM;
                 let u_m: [f64; D] = std::array::from_fn(|d| if dry { 0.0 } else { su[d] / s });
                 let mut v_wall = [0.0; D];
                 v_wall[0] = v_walls[iw];
-                let v = wall_values(&wf, iw, u_m, dry, nrm, v_wall);
+                let u_plus_m = xi.map(|_| s_plus / s);
+                let v = wall_values_sampled(&wf, iw, u_m, dry, nrm, v_wall, u_plus_m);
                 // The wall shear of an edge particle, spread over its fluid neighbours.
                 let mut coef = [0.0; D];
                 if kind[i] == Kind::Edge && v.u_star > 0.0 {
