@@ -322,6 +322,11 @@ struct ChannelStats {
     nu_t: Vec<f64>,
     /// Mean u* of the edge particles (m/s).
     u_star: f64,
+    /// Mean w per layer (m/s).
+    w: Vec<f64>,
+    /// Mean u w per layer (m²/s²): with `u` and `w`, the particles' Reynolds stress
+    /// −(⟨u w⟩ − ⟨u⟩⟨w⟩), the momentum their fluctuating motion carries across the layer.
+    uw: Vec<f64>,
 }
 
 fn run_channel(text: &str, spin_up: f64, average: f64) -> ChannelStats {
@@ -340,6 +345,8 @@ fn run_channel(text: &str, spin_up: f64, average: f64) -> ChannelStats {
         k: vec![0.0; n + 2],
         s: vec![0.0; n + 2],
         nu_t: vec![0.0; n + 2],
+        w: vec![0.0; n + 2],
+        uw: vec![0.0; n + 2],
         ..Default::default()
     };
     let mut counts = vec![0usize; n + 2];
@@ -396,6 +403,8 @@ fn run_channel(text: &str, spin_up: f64, average: f64) -> ChannelStats {
                     st.k[j] += p.k[i];
                     st.s[j] += p.strain[i];
                     st.nu_t[j] += p.nu_t[i];
+                    st.w[j] += p.vel[1][i];
+                    st.uw[j] += p.vel[0][i] * p.vel[1][i];
                     counts[j] += 1;
                 }
                 Kind::Edge => {
@@ -417,6 +426,8 @@ fn run_channel(text: &str, spin_up: f64, average: f64) -> ChannelStats {
             st.k[j] /= counts[j] as f64;
             st.s[j] /= counts[j] as f64;
             st.nu_t[j] /= counts[j] as f64;
+            st.w[j] /= counts[j] as f64;
+            st.uw[j] /= counts[j] as f64;
         }
     }
     st
@@ -442,8 +453,12 @@ fn print_profile(st: &ChannelStats, exact: &dyn Fn(f64) -> f64) {
         // du/dy of the mean profile (central differences, one-sided at the ends)
         let (a, b) = (j.saturating_sub(1), (j + 1).min(CH_LAYERS - 1));
         let dudy = (st.u[b] - st.u[a]) / ((b - a) as f64 * dx);
+        // Shear stress per ρ: the closure's ν_T d⟨u⟩/dy and the particles' Reynolds stress
+        // −⟨u'w'⟩, against the momentum balance g S (h − y) (steady state).
+        let tau = 9.81 * CH_SLOPE * (CH_DEPTH - y);
+        let rs = -(st.uw[j] - st.u[j] * st.w[j]);
         println!(
-            "  y/h = {:.3}: u = {:.4} m/s, exact {:.4} ({:+.1} %), k = {:.3e}, S = {:.2} 1/s ({:.2} d<u>/dy), ν_T = {:.3e}",
+            "  y/h = {:.3}: u = {:.4} m/s, exact {:.4} ({:+.1} %), k = {:.3e}, S = {:.2} 1/s ({:.2} d<u>/dy), ν_T = {:.3e}; ν_T d<u>/dy = {:.2}, −<u'w'> = {:.2} of gS(h − y)",
             y / CH_DEPTH,
             st.u[j],
             exact(y),
@@ -451,7 +466,9 @@ fn print_profile(st: &ChannelStats, exact: &dyn Fn(f64) -> f64) {
             st.k[j],
             st.s[j],
             st.s[j] / dudy,
-            st.nu_t[j]
+            st.nu_t[j],
+            st.nu_t[j] * dudy / tau,
+            rs / tau
         );
     }
 }
@@ -739,7 +756,7 @@ fn wall_function_shear_enters_the_fluid_as_rho_u_star_squared() {
 /// `wall_functions.log_law_strain`, one evaluation of the rough channel:
 /// - at the exact log profile, every fluid particle closer to the bed's wall line than M
 ///   (y < y_M = 1.5 dx) has the log law's S = u*/(κ y), u* of the edge particles (all equal:
-///   a uniform periodic bed), y = z its height above the wall line (≥ dx/2); the SPH S there
+///   a uniform periodic bed), y = z its height above the wall line (≥ δ = dx/10); the SPH S there
 ///   is below 0.8 of it (0.6 on the first row: the log profile's curvature over the support);
 ///   particles more than a support above the wall line keep their S bit for bit;
 /// - for a linear shear u = γ z, where the wall particles' slip (the log law at δ) does not
@@ -781,7 +798,7 @@ fn log_law_strain_below_the_sampling_point() {
             .find(|&j| off.particles.id[j] == p.id[i])
             .unwrap();
         let (s_on, s_off) = (p.strain[i], off.particles.strain[j]);
-        let want = u_star / (KAPPA * z.max(0.5 * dx));
+        let want = u_star / (KAPPA * z.max(0.1 * dx));
         if z < y_m - 1e-9 * dx {
             assert!(
                 (s_on / want - 1.0).abs() < 1e-9,

@@ -23,6 +23,21 @@
 //! below [`MIN_RENORMALISATION_DET`] (a particle with too few neighbours, a droplet) the raw
 //! eq. 26 is used. Wall particles get `S = 0`: they carry no closure of their own.
 //!
+//! **Strain of the mean flow** (`turbulence.strain_filter`). The closures are RANS models:
+//! their S is the strain rate of the mean flow. The particles' velocity carries numerical
+//! noise (the lattice shearing and disordering, acoustic waves) that is not turbulence, and
+//! through `S = sqrt(2 s:s)` it only adds: in the rough channel of docs/validation.md the
+//! particles' S grew within seconds to 1.25–2.6 × d⟨u⟩/dy of the mean profile, and
+//! ν_T = L_m² S flattened the profile. With `"shepard"` the closures take S of
+//! `Ḡ_a = Σ_b V_b w_ab G_b / Σ_b V_b w_ab` (fluid `b`, `a` included, `G` the renormalised
+//! gradient below): exact wherever `G` is (any linear field), and a kernel-scale average of
+//! the noise. `"none"` is eq. 26 at each particle, the paper's. The filtered S is also the
+//! S written to the frames.
+//!
+//! **Near walls** (`wall_functions.log_law_strain`): below the sampling point M the log law
+//! gives S = u*/(κ y), and the gradient is taken over fluid neighbours only (see
+//! `log_law_strain`).
+//!
 //! **Free surface.** The trace of `M_a` is the SPH divergence of position `∇·r`, `d` in the
 //! bulk (fluid and wall neighbours both count, so walls are not a free surface). A fluid
 //! particle is a free-surface particle when `∇·r < surface_divergence · d`, default 0.75 (1.5
@@ -882,8 +897,12 @@ impl<const D: usize> Simulation<D> {
 
     /// `wall_functions.log_law_strain`: the strain rate of a fluid particle closer to the wall
     /// line than the sampling point M (`y < y_M`) is the log law's, `S = u*/(κ y)`, `u*` that
-    /// of its nearest edge particle (this evaluation's wall functions) and `y` floored at the
-    /// first fluid row's `dx/2`. Not where that `u*` is 0 (dry M). With the option on, the
+    /// of its nearest edge particle (this evaluation's wall functions) and `y` floored at δ
+    /// (`wall_functions.edge_offset`, where the log law gives the wall particles' slip). Not
+    /// where that `u*` is 0 (dry M). The floor is not the first row's dx/2: with L_m = κ y (…)
+    /// of the particle's own y, the k equation's equilibrium L_m² S²/√C_μ = u*²(1 − y/h)/√C_μ
+    /// holds at any y only if S uses the same y (a floor at dx/2 gave a particle below it the
+    /// fraction (y/(dx/2))² of that k). With the option on, the
     /// velocity gradient of every fluid particle (eq. 26, renormalised) is also taken over its
     /// fluid neighbours only (`strain_pass`): the wall particles carry the
     /// log law's slip at δ, a boundary value, not a sample of the velocity field, and on the
@@ -895,7 +914,7 @@ impl<const D: usize> Simulation<D> {
         if !wf.log_law_strain || !self.params.turbulence.needs_mixing_length() {
             return;
         }
-        let (y_m, y_min, kappa) = (wf.y_m(), 0.5 * self.params.dx, wf.law.kappa);
+        let (y_m, y_min, kappa) = (wf.y_m(), wf.edge_offset, wf.law.kappa);
         let p = &mut self.particles;
         let st = &self.turb;
         for a in 0..p.len() {
