@@ -327,6 +327,64 @@ struct ChannelStats {
     /// Mean u w per layer (m²/s²): with `u` and `w`, the particles' Reynolds stress
     /// −(⟨u w⟩ − ⟨u⟩⟨w⟩), the momentum their fluctuating motion carries across the layer.
     uw: Vec<f64>,
+    /// Shear stress (Pa) across the plane y = j dx carried by the pressure part of the pair
+    /// forces of eq. 21 (fluid–fluid and fluid–wall pairs), mean of the snapshots.
+    tau_pressure: Vec<f64>,
+    /// The same for the viscous part Π_ab (eq. 23).
+    tau_viscous: Vec<f64>,
+}
+
+/// The shear stress (Pa) across each plane y = j dx (j = 1..n) carried by the pair forces of
+/// eq. 21–23 between a fluid particle above and any particle below: −(1/L) Σ f_ab,x, split
+/// into the pressure part and the viscous part. Brute force over all pairs (small channel),
+/// quartic kernel only. At steady state their sum with the particles' Reynolds stress is the
+/// momentum balance ρ g S (h − y) (the wall shear acts on the first rows only).
+fn pair_stress(sim: &Simulation<2>, n: usize) -> (Vec<f64>, Vec<f64>) {
+    use plunge::kernel::{Kernel, QuarticSpline};
+    let p = &sim.particles;
+    let (h, dx) = (sim.params.h, sim.params.dx);
+    let len = sim.params.periodic[0].unwrap().1;
+    let kern = Kernel::<QuarticSpline>::new(h, 2);
+    let (support, eta2) = (2.5 * h, (0.1 * h) * (0.1 * h));
+    let nu_mol = sim.params.viscosity;
+    let (mut tp, mut tv) = (vec![0.0; n + 1], vec![0.0; n + 1]);
+    for a in 0..p.len() {
+        if p.kind[a] != Kind::Fluid {
+            continue;
+        }
+        for b in 0..p.len() {
+            if b == a || p.pos[1][b] >= p.pos[1][a] {
+                continue;
+            }
+            let mut rx = p.pos[0][a] - p.pos[0][b];
+            rx -= len * (rx / len).round();
+            let rz = p.pos[1][a] - p.pos[1][b];
+            let r2 = rx * rx + rz * rz;
+            if r2 >= support * support {
+                continue;
+            }
+            let f = kern.grad_factor(r2.sqrt());
+            let pres = p.p[a] / (p.rho[a] * p.rho[a]) + p.p[b] / (p.rho[b] * p.rho[b]);
+            let pi = if p.kind[b] == Kind::Fluid {
+                let udr = (p.vel[0][a] - p.vel[0][b]) * rx + (p.vel[1][a] - p.vel[1][b]) * rz;
+                -8.0 * (p.nu_t[a] + p.nu_t[b] + 2.0 * nu_mol) / (p.rho[a] + p.rho[b]) * udr / (r2 + eta2)
+            } else {
+                0.0
+            };
+            // Force on a from b: −m_a m_b (bracket) F r_ab; planes y = j dx between them.
+            let (fp, fv) = (
+                -p.mass[a] * p.mass[b] * pres * f * rx,
+                -p.mass[a] * p.mass[b] * pi * f * rx,
+            );
+            let lo = ((p.pos[1][b] / dx).floor() + 1.0).max(1.0) as usize;
+            let hi = ((p.pos[1][a] / dx).floor() as usize).min(n);
+            for j in lo..=hi {
+                tp[j] -= fp / len;
+                tv[j] -= fv / len;
+            }
+        }
+    }
+    (tp, tv)
 }
 
 fn run_channel(text: &str, spin_up: f64, average: f64) -> ChannelStats {
@@ -347,8 +405,12 @@ fn run_channel(text: &str, spin_up: f64, average: f64) -> ChannelStats {
         nu_t: vec![0.0; n + 2],
         w: vec![0.0; n + 2],
         uw: vec![0.0; n + 2],
+        tau_pressure: vec![0.0; n + 1],
+        tau_viscous: vec![0.0; n + 1],
         ..Default::default()
     };
+    let quartic = sim.params.kernel == plunge::case::schema::KernelKind::Quartic;
+    let mut snapshots = 0usize;
     let mut counts = vec![0usize; n + 2];
     let mut samples = 0usize;
     let gx = sim.params.gravity[0];
@@ -416,10 +478,23 @@ fn run_channel(text: &str, spin_up: f64, average: f64) -> ChannelStats {
         }
         st.tau += -(ma - mg) / len;
         st.u_star += if ne > 0 { us / ne as f64 } else { 0.0 };
+        if quartic && samples % 200 == 0 {
+            let (tp, tv) = pair_stress(&sim, n);
+            for j in 0..=n {
+                st.tau_pressure[j] += tp[j];
+                st.tau_viscous[j] += tv[j];
+            }
+            snapshots += 1;
+        }
         samples += 1;
     }
     st.tau /= samples as f64;
     st.u_star /= samples as f64;
+    for j in 0..=n {
+        st.tau_pressure[j] /= snapshots.max(1) as f64;
+        st.tau_viscous[j] /= snapshots.max(1) as f64;
+    }
+    println!("{snapshots} snapshots of the pair stresses");
     for j in 0..n + 2 {
         if counts[j] > 0 {
             st.u[j] /= counts[j] as f64;
@@ -470,6 +545,18 @@ fn print_profile(st: &ChannelStats, exact: &dyn Fn(f64) -> f64) {
             st.nu_t[j] * dudy / tau,
             rs / tau
         );
+    }
+    for j in 1..CH_LAYERS {
+        let tau = 1000.0 * 9.81 * CH_SLOPE * (CH_DEPTH - j as f64 * dx);
+        if let (Some(tp), Some(tv)) = (st.tau_pressure.get(j), st.tau_viscous.get(j)) {
+            println!(
+                "  plane y/h = {:.3}: pair stress, pressure {:.3}, viscous {:.3}, sum {:.3} of ρgS(h − y)",
+                j as f64 * dx / CH_DEPTH,
+                tp / tau,
+                tv / tau,
+                (tp + tv) / tau
+            );
+        }
     }
 }
 

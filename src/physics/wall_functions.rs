@@ -17,6 +17,12 @@
 //!    walls eq. 38 (iterated by [`LogLaw::friction_velocity_smooth`], which switches to the
 //!    viscous sublayer `u⁺ = y⁺` below the crossover and returns 0 for `u_M → 0`), rough walls
 //!    eq. 39 with the wall's `roughness` ξ (direct, [`LogLaw::friction_velocity_rough`]).
+//!    With `wall_functions.sampling = "kernel"` on a rough wall, `u*` is instead the rough
+//!    law fitted to the same kernel-weighted sample, `u* = |u_t| / ū⁺` with
+//!    `ū⁺ = Σ_b V_b w(r_Mb) u⁺(y_b) / Σ_b V_b w(r_Mb)`, `y_b = y_M − n·(x_M − x_b)` each
+//!    sampled particle's own distance from the wall line: exact for a log profile, where the
+//!    point law underestimates `u*` because the Shepard average of the concave profile is
+//!    below its value at `y_M` (0.9755 in the channel of docs/validation.md).
 //! 4. The wall particle's velocity is `V + u_δ e`, `u_δ` the log law at `y = δ`
 //!    (`wall_functions.edge_offset`, default dx/10; eq. 40 smooth, eq. 41 rough). The normal
 //!    component stays the wall's own (no penetration). **Rough walls with `δ < 0.0462 ξ`**
