@@ -32,10 +32,10 @@ kind = "elevation"
 x = 0.1
 "#;
 
-fn run(threads: usize) -> (Vec<Vec<u64>>, Vec<u64>) {
+fn run(threads: usize, text: &str) -> (Vec<Vec<u64>>, Vec<u64>) {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
     pool.install(|| {
-        let c = case::parse(CASE, Path::new("det.toml")).unwrap();
+        let c = case::parse(text, Path::new("det.toml")).unwrap();
         assert_eq!(probe_columns(&c).len(), 3);
         let (mut sim, _) = setup::build(&c).unwrap();
         let mut rows = Vec::new();
@@ -59,8 +59,28 @@ fn run(threads: usize) -> (Vec<Vec<u64>>, Vec<u64>) {
 
 #[test]
 fn one_and_two_threads_give_identical_results() {
-    let (a, sa) = run(1);
-    let (b, sb) = run(2);
+    let (a, sa) = run(1, CASE);
+    let (b, sb) = run(2, CASE);
+    assert_eq!(a, b, "probes differ between 1 and 2 threads");
+    assert_eq!(sa, sb, "final state differs between 1 and 2 threads");
+}
+
+/// The same with the k model and the mean-flow strain options (the Shepard strain filter's
+/// second neighbour pass, the log-law strain below M, the kernel-fitted u* on a rough wall).
+#[test]
+fn turbulent_options_give_identical_results_with_1_and_2_threads() {
+    let text = CASE
+        .replace(
+            "model = \"constant\"\neddy_viscosity = 1e-4",
+            "model = \"k\"\nstrain_filter = \"shepard\"\ninitial_k = 1e-4\n[wall_functions]\nlog_law_strain = true\nsampling = \"kernel\"",
+        )
+        .replace(
+            "polyline = [[0.0, 1.0], [0.0, 0.0], [1.2, 0.0], [1.2, 1.0]]",
+            "polyline = [[0.0, 1.0], [0.0, 0.0], [1.2, 0.0], [1.2, 1.0]]\nroughness = 0.001",
+        );
+    assert!(text.contains("shepard") && text.contains("roughness"));
+    let (a, sa) = run(1, &text);
+    let (b, sb) = run(2, &text);
     assert_eq!(a, b, "probes differ between 1 and 2 threads");
     assert_eq!(sa, sb, "final state differs between 1 and 2 threads");
 }

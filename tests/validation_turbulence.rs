@@ -283,7 +283,8 @@ const KAPPA: f64 = 0.41;
 /// `[turbulence]` and `[wall_functions]`: `PLUNGE_CHANNEL_STRAIN_FILTER` (`none` | `shepard`,
 /// default shepard), `PLUNGE_CHANNEL_LOG_LAW_STRAIN` (`true` | `false`, default true) and
 /// `PLUNGE_CHANNEL_SAMPLING` (`point` | `kernel`, default kernel). All three at `none`,
-/// `false`, `point` give the paper's scheme.
+/// `false`, `point` give the paper's scheme. `PLUNGE_CHANNEL_NUMERICS` adds `[numerics]`
+/// lines (see `turbulent_lines`).
 fn strain_options() -> (String, String) {
     let var = |k: &str, d: &str| std::env::var(k).unwrap_or_else(|_| d.into());
     let filter = var("PLUNGE_CHANNEL_STRAIN_FILTER", "shepard");
@@ -300,7 +301,12 @@ fn strain_options() -> (String, String) {
 /// `[turbulence]` keys) with the strain options of [`strain_options`].
 fn turbulent_lines(model_lines: &str) -> String {
     let (filter, law) = strain_options();
-    format!("[turbulence]\n{model_lines}\n{filter}\n{law}")
+    // `PLUNGE_CHANNEL_NUMERICS`: extra `[numerics]` lines (e.g. shifting), none by default.
+    let numerics = std::env::var("PLUNGE_CHANNEL_NUMERICS").unwrap_or_default();
+    if !numerics.is_empty() {
+        println!("[numerics] {numerics}");
+    }
+    format!("{numerics}\n[turbulence]\n{model_lines}\n{filter}\n{law}")
 }
 
 fn u_star_exact() -> f64 {
