@@ -279,6 +279,36 @@ const CH_XI: f64 = 1e-3;
 const CH_C0: f64 = 4.0;
 const KAPPA: f64 = 0.41;
 
+/// The closures' strain and wall options of the turbulent channel cases, lines for
+/// `[turbulence]` and `[wall_functions]`: `PLUNGE_CHANNEL_STRAIN_FILTER` (`none` | `shepard`,
+/// default shepard), `PLUNGE_CHANNEL_LOG_LAW_STRAIN` (`true` | `false`, default true) and
+/// `PLUNGE_CHANNEL_SAMPLING` (`point` | `kernel`, default kernel). All three at `none`,
+/// `false`, `point` give the paper's scheme. `PLUNGE_CHANNEL_NUMERICS` adds `[numerics]`
+/// lines (see `turbulent_lines`).
+fn strain_options() -> (String, String) {
+    let var = |k: &str, d: &str| std::env::var(k).unwrap_or_else(|_| d.into());
+    let filter = var("PLUNGE_CHANNEL_STRAIN_FILTER", "shepard");
+    let law = var("PLUNGE_CHANNEL_LOG_LAW_STRAIN", "true");
+    let sampling = var("PLUNGE_CHANNEL_SAMPLING", "kernel");
+    println!("strain_filter = {filter}, log_law_strain = {law}, sampling = {sampling}");
+    (
+        format!("strain_filter = \"{filter}\""),
+        format!("[wall_functions]\nlog_law_strain = {law}\nsampling = \"{sampling}\""),
+    )
+}
+
+/// `[turbulence]` and `[wall_functions]` lines of a turbulent channel case: `model_lines` (the
+/// `[turbulence]` keys) with the strain options of [`strain_options`].
+fn turbulent_lines(model_lines: &str) -> String {
+    let (filter, law) = strain_options();
+    // `PLUNGE_CHANNEL_NUMERICS`: extra `[numerics]` lines (e.g. shifting), none by default.
+    let numerics = std::env::var("PLUNGE_CHANNEL_NUMERICS").unwrap_or_default();
+    if !numerics.is_empty() {
+        println!("[numerics] {numerics}");
+    }
+    format!("{numerics}\n[turbulence]\n{model_lines}\n{filter}\n{law}")
+}
+
 fn u_star_exact() -> f64 {
     (9.81 * CH_DEPTH * CH_SLOPE).sqrt()
 }
@@ -298,6 +328,69 @@ struct ChannelStats {
     nu_t: Vec<f64>,
     /// Mean u* of the edge particles (m/s).
     u_star: f64,
+    /// Mean w per layer (m/s).
+    w: Vec<f64>,
+    /// Mean u w per layer (m²/s²): with `u` and `w`, the particles' Reynolds stress
+    /// −(⟨u w⟩ − ⟨u⟩⟨w⟩), the momentum their fluctuating motion carries across the layer.
+    uw: Vec<f64>,
+    /// Shear stress (Pa) across the plane y = j dx carried by the pressure part of the pair
+    /// forces of eq. 21 (fluid–fluid and fluid–wall pairs), mean of the snapshots.
+    tau_pressure: Vec<f64>,
+    /// The same for the viscous part Π_ab (eq. 23).
+    tau_viscous: Vec<f64>,
+}
+
+/// The shear stress (Pa) across each plane y = j dx (j = 1..n) carried by the pair forces of
+/// eq. 21–23 between a fluid particle above and any particle below: −(1/L) Σ f_ab,x, split
+/// into the pressure part and the viscous part. Brute force over all pairs (small channel),
+/// quartic kernel only. At steady state their sum with the particles' Reynolds stress is the
+/// momentum balance ρ g S (h − y) (the wall shear acts on the first rows only).
+fn pair_stress(sim: &Simulation<2>, n: usize) -> (Vec<f64>, Vec<f64>) {
+    use plunge::kernel::{Kernel, QuarticSpline};
+    let p = &sim.particles;
+    let (h, dx) = (sim.params.h, sim.params.dx);
+    let len = sim.params.periodic[0].unwrap().1;
+    let kern = Kernel::<QuarticSpline>::new(h, 2);
+    let (support, eta2) = (2.5 * h, (0.1 * h) * (0.1 * h));
+    let nu_mol = sim.params.viscosity;
+    let (mut tp, mut tv) = (vec![0.0; n + 1], vec![0.0; n + 1]);
+    for a in 0..p.len() {
+        if p.kind[a] != Kind::Fluid {
+            continue;
+        }
+        for b in 0..p.len() {
+            if b == a || p.pos[1][b] >= p.pos[1][a] {
+                continue;
+            }
+            let mut rx = p.pos[0][a] - p.pos[0][b];
+            rx -= len * (rx / len).round();
+            let rz = p.pos[1][a] - p.pos[1][b];
+            let r2 = rx * rx + rz * rz;
+            if r2 >= support * support {
+                continue;
+            }
+            let f = kern.grad_factor(r2.sqrt());
+            let pres = p.p[a] / (p.rho[a] * p.rho[a]) + p.p[b] / (p.rho[b] * p.rho[b]);
+            let pi = if p.kind[b] == Kind::Fluid {
+                let udr = (p.vel[0][a] - p.vel[0][b]) * rx + (p.vel[1][a] - p.vel[1][b]) * rz;
+                -8.0 * (p.nu_t[a] + p.nu_t[b] + 2.0 * nu_mol) / (p.rho[a] + p.rho[b]) * udr / (r2 + eta2)
+            } else {
+                0.0
+            };
+            // Force on a from b: −m_a m_b (bracket) F r_ab; planes y = j dx between them.
+            let (fp, fv) = (
+                -p.mass[a] * p.mass[b] * pres * f * rx,
+                -p.mass[a] * p.mass[b] * pi * f * rx,
+            );
+            let lo = ((p.pos[1][b] / dx).floor() + 1.0).max(1.0) as usize;
+            let hi = ((p.pos[1][a] / dx).floor() as usize).min(n);
+            for j in lo..=hi {
+                tp[j] -= fp / len;
+                tv[j] -= fv / len;
+            }
+        }
+    }
+    (tp, tv)
 }
 
 fn run_channel(text: &str, spin_up: f64, average: f64) -> ChannelStats {
@@ -316,8 +409,14 @@ fn run_channel(text: &str, spin_up: f64, average: f64) -> ChannelStats {
         k: vec![0.0; n + 2],
         s: vec![0.0; n + 2],
         nu_t: vec![0.0; n + 2],
+        w: vec![0.0; n + 2],
+        uw: vec![0.0; n + 2],
+        tau_pressure: vec![0.0; n + 1],
+        tau_viscous: vec![0.0; n + 1],
         ..Default::default()
     };
+    let quartic = sim.params.kernel == plunge::case::schema::KernelKind::Quartic;
+    let mut snapshots = 0usize;
     let mut counts = vec![0usize; n + 2];
     let mut samples = 0usize;
     let gx = sim.params.gravity[0];
@@ -372,6 +471,8 @@ fn run_channel(text: &str, spin_up: f64, average: f64) -> ChannelStats {
                     st.k[j] += p.k[i];
                     st.s[j] += p.strain[i];
                     st.nu_t[j] += p.nu_t[i];
+                    st.w[j] += p.vel[1][i];
+                    st.uw[j] += p.vel[0][i] * p.vel[1][i];
                     counts[j] += 1;
                 }
                 Kind::Edge => {
@@ -383,16 +484,31 @@ fn run_channel(text: &str, spin_up: f64, average: f64) -> ChannelStats {
         }
         st.tau += -(ma - mg) / len;
         st.u_star += if ne > 0 { us / ne as f64 } else { 0.0 };
+        if quartic && samples % 200 == 0 {
+            let (tp, tv) = pair_stress(&sim, n);
+            for j in 0..=n {
+                st.tau_pressure[j] += tp[j];
+                st.tau_viscous[j] += tv[j];
+            }
+            snapshots += 1;
+        }
         samples += 1;
     }
     st.tau /= samples as f64;
     st.u_star /= samples as f64;
+    for j in 0..=n {
+        st.tau_pressure[j] /= snapshots.max(1) as f64;
+        st.tau_viscous[j] /= snapshots.max(1) as f64;
+    }
+    println!("{snapshots} snapshots of the pair stresses");
     for j in 0..n + 2 {
         if counts[j] > 0 {
             st.u[j] /= counts[j] as f64;
             st.k[j] /= counts[j] as f64;
             st.s[j] /= counts[j] as f64;
             st.nu_t[j] /= counts[j] as f64;
+            st.w[j] /= counts[j] as f64;
+            st.uw[j] /= counts[j] as f64;
         }
     }
     st
@@ -418,8 +534,12 @@ fn print_profile(st: &ChannelStats, exact: &dyn Fn(f64) -> f64) {
         // du/dy of the mean profile (central differences, one-sided at the ends)
         let (a, b) = (j.saturating_sub(1), (j + 1).min(CH_LAYERS - 1));
         let dudy = (st.u[b] - st.u[a]) / ((b - a) as f64 * dx);
+        // Shear stress per ρ: the closure's ν_T d⟨u⟩/dy and the particles' Reynolds stress
+        // −⟨u'w'⟩, against the momentum balance g S (h − y) (steady state).
+        let tau = 9.81 * CH_SLOPE * (CH_DEPTH - y);
+        let rs = -(st.uw[j] - st.u[j] * st.w[j]);
         println!(
-            "  y/h = {:.3}: u = {:.4} m/s, exact {:.4} ({:+.1} %), k = {:.3e}, S = {:.2} 1/s ({:.2} d<u>/dy), ν_T = {:.3e}",
+            "  y/h = {:.3}: u = {:.4} m/s, exact {:.4} ({:+.1} %), k = {:.3e}, S = {:.2} 1/s ({:.2} d<u>/dy), ν_T = {:.3e}; ν_T d<u>/dy = {:.2}, −<u'w'> = {:.2} of gS(h − y)",
             y / CH_DEPTH,
             st.u[j],
             exact(y),
@@ -427,8 +547,22 @@ fn print_profile(st: &ChannelStats, exact: &dyn Fn(f64) -> f64) {
             st.k[j],
             st.s[j],
             st.s[j] / dudy,
-            st.nu_t[j]
+            st.nu_t[j],
+            st.nu_t[j] * dudy / tau,
+            rs / tau
         );
+    }
+    for j in 1..CH_LAYERS {
+        let tau = 1000.0 * 9.81 * CH_SLOPE * (CH_DEPTH - j as f64 * dx);
+        if let (Some(tp), Some(tv)) = (st.tau_pressure.get(j), st.tau_viscous.get(j)) {
+            println!(
+                "  plane y/h = {:.3}: pair stress, pressure {:.3}, viscous {:.3}, sum {:.3} of ρgS(h − y)",
+                j as f64 * dx / CH_DEPTH,
+                tp / tau,
+                tv / tau,
+                (tp + tv) / tau
+            );
+        }
     }
 }
 
@@ -491,7 +625,7 @@ fn channel_mixing_length_log_law() {
     let us = u_star_exact();
     let exact = move |y: f64| us * ((y / CH_XI).ln() / KAPPA + 8.5);
     let text = channel_case(
-        "[turbulence]\nmodel = \"mixing_length\"\nmixing_length = { kind = \"channel\" }",
+        &turbulent_lines("model = \"mixing_length\"\nmixing_length = { kind = \"channel\" }"),
         "quartic",
         1.3,
         3,
@@ -510,7 +644,9 @@ fn channel_k_model() {
     let exact = move |y: f64| us * ((y / CH_XI).ln() / KAPPA + 8.5);
     let k0 = 0.5 * us * us / 0.3;
     let text = channel_case(
-        &format!("[turbulence]\nmodel = \"k\"\nmixing_length = {{ kind = \"channel\" }}\ninitial_k = {k0}"),
+        &turbulent_lines(&format!(
+            "model = \"k\"\nmixing_length = {{ kind = \"channel\" }}\ninitial_k = {k0}"
+        )),
         "quartic",
         1.3,
         3,
@@ -638,7 +774,7 @@ fn channel_initial_balance() {
     let log = move |y: f64| us * ((y / CH_XI).ln() / KAPPA + 8.5);
     let nu_log = move |y: f64| KAPPA * us * y * (1.0 - y / CH_DEPTH);
     let text = channel_case(
-        "[turbulence]\nmodel = \"mixing_length\"\nmixing_length = { kind = \"channel\" }",
+        &turbulent_lines("model = \"mixing_length\"\nmixing_length = { kind = \"channel\" }"),
         "quartic",
         1.3,
         3,
@@ -647,10 +783,10 @@ fn channel_initial_balance() {
     channel_balance("mixing length", &text, &log, &nu_log, None);
     let k_ex = move |y: f64| us * us * (1.0 - y / CH_DEPTH).max(0.0) / 0.09f64.sqrt();
     let text = channel_case(
-        &format!(
-            "[turbulence]\nmodel = \"k\"\nmixing_length = {{ kind = \"channel\" }}\ninitial_k = {}",
+        &turbulent_lines(&format!(
+            "model = \"k\"\nmixing_length = {{ kind = \"channel\" }}\ninitial_k = {}",
             k_ex(0.0)
-        ),
+        )),
         "quartic",
         1.3,
         3,
@@ -708,4 +844,115 @@ fn wall_function_shear_enters_the_fluid_as_rho_u_star_squared() {
         (tau / tau_law - 1.0).abs() < 1e-9,
         "bed shear {tau} Pa vs ρ0 u*² = {tau_law} Pa"
     );
+}
+
+/// `wall_functions.log_law_strain`, one evaluation of the rough channel:
+/// - at the exact log profile, every fluid particle closer to the bed's wall line than M
+///   (y < y_M = 1.5 dx) has the log law's S = u*/(κ y), u* of the edge particles (all equal:
+///   a uniform periodic bed), y = z its height above the wall line (≥ δ = dx/10); the SPH S there
+///   is below 0.8 of it (0.6 on the first row: the log profile's curvature over the support);
+///   particles more than a support above the wall line keep their S bit for bit;
+/// - for a linear shear u = γ z, where the wall particles' slip (the log law at δ) does not
+///   continue the field, S = γ to round-off at every particle with y ≥ y_M: the gradient is
+///   the fluid's alone. Without the option the rows above M see the jump to the slip.
+#[test]
+fn log_law_strain_below_the_sampling_point() {
+    let us = u_star_exact();
+    let log = move |y: f64| us * ((y / CH_XI).ln() / KAPPA + 8.5);
+    let lines = |law: bool| {
+        format!(
+            "[turbulence]\nmodel = \"mixing_length\"\nmixing_length = {{ kind = \"channel\" }}\n[wall_functions]\nlog_law_strain = {law}"
+        )
+    };
+    let eval = |law: bool, u0: &dyn Fn(f64) -> f64| {
+        let mut sim = build(&channel_case(&lines(law), "quartic", 1.3, 3, u0));
+        sim.rebuild_neighbours();
+        sim.evaluate();
+        sim
+    };
+    let (on, off) = (eval(true, &log), eval(false, &log));
+    let dx = on.params.dx;
+    let (y_m, support) = (1.5 * dx, 2.5 * 1.3 * dx);
+    let p = &on.particles;
+    let edge_u_star: Vec<f64> = (0..p.len())
+        .filter(|&i| p.kind[i] == Kind::Edge)
+        .map(|i| on.turb.u_star[p.id[i] as usize])
+        .collect();
+    let u_star = edge_u_star[0];
+    assert!(u_star > 0.9 * us);
+    assert!(edge_u_star.iter().all(|&u| (u / u_star - 1.0).abs() < 1e-12));
+    let (mut near, mut far) = (0, 0);
+    for i in 0..p.len() {
+        if p.kind[i] != Kind::Fluid {
+            continue;
+        }
+        let z = p.pos[1][i];
+        let j = (0..off.particles.len())
+            .find(|&j| off.particles.id[j] == p.id[i])
+            .unwrap();
+        let (s_on, s_off) = (p.strain[i], off.particles.strain[j]);
+        let want = u_star / (KAPPA * z.max(0.1 * dx));
+        if z < y_m - 1e-9 * dx {
+            assert!(
+                (s_on / want - 1.0).abs() < 1e-9,
+                "z = {z}: S = {s_on} vs u*/(κ y) = {want}"
+            );
+            assert!(s_off < 0.8 * want, "z = {z}: SPH S {s_off} vs {want}");
+            near += 1;
+        } else if z > support {
+            assert_eq!(s_on, s_off, "z = {z}: S changed more than a support above the wall");
+            far += 1;
+        }
+    }
+    assert!(near >= 16 && far > near, "{near} near, {far} far");
+    // A linear shear: the fluid's own gradient above M.
+    let gamma = 5.0;
+    let (on, off) = (eval(true, &|z| gamma * z), eval(false, &|z| gamma * z));
+    let worst = |sim: &Simulation<2>| {
+        let p = &sim.particles;
+        (0..p.len())
+            .filter(|&i| p.kind[i] == Kind::Fluid && p.pos[1][i] > y_m - 1e-9 * dx)
+            .map(|i| (p.strain[i] / gamma - 1.0).abs())
+            .fold(0.0f64, f64::max)
+    };
+    let (w_on, w_off) = (worst(&on), worst(&off));
+    println!("linear shear above M: max |S/γ − 1| {w_on:.2e} (fluid gradient), {w_off:.3} (with the walls)");
+    assert!(w_on < 1e-9, "S/γ − 1 up to {w_on}");
+    assert!(w_off > 0.01, "the walls' slip should show without the option: {w_off}");
+}
+
+/// `wall_functions.sampling = "kernel"`: u* from the rough law fitted to the kernel-weighted
+/// sample at M, `u* = Σ V_b w_Mb u_t,b / Σ V_b w_Mb u⁺(y_b)`. At the exact log profile of the
+/// rough channel (each layer at its centre's log-law speed) it returns √(ghS) to round-off at
+/// every edge particle, where the point law at y_M (the paper's) returns 0.9755 √(ghS): the
+/// Shepard average of the concave log profile is below its value at y_M.
+#[test]
+fn kernel_sampling_reads_the_exact_u_star_from_a_log_profile() {
+    let us = u_star_exact();
+    let log = move |y: f64| us * ((y / CH_XI).ln() / KAPPA + 8.5);
+    let eval = |sampling: &str| {
+        let text = channel_case(
+            &format!(
+                "[turbulence]\nmodel = \"mixing_length\"\nmixing_length = {{ kind = \"channel\" }}\n[wall_functions]\nsampling = \"{sampling}\""
+            ),
+            "quartic",
+            1.3,
+            3,
+            &log,
+        );
+        let mut sim = build(&text);
+        sim.rebuild_neighbours();
+        sim.evaluate();
+        let p = &sim.particles;
+        (0..p.len())
+            .filter(|&i| p.kind[i] != Kind::Fluid)
+            .map(|i| sim.turb.u_star[p.id[i] as usize] / us)
+            .collect::<Vec<f64>>()
+    };
+    let (kernel, point) = (eval("kernel"), eval("point"));
+    assert!(kernel.len() > 30);
+    for (&k, &p) in kernel.iter().zip(&point) {
+        assert!((k - 1.0).abs() < 1e-12, "kernel sampling: u* = {k} √(ghS)");
+        assert!((p - 0.9755).abs() < 5e-4, "point law: u* = {p} √(ghS)");
+    }
 }
