@@ -70,7 +70,12 @@ fn main() {
         for &i in order.iter().take(15) {
             println!(
                 "({:.4},{:.4}) acc=({:.3},{:.3}) rho={:.3} p={:.1}",
-                p.pos[0][i], p.pos[1][i], p.acc[0][i], p.acc[1][i], p.rho[i], p.p[i]
+                p.pos[0][i],
+                p.pos[1][i],
+                p.acc[0][i],
+                p.acc[1][i],
+                p.rho[i],
+                sim.pressure(i)
             );
         }
         return;

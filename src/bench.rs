@@ -13,7 +13,7 @@
 //! [`Simulation::heap_bytes`]) and the share of time of each [`Phase`].
 
 use crate::case;
-use crate::phases::{Phase, PhaseTimes};
+use crate::phases::{Phase, PhaseTimes, TurbulencePart};
 use crate::run::sample_probes;
 use crate::setup;
 use crate::simulation::Simulation;
@@ -123,6 +123,12 @@ pub struct BenchResult {
     pub projected_wall_seconds: f64,
     /// Share of the wall time of each phase (fractions; `other` is the untimed rest).
     pub phase_share: Vec<(String, f64)>,
+    /// Share of the wall time of each part of the turbulence phase (fractions of the whole
+    /// wall time, like `phase_share`).
+    pub turbulence_share: Vec<(String, f64)>,
+    /// Heap bytes per particle of each part of the solver state
+    /// ([`Simulation::heap_parts`]; zero parts left out), summing to `bytes_per_particle`.
+    pub memory_per_particle: Vec<(String, f64)>,
 }
 
 /// Builds the simulation and case of a problem.
@@ -187,6 +193,16 @@ pub fn run_problem(p: &Problem, steps: Option<u64>) -> Result<BenchResult, Strin
         .map(|&ph| (ph.name().to_string(), phases.get(ph) / wall))
         .collect();
     share.push(("other".to_string(), ((wall - phases.total()) / wall).max(0.0)));
+    let turbulence_share = TurbulencePart::ALL
+        .iter()
+        .map(|&t| (t.name().to_string(), phases.turbulence_parts[t as usize] / wall))
+        .collect();
+    let memory_per_particle = sim
+        .heap_parts()
+        .into_iter()
+        .filter(|&(_, b)| b > 0)
+        .map(|(k, b)| (k.to_string(), b as f64 / n as f64))
+        .collect();
     Ok(BenchResult {
         name: p.name.to_string(),
         threads: rayon::current_num_threads(),
@@ -205,6 +221,8 @@ pub fn run_problem(p: &Problem, steps: Option<u64>) -> Result<BenchResult, Strin
         end_time: c.end_time,
         projected_wall_seconds: c.end_time / sim.last.dt * wall / steps as f64,
         phase_share: share,
+        turbulence_share,
+        memory_per_particle,
     })
 }
 
@@ -218,6 +236,14 @@ pub fn to_json(r: &BenchResult) -> serde_json::Value {
             .map(|(k, s)| (k.clone(), serde_json::json!(s)))
             .collect();
         o.insert("phase_share".to_string(), serde_json::Value::Object(phases));
+        for (key, list) in [
+            ("turbulence_share", &r.turbulence_share),
+            ("memory_per_particle", &r.memory_per_particle),
+        ] {
+            let m: serde_json::Map<String, serde_json::Value> =
+                list.iter().map(|(k, s)| (k.clone(), serde_json::json!(s))).collect();
+            o.insert(key.to_string(), serde_json::Value::Object(m));
+        }
     }
     v
 }
@@ -233,7 +259,23 @@ pub fn to_text(r: &BenchResult) -> String {
         "{name}: {n} particles ({f} fluid + {w} wall), {steps} steps ({ev} evaluations) in {secs:.3} s on {th} thread(s)\n  \
          {rate:.3e} particle-steps/s, {sps:.3e} s/step, {pairs:.3e} neighbour pairs/s ({ppp:.1} per particle), \
          {bpp:.1} bytes/particle, dt {dt:.3e} s\n  projected wall time to t = {end} s: {proj:.0} s ({hours:.2} h)\n  \
-         time: {shares}\n",
+         time: {shares}\n{turb}  memory (bytes/particle): {mem}\n",
+        turb = if r.turbulence_share.iter().any(|(_, s)| *s > 0.0) {
+            let t: Vec<String> = r
+                .turbulence_share
+                .iter()
+                .map(|(k, s)| format!("{k} {:.1} %", 100.0 * s))
+                .collect();
+            format!("  turbulence: {}\n", t.join(", "))
+        } else {
+            String::new()
+        },
+        mem = r
+            .memory_per_particle
+            .iter()
+            .map(|(k, b)| format!("{k} {b:.1}"))
+            .collect::<Vec<_>>()
+            .join(", "),
         name = r.name,
         n = r.particles,
         f = r.fluid,

@@ -51,8 +51,8 @@ pub struct Particles<const D: usize> {
     /// Dissipation rate ε (m²/s³), transported by the k-ε model.
     pub eps: Vec<Real>,
     // ---- derived each evaluation (not part of the restart state) ----
-    /// Pressure p (Pa), from the equation of state (eq. 24).
-    pub p: Vec<Real>,
+    // (No pressure array: p is a function of ρ, computed where it is read:
+    // `Simulation::pressure`, and `p/ρ²` once per evaluation for the momentum pass.)
     /// Density rate dρ/dt (kg/m³/s), eq. 20.
     pub drho: Vec<Real>,
     /// Acceleration du/dt (m/s²), eq. 21.
@@ -63,7 +63,7 @@ pub struct Particles<const D: usize> {
     pub strain: Vec<Real>,
     /// dk/dt (m²/s³), eq. 28.
     pub dk: Vec<Real>,
-    /// dε/dt (m²/s⁴).
+    /// dε/dt (m²/s⁴), k-ε only: emptied by `Simulation::new` for the other closures.
     pub deps: Vec<Real>,
     /// Cell index of each particle at the last rebuild (see `neighbours`).
     pub cell: Vec<u32>,
@@ -91,7 +91,6 @@ impl<const D: usize> Particles<D> {
             id: Vec::new(),
             k: Vec::new(),
             eps: Vec::new(),
-            p: Vec::new(),
             drho: Vec::new(),
             acc: std::array::from_fn(|_| Vec::new()),
             nu_t: Vec::new(),
@@ -127,7 +126,6 @@ impl<const D: usize> Particles<D> {
         self.id.push(id);
         self.k.push(0.0);
         self.eps.push(0.0);
-        self.p.push(0.0);
         self.drho.push(0.0);
         self.nu_t.push(0.0);
         self.strain.push(0.0);
@@ -195,7 +193,6 @@ impl<const D: usize> Particles<D> {
             &mut self.mass,
             &mut self.k,
             &mut self.eps,
-            &mut self.p,
             &mut self.drho,
             &mut self.nu_t,
             &mut self.strain,
@@ -211,27 +208,33 @@ impl<const D: usize> Particles<D> {
 
     /// Bytes of heap memory held by the particle arrays (from the `Vec` capacities).
     pub fn heap_bytes(&self) -> usize {
+        self.heap_parts().iter().map(|(_, b)| b).sum()
+    }
+
+    /// [`Particles::heap_bytes`] field by field: (name, bytes).
+    pub fn heap_parts(&self) -> Vec<(&'static str, usize)> {
         fn b<T>(v: &Vec<T>) -> usize {
             v.capacity() * std::mem::size_of::<T>()
         }
-        let mut n = 0;
-        for d in 0..D {
-            n += b(&self.pos[d]) + b(&self.vel[d]) + b(&self.acc[d]) + b(&self.vel_prev[d]);
+        fn bd<T, const D: usize>(v: &[Vec<T>; D]) -> usize {
+            v.iter().map(b).sum()
         }
-        n + b(&self.rho)
-            + b(&self.mass)
-            + b(&self.kind)
-            + b(&self.id)
-            + b(&self.k)
-            + b(&self.eps)
-            + b(&self.p)
-            + b(&self.drho)
-            + b(&self.nu_t)
-            + b(&self.strain)
-            + b(&self.dk)
-            + b(&self.deps)
-            + b(&self.cell)
-            + b(&self.rho_prev)
+        vec![
+            ("particles: x", bd(&self.pos)),
+            ("particles: u", bd(&self.vel)),
+            ("particles: du/dt", bd(&self.acc)),
+            ("particles: ρ", b(&self.rho)),
+            ("particles: dρ/dt", b(&self.drho)),
+            ("particles: m", b(&self.mass)),
+            ("particles: kind, id, cell", b(&self.kind) + b(&self.id) + b(&self.cell)),
+            ("particles: k", b(&self.k)),
+            ("particles: ε", b(&self.eps)),
+            ("particles: ν_T", b(&self.nu_t)),
+            ("particles: S", b(&self.strain)),
+            ("particles: dk/dt", b(&self.dk)),
+            ("particles: dε/dt", b(&self.deps)),
+            ("verlet: u, ρ at n−1", bd(&self.vel_prev) + b(&self.rho_prev)),
+        ]
     }
 
     /// Number of particles of each kind: (fluid, edge, dummy).
@@ -272,7 +275,6 @@ impl<const D: usize> Particles<D> {
         filt(&mut self.id, keep);
         filt(&mut self.k, keep);
         filt(&mut self.eps, keep);
-        filt(&mut self.p, keep);
         filt(&mut self.drho, keep);
         filt(&mut self.nu_t, keep);
         filt(&mut self.strain, keep);

@@ -43,11 +43,44 @@ impl Phase {
     }
 }
 
+/// The parts of [`Phase::Turbulence`], timed apart for the reports (their sum is the
+/// phase's time up to the gaps between them).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TurbulencePart {
+    /// The wall functions (section 6): one gather per wall particle.
+    WallFunctions = 0,
+    /// The strain-rate pass (eq. 26): one neighbour pass over the fluid.
+    Strain = 1,
+    /// Mixing length (wall distance) and eddy viscosity per particle.
+    Closure = 2,
+}
+
+impl TurbulencePart {
+    /// Every part, in reporting order.
+    pub const ALL: [TurbulencePart; 3] = [
+        TurbulencePart::WallFunctions,
+        TurbulencePart::Strain,
+        TurbulencePart::Closure,
+    ];
+
+    /// Short name used in reports and JSON keys.
+    pub fn name(self) -> &'static str {
+        match self {
+            TurbulencePart::WallFunctions => "wall_functions",
+            TurbulencePart::Strain => "strain",
+            TurbulencePart::Closure => "closure",
+        }
+    }
+}
+
 /// Accumulated seconds per [`Phase`], plus the number of force evaluations.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PhaseTimes {
     /// Seconds per phase, indexed by `Phase as usize`.
     pub seconds: [f64; 5],
+    /// Seconds per [`TurbulencePart`] (included in `seconds[Phase::Turbulence]`, not added
+    /// to [`PhaseTimes::total`]).
+    pub turbulence_parts: [f64; 3],
     /// Number of right-hand-side evaluations (`Simulation::evaluate` calls).
     pub evaluations: u64,
 }
@@ -59,6 +92,15 @@ impl PhaseTimes {
     pub fn add(&mut self, phase: Phase, since: Instant) -> Instant {
         let now = Instant::now();
         self.seconds[phase as usize] += (now - since).as_secs_f64();
+        now
+    }
+
+    /// Adds the time elapsed since `since` to the turbulence part `part` and returns the
+    /// current instant.
+    #[inline]
+    pub fn add_part(&mut self, part: TurbulencePart, since: Instant) -> Instant {
+        let now = Instant::now();
+        self.turbulence_parts[part as usize] += (now - since).as_secs_f64();
         now
     }
 

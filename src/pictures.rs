@@ -52,7 +52,7 @@ pub fn field_values(sim: &Simulation<2>, field: PictureField) -> Vec<f64> {
     (0..p.len())
         .map(|i| match field {
             PictureField::Velocity => p.vel[0][i].hypot(p.vel[1][i]),
-            PictureField::Pressure => p.p[i],
+            PictureField::Pressure => sim.pressure(i),
             PictureField::Density => p.rho[i],
             PictureField::NuT => p.nu_t[i],
             PictureField::K => p.k[i],

@@ -88,7 +88,7 @@ fn sums<K: SphKernel>(sim: &Simulation<2>, x: [f64; 2]) -> [f64; 5] {
             s[4] += v;
             return;
         }
-        let ph = p.p[b] as f64 + rho * (g[0] * r[0] + g[1] * r[1]);
+        let ph = sim.pressure(b) as f64 + rho * (g[0] * r[0] + g[1] * r[1]);
         s[0] += v;
         s[1] += v * ph;
         s[2] += v * p.vel[0][b] as f64;

@@ -212,7 +212,7 @@ pub fn write_frame(sim: &Simulation<2>, path: &Path) -> std::io::Result<()> {
     let f64s = |v: &[crate::particles::Real]| v.iter().map(|&x| x as f64).collect::<Vec<f64>>();
     let (rho, pres, nu_t, k, eps, s) = (
         f64s(&p.rho),
-        f64s(&p.p),
+        (0..n).map(|i| sim.pressure(i) as f64).collect::<Vec<f64>>(),
         f64s(&p.nu_t),
         f64s(&p.k),
         f64s(&p.eps),

@@ -17,10 +17,10 @@
 use crate::kernel::{Kernel, SphKernel};
 use crate::neighbours::{CellGrid, NeighbourList};
 use crate::particles::{Kind, Particles, Real, WallTable};
-use crate::phases::{Phase, PhaseTimes};
+use crate::phases::{Phase, PhaseTimes, TurbulencePart};
 use crate::physics::continuity::continuity_term;
 use crate::physics::density_diffusion::{density_gradient, DensityDiffusion};
-use crate::physics::equation_of_state::{equation_of_state, Tait};
+use crate::physics::equation_of_state::Tait;
 use crate::physics::momentum::{momentum_coefficient, pressure_over_rho2, viscous_pi};
 use crate::physics::motion::WallMotion;
 use crate::physics::shifting::Shifting;
@@ -183,14 +183,15 @@ pub struct Simulation<const D: usize> {
     pub watch_limits: WatchLimits<D>,
 }
 
-/// `p/ρ²` of every particle (eq. 21), into a reused buffer: one division per particle
-/// instead of one per pair in the momentum sum.
-fn pressure_terms(p: &[Real], rho: &[Real], out: &mut Vec<Real>) {
-    out.resize(p.len(), 0.0);
+/// `p/ρ²` of every particle (eq. 21 with the equation of state, eq. 24), into a reused
+/// buffer: one division per particle instead of one per pair in the momentum sum. The
+/// pressure itself is not stored (`Simulation::pressure` recomputes it from ρ).
+fn pressure_terms(eos: &Tait, rho: &[Real], out: &mut Vec<Real>) {
+    out.resize(rho.len(), 0.0);
     out.par_iter_mut()
-        .zip(p.par_iter().zip(rho.par_iter()))
+        .zip(rho.par_iter())
         .with_min_len(4096)
-        .for_each(|(o, (&p, &r))| *o = pressure_over_rho2(p, r));
+        .for_each(|(o, &r)| *o = pressure_over_rho2(eos.pressure(r), r));
 }
 
 /// Raw pointer for disjoint parallel writes: every index is written by exactly one task.
@@ -214,6 +215,10 @@ impl<const D: usize> Simulation<D> {
     /// Assembles a simulation from its particles (walls first: ids `0..n_wall`).
     pub fn new(params: Params<D>, particles: Particles<D>, walls: WallTable<D>, motions: Vec<WallMotion>) -> Self {
         let mut particles = particles;
+        if !params.turbulence.transports_eps() {
+            // dε/dt is a k-ε rate only (memory, issue 5); `interactions` sizes it on demand.
+            particles.deps = Vec::new();
+        }
         particles.shrink_to_fit();
         let reach = params.support() * 1.1;
         let grid = CellGrid::new(reach, params.periodic);
@@ -242,6 +247,13 @@ impl<const D: usize> Simulation<D> {
         };
         s.turbulence_closure();
         s
+    }
+
+    /// Pressure (Pa) of particle `i` at its current density: the equation of state (eq. 24).
+    /// Not stored: the momentum pass needs only `p/ρ²`, computed once per evaluation.
+    #[inline]
+    pub fn pressure(&self, i: usize) -> Real {
+        self.params.eos.pressure(self.particles.rho[i])
     }
 
     /// Margin (m) within which particles may move after a rebuild without invalidating it.
@@ -290,10 +302,9 @@ impl<const D: usize> Simulation<D> {
     /// dρ/dt, du/dt, dk/dt and dε/dt for every particle. Returns the largest |f| of fluid
     /// particles and the largest ν_T (for the time step).
     pub fn evaluate(&mut self) -> (f64, f64) {
-        let t0 = Instant::now();
-        equation_of_state(&self.params.eos, &self.particles.rho, &mut self.particles.p);
-        let t1 = self.phases.add(Phase::Interactions, t0);
+        let t1 = Instant::now();
         self.apply_wall_functions();
+        self.phases.add_part(TurbulencePart::WallFunctions, t1);
         self.turbulence();
         let t2 = self.phases.add(Phase::Turbulence, t1);
         self.density_gradient();
@@ -305,10 +316,9 @@ impl<const D: usize> Simulation<D> {
 
     /// Only the momentum part of the evaluation (pressure, eddy viscosity, du/dt).
     fn evaluate_momentum(&mut self) -> (f64, f64) {
-        let t0 = Instant::now();
-        equation_of_state(&self.params.eos, &self.particles.rho, &mut self.particles.p);
-        let t1 = self.phases.add(Phase::Interactions, t0);
+        let t1 = Instant::now();
         self.apply_wall_functions();
+        self.phases.add_part(TurbulencePart::WallFunctions, t1);
         self.turbulence();
         let t2 = self.phases.add(Phase::Turbulence, t1);
         let r = with_kernel!(self.params.kernel, K => self.interactions::<K, true, false>());
@@ -373,13 +383,17 @@ impl<const D: usize> Simulation<D> {
         let half_dx = 0.5 * self.params.dx;
         let shear = &self.turb.wall_shear;
         if MOMENTUM {
-            pressure_terms(&p.p, &p.rho, &mut self.pressure_term);
+            pressure_terms(&self.params.eos, &p.rho, &mut self.pressure_term);
         }
         let pr2 = &self.pressure_term;
         let id = &p.id;
         let (pos, vel, rho, mass, kind, nu_t, cell) = (&p.pos, &p.vel, &p.rho, &p.mass, &p.kind, &p.nu_t, &p.cell);
         let tp = &self.params.turbulence;
         let transport = tp.transports_k();
+        let keps = tp.transports_eps();
+        if MOMENTUM && keps && p.deps.len() != n {
+            p.deps.resize(n, 0.0);
+        }
         let (dk_out, deps_out) = (Out::new(&mut p.dk), Out::new(&mut p.deps));
         let drho_out = Out::new(&mut p.drho);
         let acc_out: [Out; D] = {
@@ -449,7 +463,7 @@ impl<const D: usize> Simulation<D> {
                                 if kind[b] == Kind::Edge {
                                     let w = kern.w(r2.sqrt()) / rho_a as f64;
                                     for d in 0..D {
-                                        acc[d] -= (shear[b][d] * w) as Real;
+                                        acc[d] -= (shear[id[b] as usize][d] * w) as Real;
                                     }
                                 }
                                 0.0
@@ -502,7 +516,9 @@ impl<const D: usize> Simulation<D> {
                     }
                     if MOMENTUM {
                         dk_out.set(a, dke.0);
-                        deps_out.set(a, dke.1);
+                        if keps {
+                            deps_out.set(a, dke.1);
+                        }
                         for d in 0..D {
                             acc_out[d].set(a, acc[d]);
                         }
@@ -704,6 +720,8 @@ impl<const D: usize> Simulation<D> {
             b.rho.clone_from(&p.rho);
             if self.params.turbulence.transports_k() {
                 b.k.clone_from(&p.k);
+            }
+            if self.params.turbulence.transports_eps() {
                 b.eps.clone_from(&p.eps);
             }
         }
@@ -766,27 +784,36 @@ impl<const D: usize> Simulation<D> {
 
     /// Bytes of heap memory held by the solver state, from the `Vec` capacities: particle
     /// arrays, integrator backup, cell list and permutation, the `p/ρ²` buffer, the
-    /// turbulence state (mixing length, wall distance, free-surface flags, ∇·r, u*, the
-    /// wall-distance grid), the density-gradient buffer, the shifting buffers and the wall
-    /// table.
+    /// turbulence state (free-surface flags, u*, wall shear, the wall-function scratch, the
+    /// wall-distance grid; L_m, y and ∇·r with `diagnostics`), the density-gradient buffer,
+    /// the shifting buffers and the wall table. [`Simulation::heap_parts`] lists them.
     pub fn heap_bytes(&self) -> usize {
+        self.heap_parts().iter().map(|(_, b)| b).sum()
+    }
+
+    /// [`Simulation::heap_bytes`] part by part: (name, bytes), field by field for the
+    /// particle arrays.
+    pub fn heap_parts(&self) -> Vec<(&'static str, usize)> {
         fn b<T>(v: &Vec<T>) -> usize {
             v.capacity() * std::mem::size_of::<T>()
         }
         let bk = &self.backup;
-        let backup = bk.pos.iter().map(b).sum::<usize>()
-            + bk.vel.iter().map(b).sum::<usize>()
-            + b(&bk.rho)
-            + b(&bk.k)
-            + b(&bk.eps);
-        let scratch = b(&self.pressure_term) + b(&self.density_gradient) + b(&self.wall_kinematics);
-        self.particles.heap_bytes()
-            + backup
-            + scratch
-            + self.grid.heap_bytes()
-            + self.walls.heap_bytes()
-            + self.turb.heap_bytes()
-            + self.shifting.heap_bytes()
+        let mut parts = self.particles.heap_parts();
+        parts.extend([
+            (
+                "symplectic backup: x, u, ρ",
+                bk.pos.iter().map(b).sum::<usize>() + bk.vel.iter().map(b).sum::<usize>() + b(&bk.rho),
+            ),
+            ("symplectic backup: k, ε", b(&bk.k) + b(&bk.eps)),
+            ("p/ρ² buffer", b(&self.pressure_term)),
+            ("density gradient (δ-SPH)", b(&self.density_gradient)),
+            ("wall kinematics", b(&self.wall_kinematics)),
+            ("cell list and permutation", self.grid.heap_bytes()),
+            ("wall table", self.walls.heap_bytes()),
+            ("shifting", self.shifting.heap_bytes()),
+        ]);
+        parts.extend(self.turb.heap_parts());
+        parts
     }
 
     /// Total momentum Σ m u of fluid particles (kg m/s per unit width), summed in index order.

@@ -52,6 +52,8 @@ fn lattice(n: usize, vel: impl Fn(f64, f64) -> [f64; 2], k: impl Fn(f64, f64) ->
 
 fn evaluated(p: Particles<2>, params: Params<2>) -> Simulation<2> {
     let mut s = Simulation::new(params, p, WallTable::default(), Vec::new());
+    // Keep ∇·r, y and L_m per particle (not stored in runs).
+    s.turb.diagnostics = true;
     s.rebuild_neighbours();
     s.evaluate();
     s
@@ -255,7 +257,10 @@ fn k_epsilon_integration_uses_sources_and_keeps_positivity() {
 
 fn build(text: &str) -> Simulation<2> {
     let c = case::parse(text, Path::new("test.toml")).expect("case parses");
-    setup::build(&c).expect("case builds").0
+    let mut s = setup::build(&c).expect("case builds").0;
+    // Keep ∇·r, y and L_m per particle (not stored in runs).
+    s.turb.diagnostics = true;
+    s
 }
 
 /// The wall distance computed from the edge particles equals the analytic distance to the

@@ -568,16 +568,22 @@ impl<const D: usize> EdgeGrid<D> {
 
 /// Scratch and per-particle turbulence data that are not particle fields of the restart
 /// state. Indexed by particle index (valid between an evaluation and the integration that
-/// follows it) except `u_star`, indexed by wall particle id.
+/// follows it) except `u_star` and `wall_shear`, indexed by wall particle id.
 #[derive(Clone, Debug, Default)]
 pub struct TurbulenceState<const D: usize> {
-    /// Mixing length L_m (m) per particle (0 for walls and closures without it).
+    /// Store the per-particle intermediates `mixing_length`, `wall_distance` and `div_r`
+    /// (tests, diagnosis). Off in runs (memory, issue 5): they are then computed and used
+    /// per particle without being kept, and the three arrays are empty.
+    pub diagnostics: bool,
+    /// Mixing length L_m (m) per particle (0 for walls and closures without it); only with
+    /// `diagnostics`.
     pub mixing_length: Vec<Real>,
-    /// Distance to the nearest wall line y (m) per fluid particle (∞ when not computed).
+    /// Distance to the nearest wall line y (m) per fluid particle (∞ when not computed);
+    /// only with `diagnostics`.
     pub wall_distance: Vec<f64>,
     /// Free-surface flag per particle (fluid only).
     pub free_surface: Vec<bool>,
-    /// Divergence of position ∇·r per particle (-).
+    /// Divergence of position ∇·r per particle (-); only with `diagnostics`.
     pub div_r: Vec<Real>,
     /// Friction velocity u* (m/s) per wall particle id, from the wall functions.
     pub u_star: Vec<Real>,
@@ -585,11 +591,13 @@ pub struct TurbulenceState<const D: usize> {
     pub edges: EdgeGrid<D>,
     /// Column tops for the channel mixing length: highest fluid z per column of width dx.
     pub column_top: Vec<f64>,
+    /// Abscissa (m) where the first column of `column_top` starts.
+    pub column_lo: f64,
     /// Scratch of the wall-function pass: the values of each wall particle.
     pub wall_values: Vec<(usize, WallValues<D>, [f64; D])>,
-    /// Wall shear of the wall functions per particle index (valid for one evaluation): for
+    /// Wall shear of the wall functions per wall particle id (valid for one evaluation): for
     /// an edge particle `e`, `ρ0 Δs_e u*² e_e / Σ_b V_b w_eb` (kg/s² per m of depth), so that
-    /// fluid particle `a` receives `−coef · w_ae / ρ_a` (m/s²); zero for other particles.
+    /// fluid particle `a` receives `−coef · w_ae / ρ_a` (m/s²); zero for other wall particles.
     pub wall_shear: Vec<[f64; D]>,
     /// Scratch of the wall-function pass: each wall's velocity (m/s).
     pub wall_speed: Vec<f64>,
@@ -599,15 +607,66 @@ impl<const D: usize> TurbulenceState<D> {
     /// Bytes of heap memory held by the per-particle arrays and scratch (from the `Vec`
     /// capacities).
     pub fn heap_bytes(&self) -> usize {
+        self.heap_parts().iter().map(|(_, b)| b).sum()
+    }
+
+    /// [`TurbulenceState::heap_bytes`] by part: (name, bytes).
+    pub fn heap_parts(&self) -> Vec<(&'static str, usize)> {
         use std::mem::size_of;
+        fn b<T>(v: &Vec<T>) -> usize {
+            v.capacity() * size_of::<T>()
+        }
         let e = &self.edges;
-        (self.mixing_length.capacity() + self.div_r.capacity() + self.u_star.capacity()) * size_of::<Real>()
-            + (self.wall_distance.capacity() + self.column_top.capacity() + self.wall_speed.capacity()) * 8
-            + self.free_surface.capacity()
-            + self.wall_values.capacity() * size_of::<(usize, WallValues<D>)>()
-            + (e.start.capacity() + e.items.capacity() + e.scratch.capacity() + e.fill.capacity()) * 4
-            + (e.dilation[0].capacity() + e.dilation[1].capacity()) * 4
-            + e.near.capacity()
+        vec![
+            ("turbulence: free-surface flags", b(&self.free_surface)),
+            (
+                "turbulence: L_m, y, ∇·r (diagnostics only)",
+                b(&self.mixing_length) + b(&self.wall_distance) + b(&self.div_r),
+            ),
+            (
+                "turbulence: wall functions (u*, shear, values, wall speeds)",
+                b(&self.u_star) + b(&self.wall_shear) + b(&self.wall_values) + b(&self.wall_speed),
+            ),
+            (
+                "turbulence: edge grid and column tops",
+                b(&e.start)
+                    + b(&e.items)
+                    + b(&e.scratch)
+                    + b(&e.fill)
+                    + b(&e.dilation[0])
+                    + b(&e.dilation[1])
+                    + b(&e.near)
+                    + b(&self.column_top),
+            ),
+        ]
+    }
+}
+
+/// Raw pointer for disjoint parallel writes into a slice: every index is written by one task.
+#[derive(Clone, Copy)]
+struct Slot<T>(*mut T);
+unsafe impl<T> Send for Slot<T> {}
+unsafe impl<T> Sync for Slot<T> {}
+impl<T> Slot<T> {
+    /// A pointer to the start of `v`, or `None` for an empty `v` (nothing to write).
+    fn of(v: &mut [T]) -> Option<Self> {
+        (!v.is_empty()).then_some(Slot(v.as_mut_ptr()))
+    }
+    /// # Safety
+    /// `i` is in bounds of the slice and no other task writes index `i` concurrently.
+    #[inline(always)]
+    unsafe fn set(self, i: usize, v: T) {
+        *self.0.add(i) = v;
+    }
+}
+
+/// Refills the diagnostic array `v` with `n` times `fill` when `keep`, else releases it.
+fn diagnostic<T: Clone>(v: &mut Vec<T>, keep: bool, n: usize, fill: T) {
+    if keep {
+        v.clear();
+        v.resize(n, fill);
+    } else if v.capacity() > 0 {
+        *v = Vec::new();
     }
 }
 
@@ -622,19 +681,22 @@ impl<const D: usize> Simulation<D> {
             self.particles.strain.iter_mut().for_each(|v| *v = 0.0);
             return;
         }
+        let t0 = std::time::Instant::now();
         // Per-particle arrays only for the closures that use them (memory, issue 5).
         let st = &mut self.turb;
-        if tp.needs_mixing_length() {
-            st.mixing_length.resize(n, 0.0);
-            st.wall_distance.resize(n, f64::INFINITY);
-        }
+        let keep = st.diagnostics;
+        let ml_keep = keep && tp.needs_mixing_length();
+        diagnostic(&mut st.mixing_length, ml_keep, n, 0.0);
+        diagnostic(&mut st.wall_distance, ml_keep, n, f64::INFINITY);
+        diagnostic(&mut st.div_r, keep, n, 0.0);
         st.free_surface.resize(n, false);
-        st.div_r.resize(n, 0.0);
         with_kernel!(self.params.kernel, K => self.strain_pass::<K>());
+        let t1 = self.phases.add_part(crate::phases::TurbulencePart::Strain, t0);
         let tp = self.params.turbulence.clone();
         if tp.model == TurbulenceModel::Constant {
             let nu = tp.eddy_viscosity as Real;
             self.particles.nu_t.iter_mut().for_each(|v| *v = nu);
+            self.phases.add_part(crate::phases::TurbulencePart::Closure, t1);
             return;
         }
         if tp.free_surface_k_zero && tp.transports_k() {
@@ -646,40 +708,64 @@ impl<const D: usize> Simulation<D> {
             }
         }
         if tp.needs_mixing_length() {
-            self.mixing_lengths();
+            self.prepare_mixing_lengths();
         }
-        let p = &mut self.particles;
-        let st = &self.turb;
+        // ν_T and ε are written while the particles are read (positions, k, S): taken out
+        // for the loop, like the diagnostic arrays.
+        let mut nu_t = std::mem::take(&mut self.particles.nu_t);
+        let mut eps = std::mem::take(&mut self.particles.eps);
+        let mut y_diag = std::mem::take(&mut self.turb.wall_distance);
+        let mut l_diag = std::mem::take(&mut self.turb.mixing_length);
+        let ctx = MixingContext::new(self);
+        let p = &self.particles;
         let c_mu = tp.c_mu;
-        let (kind, k, strain, l_m) = (&p.kind, &p.k, &p.strain, &st.mixing_length);
-        let eps_keps = &p.eps;
+        let (kind, k, strain) = (&p.kind, &p.k, &p.strain);
+        let (y_out, l_out) = (Slot::of(&mut y_diag), Slot::of(&mut l_diag));
+        // L_m of fluid particle i (and y), stored only for the diagnostics.
+        let l_m = |i: usize| -> f64 {
+            let (y, l) = ctx.mixing_length(i);
+            // SAFETY: index `i` is written only by the task handling particle `i`.
+            unsafe {
+                if let Some(o) = y_out {
+                    o.set(i, y);
+                }
+                if let Some(o) = l_out {
+                    o.set(i, l);
+                }
+            }
+            l as f64
+        };
         match tp.model {
             TurbulenceModel::MixingLength => {
-                p.nu_t.par_iter_mut().enumerate().for_each(|(i, nu)| {
+                nu_t.par_iter_mut().enumerate().with_min_len(256).for_each(|(i, nu)| {
                     *nu = if kind[i] == Kind::Fluid {
-                        (l_m[i] * l_m[i] * strain[i]) as Real
+                        let l = l_m(i);
+                        (l * l * strain[i] as f64) as Real
                     } else {
                         0.0
                     };
                 });
             }
             TurbulenceModel::K => {
-                p.nu_t.par_iter_mut().enumerate().for_each(|(i, nu)| {
-                    *nu = if kind[i] == Kind::Fluid {
-                        k_model_eddy_viscosity(k[i] as f64, l_m[i] as f64, c_mu) as Real
-                    } else {
-                        0.0
-                    };
-                });
-                // ε of eq. 31 (diagnostic field, and the sink of the k equation).
-                p.eps.par_iter_mut().enumerate().for_each(|(i, e)| {
-                    if kind[i] == Kind::Fluid {
-                        *e = k_model_dissipation(k[i] as f64, l_m[i] as f64, c_mu) as Real;
-                    }
-                });
+                // ν_T of eq. 27/31 and ε of eq. 31 (diagnostic field, and the sink of the k
+                // equation) from the same L_m.
+                nu_t.par_iter_mut()
+                    .zip(eps.par_iter_mut())
+                    .enumerate()
+                    .with_min_len(256)
+                    .for_each(|(i, (nu, e))| {
+                        if kind[i] == Kind::Fluid {
+                            let l = l_m(i);
+                            *nu = k_model_eddy_viscosity(k[i] as f64, l, c_mu) as Real;
+                            *e = k_model_dissipation(k[i] as f64, l, c_mu) as Real;
+                        } else {
+                            *nu = 0.0;
+                        }
+                    });
             }
             TurbulenceModel::KEpsilon => {
-                p.nu_t.par_iter_mut().enumerate().for_each(|(i, nu)| {
+                let eps_keps = &eps;
+                nu_t.par_iter_mut().enumerate().for_each(|(i, nu)| {
                     *nu = if kind[i] == Kind::Fluid {
                         k_epsilon_eddy_viscosity(k[i] as f64, eps_keps[i] as f64, c_mu) as Real
                     } else {
@@ -689,6 +775,11 @@ impl<const D: usize> Simulation<D> {
             }
             TurbulenceModel::None | TurbulenceModel::Constant => {}
         }
+        self.particles.nu_t = nu_t;
+        self.particles.eps = eps;
+        self.turb.wall_distance = y_diag;
+        self.turb.mixing_length = l_diag;
+        self.phases.add_part(crate::phases::TurbulencePart::Closure, t1);
     }
 
     /// The neighbour pass of eq. 26: renormalised velocity gradient → S, and ∇·r → the
@@ -701,17 +792,23 @@ impl<const D: usize> Simulation<D> {
         let (pos, vel, rho, mass, kind, cell) = (&p.pos, &p.vel, &p.rho, &p.mass, &p.kind, &p.cell);
         let support2 = kern.support2;
         let st = &mut self.turb;
+        let div_out = Slot::of(&mut st.div_r);
         let any_periodic = grid.periodic.iter().any(Option::is_some);
         p.strain
             .par_iter_mut()
-            .zip(st.div_r.par_iter_mut())
             .zip(st.free_surface.par_iter_mut())
             .enumerate()
             .with_min_len(512)
-            .for_each_init(NeighbourList::<D>::default, |list, (a, ((s_out, div_out), fs_out))| {
+            .for_each_init(NeighbourList::<D>::default, |list, (a, (s_out, fs_out))| {
+                let set_div = |v: Real| {
+                    if let Some(o) = div_out {
+                        // SAFETY: index `a` is written only by this task.
+                        unsafe { o.set(a, v) };
+                    }
+                };
                 if kind[a] != Kind::Fluid {
                     *s_out = 0.0;
-                    *div_out = 0.0;
+                    set_div(0.0);
                     *fs_out = false;
                     return;
                 }
@@ -759,95 +856,128 @@ impl<const D: usize> Simulation<D> {
                     _ => g,
                 };
                 *s_out = strain_rate(&grad) as Real;
-                *div_out = trace as Real;
+                set_div(trace as Real);
                 *fs_out = trace < threshold;
             });
     }
 
-    /// L_m per fluid particle for the mixing-length and k closures.
-    fn mixing_lengths(&mut self) {
+    /// The per-evaluation preparation of the mixing length: the edge-particle grid of the
+    /// wall distance, and the column tops of the channel form.
+    fn prepare_mixing_lengths(&mut self) {
         let tp = &self.params.turbulence;
-        let kappa = tp.kappa;
         let ml = tp.mixing_length;
         let p = &self.particles;
         let n = p.len();
         let st = &mut self.turb;
-        if let MixingLength::Constant { value } = ml {
-            for i in 0..n {
-                st.mixing_length[i] = if p.kind[i] == Kind::Fluid { value as Real } else { 0.0 };
-            }
+        if let MixingLength::Constant { .. } = ml {
             return;
         }
-        // Wall distance for every fluid particle.
-        let y_cap = match ml {
-            MixingLength::WallDistance { max } if max.is_finite() => max / kappa,
-            _ => f64::INFINITY,
-        };
         let support = self.params.support();
-        st.edges.rebuild(p, 2.0 * support, y_cap);
-        let grid = &self.grid;
-        let walls = &self.walls;
-        let edges = &st.edges;
-        st.wall_distance
-            .par_iter_mut()
-            .enumerate()
-            .with_min_len(256)
-            .for_each(|(i, y)| {
-                *y = if p.kind[i] == Kind::Fluid {
-                    edges.distance(p, walls, |a, b| grid.relative(a, b), p.position(i), y_cap)
-                } else {
-                    f64::INFINITY
-                };
-            });
-        match ml {
-            MixingLength::WallDistance { max } => {
-                for i in 0..n {
-                    st.mixing_length[i] = if p.kind[i] == Kind::Fluid {
-                        wall_mixing_length(st.wall_distance[i], kappa, max) as Real
-                    } else {
-                        0.0
-                    };
+        st.edges.rebuild(p, 2.0 * support, wall_distance_cap(ml, tp.kappa));
+        if let MixingLength::Channel = ml {
+            let dx = self.params.dx;
+            let vz = D - 1;
+            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+            for i in 0..n {
+                if p.kind[i] == Kind::Fluid {
+                    lo = lo.min(p.pos[0][i]);
+                    hi = hi.max(p.pos[0][i]);
                 }
+            }
+            st.column_top.clear();
+            if !lo.is_finite() {
+                return;
+            }
+            let nc = ((hi - lo) / dx).floor() as usize + 1;
+            st.column_top.resize(nc, f64::NEG_INFINITY);
+            st.column_lo = lo;
+            for i in 0..n {
+                if p.kind[i] == Kind::Fluid {
+                    let c = column(p.pos[0][i], lo, dx, nc);
+                    st.column_top[c] = st.column_top[c].max(p.pos[vz][i]);
+                }
+            }
+        }
+    }
+}
+
+/// The search radius (m) of the wall distance for a mixing length: `L_max / κ` for the
+/// wall-distance form with a finite cap, else no cap.
+fn wall_distance_cap(ml: MixingLength, kappa: f64) -> f64 {
+    match ml {
+        MixingLength::WallDistance { max } if max.is_finite() => max / kappa,
+        _ => f64::INFINITY,
+    }
+}
+
+/// The column of width `dx` of abscissa `x`, for columns from `lo`, `nc` of them.
+#[inline]
+fn column(x: f64, lo: f64, dx: f64, nc: usize) -> usize {
+    (((x - lo) / dx).floor() as usize).min(nc - 1)
+}
+
+/// What the mixing length of one fluid particle reads, borrowed for one evaluation.
+struct MixingContext<'a, const D: usize> {
+    ml: MixingLength,
+    kappa: f64,
+    y_cap: f64,
+    dx: f64,
+    p: &'a Particles<D>,
+    walls: &'a WallTable<D>,
+    grid: &'a crate::neighbours::CellGrid<D>,
+    edges: &'a EdgeGrid<D>,
+    column_top: &'a [f64],
+    column_lo: f64,
+}
+
+impl<'a, const D: usize> MixingContext<'a, D> {
+    fn new(s: &'a Simulation<D>) -> Self {
+        let tp = &s.params.turbulence;
+        MixingContext {
+            ml: tp.mixing_length,
+            kappa: tp.kappa,
+            y_cap: wall_distance_cap(tp.mixing_length, tp.kappa),
+            dx: s.params.dx,
+            p: &s.particles,
+            walls: &s.walls,
+            grid: &s.grid,
+            edges: &s.turb.edges,
+            column_top: &s.turb.column_top,
+            column_lo: s.turb.column_lo,
+        }
+    }
+
+    /// `(y, L_m)` of fluid particle `i`: the distance to the nearest wall line (m; ∞ when
+    /// not needed or beyond the search radius) and the mixing length (m).
+    #[inline]
+    fn mixing_length(&self, i: usize) -> (f64, Real) {
+        let p = self.p;
+        let distance = || {
+            let grid = self.grid;
+            self.edges
+                .distance(p, self.walls, |a, b| grid.relative(a, b), p.position(i), self.y_cap)
+        };
+        match self.ml {
+            MixingLength::Constant { value } => (f64::INFINITY, value as Real),
+            MixingLength::WallDistance { max } => {
+                let y = distance();
+                (y, wall_mixing_length(y, self.kappa, max) as Real)
             }
             MixingLength::Channel => {
-                let dx = self.params.dx;
-                let vz = D - 1;
-                let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-                for i in 0..n {
-                    if p.kind[i] == Kind::Fluid {
-                        lo = lo.min(p.pos[0][i]);
-                        hi = hi.max(p.pos[0][i]);
-                    }
+                let y = distance();
+                let nc = self.column_top.len();
+                if nc == 0 {
+                    return (y, 0.0);
                 }
-                if !lo.is_finite() {
-                    return;
-                }
-                let nc = ((hi - lo) / dx).floor() as usize + 1;
-                st.column_top.clear();
-                st.column_top.resize(nc, f64::NEG_INFINITY);
-                let col = |x: f64| (((x - lo) / dx).floor() as usize).min(nc - 1);
-                for i in 0..n {
-                    if p.kind[i] == Kind::Fluid {
-                        let c = col(p.pos[0][i]);
-                        st.column_top[c] = st.column_top[c].max(p.pos[vz][i]);
-                    }
-                }
-                for i in 0..n {
-                    if p.kind[i] != Kind::Fluid {
-                        st.mixing_length[i] = 0.0;
-                        continue;
-                    }
-                    let c = col(p.pos[0][i]);
-                    let top = st.column_top[c.saturating_sub(1)..=(c + 1).min(nc - 1)]
-                        .iter()
-                        .cloned()
-                        .fold(f64::NEG_INFINITY, f64::max);
-                    let y = st.wall_distance[i];
-                    let h = y + (top + 0.5 * dx - p.pos[vz][i]).max(0.0);
-                    st.mixing_length[i] = channel_mixing_length(y, h, kappa) as Real;
-                }
+                let (dx, vz) = (self.dx, D - 1);
+                let c = column(p.pos[0][i], self.column_lo, dx, nc);
+                let top = self.column_top[c.saturating_sub(1)..=(c + 1).min(nc - 1)]
+                    .iter()
+                    .cloned()
+                    .fold(f64::NEG_INFINITY, f64::max);
+                let h = y + (top + 0.5 * dx - p.pos[vz][i]).max(0.0);
+                (y, channel_mixing_length(y, h, self.kappa) as Real)
             }
-            MixingLength::Constant { .. } => {}
         }
     }
 }

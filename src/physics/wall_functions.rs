@@ -279,9 +279,9 @@ impl<const D: usize> Simulation<D> {
         st.wall_values.par_extend(iter);
         let keeps_constant = model == TurbulenceModel::Constant;
         st.wall_shear.clear();
-        st.wall_shear.resize(p.len(), [0.0; D]);
+        st.wall_shear.resize(n_wall, [0.0; D]);
         for &(i, v, coef) in &st.wall_values {
-            st.wall_shear[i] = coef;
+            st.wall_shear[id[i] as usize] = coef;
             for d in 0..D {
                 p.vel[d][i] = v.velocity[d] as Real;
             }
