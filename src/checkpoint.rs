@@ -232,8 +232,10 @@ pub fn encode<const D: usize>(sim: &Simulation<D>, state: &RunState, case_hash: 
     }
     put_slice(&mut out, &p.rho);
     put_slice(&mut out, &p.mass);
-    put_slice(&mut out, &p.k);
-    put_slice(&mut out, &p.eps);
+    // k and ε are stored in single precision (`TurbReal`) and written as `f64` (exactly).
+    let wide = |v: &[crate::particles::TurbReal]| v.iter().map(|&x| x as f64).collect::<Vec<f64>>();
+    put_slice(&mut out, &wide(&p.k));
+    put_slice(&mut out, &wide(&p.eps));
     out.extend(p.kind.iter().map(|&k| k as u8));
     put_slice(&mut out, &p.id);
     // Integrator state: the `verlet` scheme's step count and n−1 velocities and densities.
@@ -539,8 +541,8 @@ fn decode_body<const D: usize>(body: &[u8]) -> DecResult<Checkpoint<D>> {
             id[i],
         );
     }
-    particles.k = k;
-    particles.eps = eps;
+    particles.k = k.iter().map(|&x| x as crate::particles::TurbReal).collect();
+    particles.eps = eps.iter().map(|&x| x as crate::particles::TurbReal).collect();
     particles.vel_prev = vel_prev;
     particles.rho_prev = rho_prev;
     Ok(Checkpoint {

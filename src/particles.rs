@@ -8,8 +8,13 @@
 //! neighbours are close in memory; `id` keeps each particle's identity across reorders
 //! (walls have ids `0..n_wall`, fluid `n_wall..n`, see [`WallTable`]).
 
-/// Floating-point type of the non-position fields (velocity, density, pressure, turbulence).
+/// Floating-point type of the non-position fields (velocity, density, acceleration, ν_T).
 pub type Real = f64;
+
+/// Floating-point type of the stored turbulence fields k, ε, S, dk/dt and dε/dt (and the
+/// symplectic backup of k and ε): single precision, to halve their memory (issue 5). Every
+/// operation on them is done in `f64`; only the stored values are rounded.
+pub type TurbReal = f32;
 
 /// What a particle is.
 #[repr(u8)]
@@ -47,9 +52,9 @@ pub struct Particles<const D: usize> {
     /// Persistent identity (walls `0..n_wall`, fluid after).
     pub id: Vec<u32>,
     /// Turbulent kinetic energy k (m²/s²), transported by the k and k-ε models.
-    pub k: Vec<Real>,
+    pub k: Vec<TurbReal>,
     /// Dissipation rate ε (m²/s³), transported by the k-ε model.
-    pub eps: Vec<Real>,
+    pub eps: Vec<TurbReal>,
     // ---- derived each evaluation (not part of the restart state) ----
     // (No pressure array: p is a function of ρ, computed where it is read:
     // `Simulation::pressure`, and `p/ρ²` once per evaluation for the momentum pass.)
@@ -60,11 +65,11 @@ pub struct Particles<const D: usize> {
     /// Eddy viscosity ν_T (m²/s).
     pub nu_t: Vec<Real>,
     /// Strain rate S = sqrt(2 s_ij s_ij) (1/s), eq. 26.
-    pub strain: Vec<Real>,
+    pub strain: Vec<TurbReal>,
     /// dk/dt (m²/s³), eq. 28.
-    pub dk: Vec<Real>,
+    pub dk: Vec<TurbReal>,
     /// dε/dt (m²/s⁴), k-ε only: emptied by `Simulation::new` for the other closures.
-    pub deps: Vec<Real>,
+    pub deps: Vec<TurbReal>,
     /// Cell index of each particle at the last rebuild (see `neighbours`).
     pub cell: Vec<u32>,
     /// Velocity at step n−1 (m/s), kept by the `verlet` integrator only (empty otherwise).
@@ -158,8 +163,11 @@ impl<const D: usize> Particles<D> {
     pub fn permute(&mut self, perm: &[u32]) {
         debug_assert_eq!(perm.len(), self.len());
         let mut buf = std::mem::take(&mut self.drho);
+        // The narrower arrays first: `gather_copy` leaves `buf` empty, the swaps refill it.
         gather_copy(&mut self.id, perm, &mut buf);
         gather_copy(&mut self.kind, perm, &mut buf);
+        gather_copy(&mut self.k, perm, &mut buf);
+        gather_copy(&mut self.eps, perm, &mut buf);
         // `Real` fields go through the `f64` swap: if `Real` becomes `f32`, give them
         // `gather_copy` (this stops compiling first).
         for d in 0..D {
@@ -174,8 +182,6 @@ impl<const D: usize> Particles<D> {
         }
         gather_swap(&mut self.rho, perm, &mut buf);
         gather_swap(&mut self.mass, perm, &mut buf);
-        gather_swap(&mut self.k, perm, &mut buf);
-        gather_swap(&mut self.eps, perm, &mut buf);
         debug_assert_eq!(buf.len(), perm.len());
         self.drho = buf;
     }
@@ -188,13 +194,12 @@ impl<const D: usize> Particles<D> {
             self.vel[d].shrink_to_fit();
             self.acc[d].shrink_to_fit();
         }
+        for v in [&mut self.rho, &mut self.mass, &mut self.drho, &mut self.nu_t] {
+            v.shrink_to_fit();
+        }
         for v in [
-            &mut self.rho,
-            &mut self.mass,
             &mut self.k,
             &mut self.eps,
-            &mut self.drho,
-            &mut self.nu_t,
             &mut self.strain,
             &mut self.dk,
             &mut self.deps,

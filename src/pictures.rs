@@ -55,7 +55,7 @@ pub fn field_values(sim: &Simulation<2>, field: PictureField) -> Vec<f64> {
             PictureField::Pressure => sim.pressure(i),
             PictureField::Density => p.rho[i],
             PictureField::NuT => p.nu_t[i],
-            PictureField::K => p.k[i],
+            PictureField::K => p.k[i] as f64,
         })
         .collect()
 }

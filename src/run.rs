@@ -214,9 +214,9 @@ pub fn write_frame(sim: &Simulation<2>, path: &Path) -> std::io::Result<()> {
         f64s(&p.rho),
         (0..n).map(|i| sim.pressure(i) as f64).collect::<Vec<f64>>(),
         f64s(&p.nu_t),
-        f64s(&p.k),
-        f64s(&p.eps),
-        f64s(&p.strain),
+        p.k.iter().map(|&x| x as f64).collect::<Vec<f64>>(),
+        p.eps.iter().map(|&x| x as f64).collect::<Vec<f64>>(),
+        p.strain.iter().map(|&x| x as f64).collect::<Vec<f64>>(),
     );
     // Friction velocity u* of the wall functions (wall particles; 0 for fluid and without them).
     let u_star: Vec<f64> = (0..n)

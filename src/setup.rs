@@ -6,7 +6,7 @@
 
 use crate::case::schema::{Case, FluidSide, Motion, Shape, TurbulenceModel};
 use crate::geometry::{self, WallLine, P2};
-use crate::particles::{Kind, Particles, Real, WallTable};
+use crate::particles::{Kind, Particles, Real, TurbReal, WallTable};
 use crate::physics::density_diffusion::DensityDiffusion;
 use crate::physics::equation_of_state::Tait;
 use crate::physics::log_law::LogLaw;
@@ -349,8 +349,8 @@ pub fn build(case: &Case) -> Result<(Simulation<2>, SetupReport), SetupError> {
             case.turbulence.initial_k as Real,
             case.turbulence.initial_epsilon as Real,
         );
-        sim.particles.k.iter_mut().for_each(|k| *k = k0);
-        sim.particles.eps.iter_mut().for_each(|e| *e = e0);
+        sim.particles.k.iter_mut().for_each(|k| *k = k0 as TurbReal);
+        sim.particles.eps.iter_mut().for_each(|e| *e = e0 as TurbReal);
     }
     crate::watch::WatchLimits::install(case, &mut sim)?;
     sim.move_walls(0.0);

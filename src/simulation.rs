@@ -16,7 +16,7 @@
 
 use crate::kernel::{Kernel, SphKernel};
 use crate::neighbours::{CellGrid, NeighbourList};
-use crate::particles::{Kind, Particles, Real, WallTable};
+use crate::particles::{Kind, Particles, Real, TurbReal, WallTable};
 use crate::phases::{Phase, PhaseTimes, TurbulencePart};
 use crate::physics::continuity::continuity_term;
 use crate::physics::density_diffusion::{density_gradient, DensityDiffusion};
@@ -122,8 +122,8 @@ struct Backup<const D: usize> {
     pos: [Vec<f64>; D],
     vel: [Vec<Real>; D],
     rho: Vec<Real>,
-    k: Vec<Real>,
-    eps: Vec<Real>,
+    k: Vec<TurbReal>,
+    eps: Vec<TurbReal>,
 }
 
 impl<const D: usize> Default for Backup<D> {
@@ -196,17 +196,17 @@ fn pressure_terms(eos: &Tait, rho: &[Real], out: &mut Vec<Real>) {
 
 /// Raw pointer for disjoint parallel writes: every index is written by exactly one task.
 #[derive(Clone, Copy)]
-struct Out(*mut Real);
-unsafe impl Send for Out {}
-unsafe impl Sync for Out {}
-impl Out {
-    fn new(v: &mut [Real]) -> Self {
+struct Out<T>(*mut T);
+unsafe impl<T> Send for Out<T> {}
+unsafe impl<T> Sync for Out<T> {}
+impl<T> Out<T> {
+    fn new(v: &mut [T]) -> Self {
         Out(v.as_mut_ptr())
     }
     /// # Safety
     /// `i` is in bounds and no other task writes index `i` concurrently.
     #[inline(always)]
-    unsafe fn set(self, i: usize, v: Real) {
+    unsafe fn set(self, i: usize, v: T) {
         *self.0.add(i) = v;
     }
 }
@@ -396,7 +396,7 @@ impl<const D: usize> Simulation<D> {
         }
         let (dk_out, deps_out) = (Out::new(&mut p.dk), Out::new(&mut p.deps));
         let drho_out = Out::new(&mut p.drho);
-        let acc_out: [Out; D] = {
+        let acc_out: [Out<Real>; D] = {
             let mut it = p.acc.iter_mut();
             std::array::from_fn(|_| Out::new(it.next().unwrap()))
         };
@@ -515,9 +515,9 @@ impl<const D: usize> Simulation<D> {
                         drho_out.set(a, drho);
                     }
                     if MOMENTUM {
-                        dk_out.set(a, dke.0);
+                        dk_out.set(a, dke.0 as TurbReal);
                         if keps {
-                            deps_out.set(a, dke.1);
+                            deps_out.set(a, dke.1 as TurbReal);
                         }
                         for d in 0..D {
                             acc_out[d].set(a, acc[d]);

@@ -62,8 +62,8 @@ fn bits(sim: &Simulation<2>) -> Vec<u64> {
             p.vel[1][i].to_bits(),
             p.rho[i].to_bits(),
             p.mass[i].to_bits(),
-            p.k[i].to_bits(),
-            p.eps[i].to_bits(),
+            p.k[i].to_bits() as u64,
+            p.eps[i].to_bits() as u64,
         ]);
     }
     v

@@ -3,7 +3,7 @@
 
 use plunge::case;
 use plunge::case::schema::{Integrator, KernelKind, MixingLength, Production, TimeStep, TurbulenceModel};
-use plunge::particles::{Kind, Particles, WallTable};
+use plunge::particles::{Kind, Particles, TurbReal, WallTable};
 use plunge::physics::equation_of_state::Tait;
 use plunge::physics::log_law::LogLaw;
 use plunge::physics::time_step::StepLimits;
@@ -43,7 +43,7 @@ fn lattice(n: usize, vel: impl Fn(f64, f64) -> [f64; 2], k: impl Fn(f64, f64) ->
         for i in 0..n {
             let (x, z) = (i as f64 * DX, j as f64 * DX);
             p.push([x, z], vel(x, z), 1000.0, 1000.0 * DX * DX, Kind::Fluid, id);
-            p.k[id as usize] = k(x, z);
+            p.k[id as usize] = k(x, z) as TurbReal;
             id += 1;
         }
     }
@@ -69,7 +69,7 @@ fn model(m: TurbulenceModel) -> TurbulenceParams {
 }
 
 /// eq. 26: a linear field u = A x has ∂u_i/∂x_j = A_ij, so S = sqrt(2 s:s) with s the
-/// symmetric part of A, exactly (round-off) at every particle whose neighbours span the plane
+/// symmetric part of A, exactly (to the round-off of the single-precision S) at every particle whose neighbours span the plane
 /// (the gradient is renormalised), interior and edges of the block alike; S = 0 for a
 /// rotation. Without the renormalisation the interior value would be off by the lattice
 /// moment (~1 %), the edges by up to 50 %.
@@ -91,9 +91,10 @@ fn strain_rate_of_a_linear_field_is_exact() {
         let p = &s.particles;
         let mut n_interior = 0;
         for i in 0..p.len() {
-            let rel = (p.strain[i] - s_exact).abs() / s_exact;
+            // S is stored in single precision: round-off 2^-24 relative.
+            let rel = (p.strain[i] as f64 - s_exact).abs() / s_exact;
             assert!(
-                rel < 1e-12,
+                rel < f32::EPSILON as f64,
                 "{kernel:?}: S = {} vs {s_exact} at {:?}",
                 p.strain[i],
                 p.position(i)
@@ -112,8 +113,8 @@ fn strain_rate_of_a_linear_field_is_exact() {
             .find(|&i| p.pos[0][i] == 0.0 && p.pos[1][i] == 0.0)
             .unwrap();
         assert!(s.turb.free_surface[corner]);
-        // Mixing length: ν_T = L_m² S with the constant L_m = 0.02 m.
-        assert!((p.nu_t[corner] - 0.02 * 0.02 * s_exact).abs() < 1e-15);
+        // Mixing length: ν_T = L_m² S with the constant L_m = 0.02 m (S as stored).
+        assert!((p.nu_t[corner] - 0.02 * 0.02 * p.strain[corner] as f64).abs() < 1e-15);
     }
     // A rigid rotation has no strain.
     let s = evaluated(
@@ -140,12 +141,16 @@ fn k_diffusion_conserves_total_and_has_the_right_sign_and_size() {
     let p = &s.particles;
     let (mut total, mut size) = (0.0, 0.0);
     for i in 0..p.len() {
-        let v = p.mass[i] / p.rho[i] * p.dk[i];
+        let v = p.mass[i] / p.rho[i] * p.dk[i] as f64;
         total += v;
         size += v.abs();
     }
     assert!(size > 1e-12, "no diffusion at all");
-    assert!(total.abs() < 1e-12 * size, "Σ V dk/dt = {total:e} (Σ|.| = {size:e})");
+    // dk/dt is stored in single precision: each term is off by at most 2^-24 of itself.
+    assert!(
+        total.abs() < f32::EPSILON as f64 * size,
+        "Σ V dk/dt = {total:e} (Σ|.| = {size:e})"
+    );
 
     // A peak spreads.
     let s = evaluated(
@@ -179,7 +184,7 @@ fn k_diffusion_conserves_total_and_has_the_right_sign_and_size() {
         .find(|&i| p.pos[0][i] == 0.07 && p.pos[1][i] == 0.07)
         .unwrap();
     let expect = nu / 0.8 * 2.0 * alpha;
-    let ratio = p.dk[c] / expect;
+    let ratio = p.dk[c] as f64 / expect;
     assert!(
         (0.85..1.0).contains(&ratio),
         "dk/dt = {} vs {expect} (ratio {ratio})",
@@ -235,15 +240,17 @@ fn k_epsilon_integration_uses_sources_and_keeps_positivity() {
     p.k[1] = 7.0;
     let dt = 0.01;
     turb::integrate_k_eps(&tp, &mut p, None, dt);
-    assert!((p.k[0] - (0.05 + dt * (0.001 + 0.04 - 0.02))).abs() < 1e-15);
-    assert!((p.eps[0] - (0.02 + dt * (-0.002 + 0.00768))).abs() < 1e-15);
+    // k and ε are stored in single precision (relative round-off 6e-8 of inputs and result).
+    let close = |got: TurbReal, want: f64| (got as f64 - want).abs() < 1e-6 * want;
+    assert!(close(p.k[0], 0.05 + dt * (0.001 + 0.04 - 0.02)), "k = {}", p.k[0]);
+    assert!(close(p.eps[0], 0.02 + dt * (-0.002 + 0.00768)), "ε = {}", p.eps[0]);
     assert_eq!(p.k[1], 7.0, "wall particles keep their k");
     // From a saved base (symplectic corrector).
-    let (kb, eb) = (vec![0.1, 0.0], vec![0.03, 0.0]);
+    let (kb, eb): (Vec<TurbReal>, Vec<TurbReal>) = (vec![0.1, 0.0], vec![0.03, 0.0]);
     p.k[0] = 0.05;
     p.eps[0] = 0.02;
     turb::integrate_k_eps(&tp, &mut p, Some((&kb, &eb)), dt);
-    assert!((p.k[0] - (0.1 + dt * 0.021)).abs() < 1e-15);
+    assert!(close(p.k[0], 0.1 + dt * 0.021), "k = {}", p.k[0]);
     // Positivity.
     p.k[0] = 1e-6;
     p.eps[0] = 1e-3;
@@ -455,7 +462,12 @@ roughness = 0.001
             let ustar = s.turb.u_star[p.id[i] as usize];
             assert!((ustar - 0.4 * us).abs() < 1e-9, "u* = {ustar} vs {}", 0.4 * us);
             assert!((p.vel[0][i] - 8.5 * 0.4 * us).abs() < 1e-9);
-            assert!((p.k[i] - (0.4 * us).powi(2) / 0.3).abs() < 1e-9);
+            let k_wall = (0.4 * us).powi(2) / 0.3;
+            assert!(
+                (p.k[i] as f64 - k_wall).abs() < 1e-6 * k_wall,
+                "k = {} vs {k_wall}",
+                p.k[i]
+            );
             n += 1;
         }
     }

@@ -369,8 +369,8 @@ fn run_channel(text: &str, spin_up: f64, average: f64) -> ChannelStats {
                     mg += p.mass[i] * gx;
                     let j = ((p.pos[1][i] / dx).floor().max(0.0) as usize).min(n + 1);
                     st.u[j] += p.vel[0][i];
-                    st.k[j] += p.k[i];
-                    st.s[j] += p.strain[i];
+                    st.k[j] += p.k[i] as f64;
+                    st.s[j] += p.strain[i] as f64;
                     st.nu_t[j] += p.nu_t[i];
                     counts[j] += 1;
                 }
@@ -559,7 +559,7 @@ fn channel_balance(
         let p = &mut sim.particles;
         for i in 0..p.len() {
             if p.kind[i] == Kind::Fluid {
-                p.k[i] = kf(p.pos[1][i]);
+                p.k[i] = kf(p.pos[1][i]) as plunge::particles::TurbReal;
             }
         }
     }
@@ -584,7 +584,7 @@ fn channel_balance(
         acc[j] += p.mass[i] * p.acc[0][i];
         mass[j] += p.mass[i];
         nu[j] += p.nu_t[i];
-        s[j] += p.strain[i];
+        s[j] += p.strain[i] as f64;
         cnt[j] += 1;
     }
     let rho_ghs = 1000.0 * gs * CH_DEPTH;

@@ -52,16 +52,16 @@
 use crate::case::schema::{MixingLength, Production, Turbulence, TurbulenceModel};
 use crate::kernel::{Kernel, SphKernel};
 use crate::neighbours::NeighbourList;
-use crate::particles::{Kind, Particles, Real, WallTable};
+use crate::particles::{Kind, Particles, Real, TurbReal, WallTable};
 use crate::physics::wall_functions::{WallFunctionParams, WallValues};
 use crate::simulation::Simulation;
 use crate::with_kernel;
 use rayon::prelude::*;
 
 /// Floor of the turbulent kinetic energy k (m²/s²): k is clipped to it after every update.
-pub const K_FLOOR: Real = 1e-12;
+pub const K_FLOOR: TurbReal = 1e-12;
 /// Floor of the dissipation rate ε (m²/s³): ε is clipped to it after every update.
-pub const EPS_FLOOR: Real = 1e-16;
+pub const EPS_FLOOR: TurbReal = 1e-16;
 /// Smallest `det M_a` (dimensionless, `d`-th power of the bulk value 1) for which the
 /// velocity gradient is renormalised; below it the raw eq. 26 is used.
 pub const MIN_RENORMALISATION_DET: f64 = 0.05;
@@ -260,9 +260,9 @@ pub fn diffusion_pair(
 #[derive(Clone, Copy)]
 pub struct TransportView<'a> {
     /// k per particle (m²/s²).
-    pub k: &'a [Real],
+    pub k: &'a [TurbReal],
     /// ε per particle (m²/s³).
-    pub eps: &'a [Real],
+    pub eps: &'a [TurbReal],
     /// ν_T per particle (m²/s).
     pub nu_t: &'a [Real],
     /// Mass per particle (kg).
@@ -298,7 +298,7 @@ pub fn k_eps_transport(
         m_b,
         rho_b,
         nu / tp.sigma_k as Real,
-        v.k[a] - v.k[b],
+        v.k[a] as Real - v.k[b] as Real,
         r2,
         grad_factor,
         eta2,
@@ -308,7 +308,7 @@ pub fn k_eps_transport(
             m_b,
             rho_b,
             nu / tp.sigma_eps as Real,
-            v.eps[a] - v.eps[b],
+            v.eps[a] as Real - v.eps[b] as Real,
             r2,
             grad_factor,
             eta2,
@@ -757,7 +757,7 @@ impl<const D: usize> Simulation<D> {
                         if kind[i] == Kind::Fluid {
                             let l = l_m(i);
                             *nu = k_model_eddy_viscosity(k[i] as f64, l, c_mu) as Real;
-                            *e = k_model_dissipation(k[i] as f64, l, c_mu) as Real;
+                            *e = k_model_dissipation(k[i] as f64, l, c_mu) as TurbReal;
                         } else {
                             *nu = 0.0;
                         }
@@ -855,7 +855,7 @@ impl<const D: usize> Simulation<D> {
                     }
                     _ => g,
                 };
-                *s_out = strain_rate(&grad) as Real;
+                *s_out = strain_rate(&grad) as TurbReal;
                 set_div(trace as Real);
                 *fs_out = trace < threshold;
             });
@@ -989,7 +989,7 @@ impl<'a, const D: usize> MixingContext<'a, D> {
 pub fn integrate_k_eps<const D: usize>(
     tp: &TurbulenceParams,
     p: &mut Particles<D>,
-    base: Option<(&[Real], &[Real])>,
+    base: Option<(&[TurbReal], &[TurbReal])>,
     dt: f64,
 ) {
     if !tp.transports_k() {
@@ -997,7 +997,6 @@ pub fn integrate_k_eps<const D: usize>(
     }
     let keps = tp.transports_eps();
     let (c_mu, c1, c2, form) = (tp.c_mu, tp.c_eps1, tp.c_eps2, tp.production);
-    let dtr = dt as Real;
     let Particles {
         kind,
         nu_t,
@@ -1021,12 +1020,12 @@ pub fn integrate_k_eps<const D: usize>(
             let (ki, ei) = (*kv as f64, *ev as f64);
             let prod = production(form, nu_t[i] as f64, strain[i] as f64, ki, c_mu);
             let rk = dk[i] as f64 + k_source(prod, ei);
-            let kb = base.map_or(*kv, |(kb, _)| kb[i]);
-            *kv = (kb + dtr * rk as Real).max(K_FLOOR);
+            let kb = base.map_or(*kv, |(kb, _)| kb[i]) as f64;
+            *kv = (kb + dt * rk).max(K_FLOOR as f64) as TurbReal;
             if keps {
                 let re = deps[i] as f64 + eps_source(prod, ki, ei, c1, c2);
-                let eb = base.map_or(*ev, |(_, eb)| eb[i]);
-                *ev = (eb + dtr * re as Real).max(EPS_FLOOR);
+                let eb = base.map_or(*ev, |(_, eb)| eb[i]) as f64;
+                *ev = (eb + dt * re).max(EPS_FLOOR as f64) as TurbReal;
             }
         });
 }

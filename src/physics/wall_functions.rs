@@ -47,7 +47,7 @@
 //! Edge and dummy particles are treated alike (a dummy would otherwise stand still under a
 //! slipping edge particle, halving the slip the fluid sees).
 use crate::kernel::{Kernel, SphKernel};
-use crate::particles::{Kind, Real};
+use crate::particles::{Kind, Real, TurbReal};
 use crate::physics::log_law::{wall_epsilon, wall_k, LogLaw};
 use crate::simulation::{Simulation, TurbulenceModel};
 use crate::with_kernel;
@@ -285,8 +285,8 @@ impl<const D: usize> Simulation<D> {
             for d in 0..D {
                 p.vel[d][i] = v.velocity[d] as Real;
             }
-            p.k[i] = v.k as Real;
-            p.eps[i] = v.eps as Real;
+            p.k[i] = v.k as TurbReal;
+            p.eps[i] = v.eps as TurbReal;
             if !keeps_constant {
                 p.nu_t[i] = v.nu_t as Real;
             }
