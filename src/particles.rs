@@ -8,8 +8,13 @@
 //! neighbours are close in memory; `id` keeps each particle's identity across reorders
 //! (walls have ids `0..n_wall`, fluid `n_wall..n`, see [`WallTable`]).
 
-/// Floating-point type of the non-position fields (velocity, density, pressure, turbulence).
+/// Floating-point type of the non-position fields (velocity, density, acceleration, ν_T).
 pub type Real = f64;
+
+/// Floating-point type of the stored turbulence fields k, ε, S, dk/dt and dε/dt (and the
+/// symplectic backup of k and ε): single precision, to halve their memory (issue 5). Every
+/// operation on them is done in `f64`; only the stored values are rounded.
+pub type TurbReal = f32;
 
 /// What a particle is.
 #[repr(u8)]
@@ -47,12 +52,12 @@ pub struct Particles<const D: usize> {
     /// Persistent identity (walls `0..n_wall`, fluid after).
     pub id: Vec<u32>,
     /// Turbulent kinetic energy k (m²/s²), transported by the k and k-ε models.
-    pub k: Vec<Real>,
+    pub k: Vec<TurbReal>,
     /// Dissipation rate ε (m²/s³), transported by the k-ε model.
-    pub eps: Vec<Real>,
+    pub eps: Vec<TurbReal>,
     // ---- derived each evaluation (not part of the restart state) ----
-    /// Pressure p (Pa), from the equation of state (eq. 24).
-    pub p: Vec<Real>,
+    // (No pressure array: p is a function of ρ, computed where it is read:
+    // `Simulation::pressure`, and `p/ρ²` once per evaluation for the momentum pass.)
     /// Density rate dρ/dt (kg/m³/s), eq. 20.
     pub drho: Vec<Real>,
     /// Acceleration du/dt (m/s²), eq. 21.
@@ -60,11 +65,11 @@ pub struct Particles<const D: usize> {
     /// Eddy viscosity ν_T (m²/s).
     pub nu_t: Vec<Real>,
     /// Strain rate S = sqrt(2 s_ij s_ij) (1/s), eq. 26.
-    pub strain: Vec<Real>,
+    pub strain: Vec<TurbReal>,
     /// dk/dt (m²/s³), eq. 28.
-    pub dk: Vec<Real>,
-    /// dε/dt (m²/s⁴).
-    pub deps: Vec<Real>,
+    pub dk: Vec<TurbReal>,
+    /// dε/dt (m²/s⁴), k-ε only: emptied by `Simulation::new` for the other closures.
+    pub deps: Vec<TurbReal>,
     /// Cell index of each particle at the last rebuild (see `neighbours`).
     pub cell: Vec<u32>,
     /// Velocity at step n−1 (m/s), kept by the `verlet` integrator only (empty otherwise).
@@ -91,7 +96,6 @@ impl<const D: usize> Particles<D> {
             id: Vec::new(),
             k: Vec::new(),
             eps: Vec::new(),
-            p: Vec::new(),
             drho: Vec::new(),
             acc: std::array::from_fn(|_| Vec::new()),
             nu_t: Vec::new(),
@@ -127,7 +131,6 @@ impl<const D: usize> Particles<D> {
         self.id.push(id);
         self.k.push(0.0);
         self.eps.push(0.0);
-        self.p.push(0.0);
         self.drho.push(0.0);
         self.nu_t.push(0.0);
         self.strain.push(0.0);
@@ -160,8 +163,11 @@ impl<const D: usize> Particles<D> {
     pub fn permute(&mut self, perm: &[u32]) {
         debug_assert_eq!(perm.len(), self.len());
         let mut buf = std::mem::take(&mut self.drho);
+        // The narrower arrays first: `gather_copy` leaves `buf` empty, the swaps refill it.
         gather_copy(&mut self.id, perm, &mut buf);
         gather_copy(&mut self.kind, perm, &mut buf);
+        gather_copy(&mut self.k, perm, &mut buf);
+        gather_copy(&mut self.eps, perm, &mut buf);
         // `Real` fields go through the `f64` swap: if `Real` becomes `f32`, give them
         // `gather_copy` (this stops compiling first).
         for d in 0..D {
@@ -176,8 +182,6 @@ impl<const D: usize> Particles<D> {
         }
         gather_swap(&mut self.rho, perm, &mut buf);
         gather_swap(&mut self.mass, perm, &mut buf);
-        gather_swap(&mut self.k, perm, &mut buf);
-        gather_swap(&mut self.eps, perm, &mut buf);
         debug_assert_eq!(buf.len(), perm.len());
         self.drho = buf;
     }
@@ -190,14 +194,12 @@ impl<const D: usize> Particles<D> {
             self.vel[d].shrink_to_fit();
             self.acc[d].shrink_to_fit();
         }
+        for v in [&mut self.rho, &mut self.mass, &mut self.drho, &mut self.nu_t] {
+            v.shrink_to_fit();
+        }
         for v in [
-            &mut self.rho,
-            &mut self.mass,
             &mut self.k,
             &mut self.eps,
-            &mut self.p,
-            &mut self.drho,
-            &mut self.nu_t,
             &mut self.strain,
             &mut self.dk,
             &mut self.deps,
@@ -211,27 +213,33 @@ impl<const D: usize> Particles<D> {
 
     /// Bytes of heap memory held by the particle arrays (from the `Vec` capacities).
     pub fn heap_bytes(&self) -> usize {
+        self.heap_parts().iter().map(|(_, b)| b).sum()
+    }
+
+    /// [`Particles::heap_bytes`] field by field: (name, bytes).
+    pub fn heap_parts(&self) -> Vec<(&'static str, usize)> {
         fn b<T>(v: &Vec<T>) -> usize {
             v.capacity() * std::mem::size_of::<T>()
         }
-        let mut n = 0;
-        for d in 0..D {
-            n += b(&self.pos[d]) + b(&self.vel[d]) + b(&self.acc[d]) + b(&self.vel_prev[d]);
+        fn bd<T, const D: usize>(v: &[Vec<T>; D]) -> usize {
+            v.iter().map(b).sum()
         }
-        n + b(&self.rho)
-            + b(&self.mass)
-            + b(&self.kind)
-            + b(&self.id)
-            + b(&self.k)
-            + b(&self.eps)
-            + b(&self.p)
-            + b(&self.drho)
-            + b(&self.nu_t)
-            + b(&self.strain)
-            + b(&self.dk)
-            + b(&self.deps)
-            + b(&self.cell)
-            + b(&self.rho_prev)
+        vec![
+            ("particles: x", bd(&self.pos)),
+            ("particles: u", bd(&self.vel)),
+            ("particles: du/dt", bd(&self.acc)),
+            ("particles: ρ", b(&self.rho)),
+            ("particles: dρ/dt", b(&self.drho)),
+            ("particles: m", b(&self.mass)),
+            ("particles: kind, id, cell", b(&self.kind) + b(&self.id) + b(&self.cell)),
+            ("particles: k", b(&self.k)),
+            ("particles: ε", b(&self.eps)),
+            ("particles: ν_T", b(&self.nu_t)),
+            ("particles: S", b(&self.strain)),
+            ("particles: dk/dt", b(&self.dk)),
+            ("particles: dε/dt", b(&self.deps)),
+            ("verlet: u, ρ at n−1", bd(&self.vel_prev) + b(&self.rho_prev)),
+        ]
     }
 
     /// Number of particles of each kind: (fluid, edge, dummy).
@@ -272,7 +280,6 @@ impl<const D: usize> Particles<D> {
         filt(&mut self.id, keep);
         filt(&mut self.k, keep);
         filt(&mut self.eps, keep);
-        filt(&mut self.p, keep);
         filt(&mut self.drho, keep);
         filt(&mut self.nu_t, keep);
         filt(&mut self.strain, keep);

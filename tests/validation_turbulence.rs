@@ -370,7 +370,7 @@ fn pair_stress(sim: &Simulation<2>, n: usize) -> (Vec<f64>, Vec<f64>) {
                 continue;
             }
             let f = kern.grad_factor(r2.sqrt());
-            let pres = p.p[a] / (p.rho[a] * p.rho[a]) + p.p[b] / (p.rho[b] * p.rho[b]);
+            let pres = sim.pressure(a) / (p.rho[a] * p.rho[a]) + sim.pressure(b) / (p.rho[b] * p.rho[b]);
             let pi = if p.kind[b] == Kind::Fluid {
                 let udr = (p.vel[0][a] - p.vel[0][b]) * rx + (p.vel[1][a] - p.vel[1][b]) * rz;
                 -8.0 * (p.nu_t[a] + p.nu_t[b] + 2.0 * nu_mol) / (p.rho[a] + p.rho[b]) * udr / (r2 + eta2)
@@ -468,8 +468,8 @@ fn run_channel(text: &str, spin_up: f64, average: f64) -> ChannelStats {
                     mg += p.mass[i] * gx;
                     let j = ((p.pos[1][i] / dx).floor().max(0.0) as usize).min(n + 1);
                     st.u[j] += p.vel[0][i];
-                    st.k[j] += p.k[i];
-                    st.s[j] += p.strain[i];
+                    st.k[j] += p.k[i] as f64;
+                    st.s[j] += p.strain[i] as f64;
                     st.nu_t[j] += p.nu_t[i];
                     st.w[j] += p.vel[1][i];
                     st.uw[j] += p.vel[0][i] * p.vel[1][i];
@@ -695,7 +695,7 @@ fn channel_balance(
         let p = &mut sim.particles;
         for i in 0..p.len() {
             if p.kind[i] == Kind::Fluid {
-                p.k[i] = kf(p.pos[1][i]);
+                p.k[i] = kf(p.pos[1][i]) as plunge::particles::TurbReal;
             }
         }
     }
@@ -720,7 +720,7 @@ fn channel_balance(
         acc[j] += p.mass[i] * p.acc[0][i];
         mass[j] += p.mass[i];
         nu[j] += p.nu_t[i];
-        s[j] += p.strain[i];
+        s[j] += p.strain[i] as f64;
         cnt[j] += 1;
     }
     let rho_ghs = 1000.0 * gs * CH_DEPTH;
@@ -853,7 +853,7 @@ fn wall_function_shear_enters_the_fluid_as_rho_u_star_squared() {
 ///   is below 0.8 of it (0.6 on the first row: the log profile's curvature over the support);
 ///   particles more than a support above the wall line keep their S bit for bit;
 /// - for a linear shear u = γ z, where the wall particles' slip (the log law at δ) does not
-///   continue the field, S = γ to round-off at every particle with y ≥ y_M: the gradient is
+///   continue the field, S = γ to round-off (of the single-precision S) at every particle with y ≥ y_M: the gradient is
 ///   the fluid's alone. Without the option the rows above M see the jump to the slip.
 #[test]
 fn log_law_strain_below_the_sampling_point() {
@@ -890,11 +890,12 @@ fn log_law_strain_below_the_sampling_point() {
         let j = (0..off.particles.len())
             .find(|&j| off.particles.id[j] == p.id[i])
             .unwrap();
-        let (s_on, s_off) = (p.strain[i], off.particles.strain[j]);
+        // S is stored in single precision (2^-24 relative).
+        let (s_on, s_off) = (p.strain[i] as f64, off.particles.strain[j] as f64);
         let want = u_star / (KAPPA * z.max(0.1 * dx));
         if z < y_m - 1e-9 * dx {
             assert!(
-                (s_on / want - 1.0).abs() < 1e-9,
+                (s_on / want - 1.0).abs() < f32::EPSILON as f64,
                 "z = {z}: S = {s_on} vs u*/(κ y) = {want}"
             );
             assert!(s_off < 0.8 * want, "z = {z}: SPH S {s_off} vs {want}");
@@ -912,12 +913,12 @@ fn log_law_strain_below_the_sampling_point() {
         let p = &sim.particles;
         (0..p.len())
             .filter(|&i| p.kind[i] == Kind::Fluid && p.pos[1][i] > y_m - 1e-9 * dx)
-            .map(|i| (p.strain[i] / gamma - 1.0).abs())
+            .map(|i| (p.strain[i] as f64 / gamma - 1.0).abs())
             .fold(0.0f64, f64::max)
     };
     let (w_on, w_off) = (worst(&on), worst(&off));
     println!("linear shear above M: max |S/γ − 1| {w_on:.2e} (fluid gradient), {w_off:.3} (with the walls)");
-    assert!(w_on < 1e-9, "S/γ − 1 up to {w_on}");
+    assert!(w_on < f32::EPSILON as f64, "S/γ − 1 up to {w_on}");
     assert!(w_off > 0.01, "the walls' slip should show without the option: {w_off}");
 }
 

@@ -67,16 +67,16 @@
 use crate::case::schema::{MixingLength, Production, StrainFilter, Turbulence, TurbulenceModel};
 use crate::kernel::{Kernel, SphKernel};
 use crate::neighbours::NeighbourList;
-use crate::particles::{Kind, Particles, Real, WallTable};
+use crate::particles::{Kind, Particles, Real, TurbReal, WallTable};
 use crate::physics::wall_functions::{WallFunctionParams, WallValues};
 use crate::simulation::Simulation;
 use crate::with_kernel;
 use rayon::prelude::*;
 
 /// Floor of the turbulent kinetic energy k (m²/s²): k is clipped to it after every update.
-pub const K_FLOOR: Real = 1e-12;
+pub const K_FLOOR: TurbReal = 1e-12;
 /// Floor of the dissipation rate ε (m²/s³): ε is clipped to it after every update.
-pub const EPS_FLOOR: Real = 1e-16;
+pub const EPS_FLOOR: TurbReal = 1e-16;
 /// Smallest `det M_a` (dimensionless, `d`-th power of the bulk value 1) for which the
 /// velocity gradient is renormalised; below it the raw eq. 26 is used.
 pub const MIN_RENORMALISATION_DET: f64 = 0.05;
@@ -168,6 +168,12 @@ impl TurbulenceParams {
     /// True when the closure needs the mixing length L_m (mixing length, k).
     pub fn needs_mixing_length(&self) -> bool {
         matches!(self.model, TurbulenceModel::MixingLength | TurbulenceModel::K)
+    }
+
+    /// `wall_functions.log_law_strain` in effect: on, with wall functions and a closure with
+    /// a mixing length.
+    pub fn log_law_strain(&self) -> bool {
+        self.needs_mixing_length() && self.wall_functions.as_ref().is_some_and(|w| w.log_law_strain)
     }
 
     /// The largest diffusivity (m²/s) of the k and ε equations for a largest ν_T `nu_t_max`:
@@ -279,9 +285,9 @@ pub fn diffusion_pair(
 #[derive(Clone, Copy)]
 pub struct TransportView<'a> {
     /// k per particle (m²/s²).
-    pub k: &'a [Real],
+    pub k: &'a [TurbReal],
     /// ε per particle (m²/s³).
-    pub eps: &'a [Real],
+    pub eps: &'a [TurbReal],
     /// ν_T per particle (m²/s).
     pub nu_t: &'a [Real],
     /// Mass per particle (kg).
@@ -317,7 +323,7 @@ pub fn k_eps_transport(
         m_b,
         rho_b,
         nu / tp.sigma_k as Real,
-        v.k[a] - v.k[b],
+        v.k[a] as Real - v.k[b] as Real,
         r2,
         grad_factor,
         eta2,
@@ -327,7 +333,7 @@ pub fn k_eps_transport(
             m_b,
             rho_b,
             nu / tp.sigma_eps as Real,
-            v.eps[a] - v.eps[b],
+            v.eps[a] as Real - v.eps[b] as Real,
             r2,
             grad_factor,
             eta2,
@@ -601,12 +607,19 @@ impl<const D: usize> EdgeGrid<D> {
 
 /// Scratch and per-particle turbulence data that are not particle fields of the restart
 /// state. Indexed by particle index (valid between an evaluation and the integration that
-/// follows it) except `u_star`, indexed by wall particle id.
+/// follows it) except `u_star` and `wall_shear`, indexed by wall particle id.
 #[derive(Clone, Debug, Default)]
 pub struct TurbulenceState<const D: usize> {
-    /// Mixing length L_m (m) per particle (0 for walls and closures without it).
+    /// Store the per-particle intermediates `mixing_length`, `wall_distance` and `div_r`
+    /// (tests, diagnosis). Off in runs (memory, issue 5): they are then computed and used
+    /// per particle without being kept, and the three arrays are empty (except
+    /// `wall_distance`, kept with `nearest_edge` when `wall_functions.log_law_strain` is on).
+    pub diagnostics: bool,
+    /// Mixing length L_m (m) per particle (0 for walls and closures without it); only with
+    /// `diagnostics`.
     pub mixing_length: Vec<Real>,
-    /// Distance to the nearest wall line y (m) per fluid particle (∞ when not computed).
+    /// Distance to the nearest wall line y (m) per fluid particle (∞ when not computed);
+    /// only with `diagnostics` or `wall_functions.log_law_strain`.
     pub wall_distance: Vec<f64>,
     /// Index of the nearest edge particle per fluid particle (`u32::MAX`: none), kept with
     /// `wall_distance` when `wall_functions.log_law_strain` is on.
@@ -616,7 +629,7 @@ pub struct TurbulenceState<const D: usize> {
     pub grad: Vec<[[f64; D]; D]>,
     /// Free-surface flag per particle (fluid only).
     pub free_surface: Vec<bool>,
-    /// Divergence of position ∇·r per particle (-).
+    /// Divergence of position ∇·r per particle (-); only with `diagnostics`.
     pub div_r: Vec<Real>,
     /// Friction velocity u* (m/s) per wall particle id, from the wall functions.
     pub u_star: Vec<Real>,
@@ -624,11 +637,13 @@ pub struct TurbulenceState<const D: usize> {
     pub edges: EdgeGrid<D>,
     /// Column tops for the channel mixing length: highest fluid z per column of width dx.
     pub column_top: Vec<f64>,
+    /// Abscissa (m) where the first column of `column_top` starts.
+    pub column_lo: f64,
     /// Scratch of the wall-function pass: the values of each wall particle.
     pub wall_values: Vec<(usize, WallValues<D>, [f64; D])>,
-    /// Wall shear of the wall functions per particle index (valid for one evaluation): for
+    /// Wall shear of the wall functions per wall particle id (valid for one evaluation): for
     /// an edge particle `e`, `ρ0 Δs_e u*² e_e / Σ_b V_b w_eb` (kg/s² per m of depth), so that
-    /// fluid particle `a` receives `−coef · w_ae / ρ_a` (m/s²); zero for other particles.
+    /// fluid particle `a` receives `−coef · w_ae / ρ_a` (m/s²); zero for other wall particles.
     pub wall_shear: Vec<[f64; D]>,
     /// Scratch of the wall-function pass: each wall's velocity (m/s).
     pub wall_speed: Vec<f64>,
@@ -638,17 +653,74 @@ impl<const D: usize> TurbulenceState<D> {
     /// Bytes of heap memory held by the per-particle arrays and scratch (from the `Vec`
     /// capacities).
     pub fn heap_bytes(&self) -> usize {
+        self.heap_parts().iter().map(|(_, b)| b).sum()
+    }
+
+    /// [`TurbulenceState::heap_bytes`] by part: (name, bytes).
+    pub fn heap_parts(&self) -> Vec<(&'static str, usize)> {
         use std::mem::size_of;
+        fn b<T>(v: &Vec<T>) -> usize {
+            v.capacity() * size_of::<T>()
+        }
         let e = &self.edges;
-        (self.mixing_length.capacity() + self.div_r.capacity() + self.u_star.capacity()) * size_of::<Real>()
-            + (self.wall_distance.capacity() + self.column_top.capacity() + self.wall_speed.capacity()) * 8
-            + self.nearest_edge.capacity() * 4
-            + self.grad.capacity() * size_of::<[[f64; D]; D]>()
-            + self.free_surface.capacity()
-            + self.wall_values.capacity() * size_of::<(usize, WallValues<D>)>()
-            + (e.start.capacity() + e.items.capacity() + e.scratch.capacity() + e.fill.capacity()) * 4
-            + (e.dilation[0].capacity() + e.dilation[1].capacity()) * 4
-            + e.near.capacity()
+        vec![
+            ("turbulence: free-surface flags", b(&self.free_surface)),
+            (
+                "turbulence: L_m, ∇·r (diagnostics only)",
+                b(&self.mixing_length) + b(&self.div_r),
+            ),
+            (
+                "turbulence: y, nearest edge (diagnostics; log_law_strain)",
+                b(&self.wall_distance) + b(&self.nearest_edge),
+            ),
+            (
+                "turbulence: velocity gradients (strain_filter = shepard)",
+                b(&self.grad),
+            ),
+            (
+                "turbulence: wall functions (u*, shear, values, wall speeds)",
+                b(&self.u_star) + b(&self.wall_shear) + b(&self.wall_values) + b(&self.wall_speed),
+            ),
+            (
+                "turbulence: edge grid and column tops",
+                b(&e.start)
+                    + b(&e.items)
+                    + b(&e.scratch)
+                    + b(&e.fill)
+                    + b(&e.dilation[0])
+                    + b(&e.dilation[1])
+                    + b(&e.near)
+                    + b(&self.column_top),
+            ),
+        ]
+    }
+}
+
+/// Raw pointer for disjoint parallel writes into a slice: every index is written by one task.
+#[derive(Clone, Copy)]
+struct Slot<T>(*mut T);
+unsafe impl<T> Send for Slot<T> {}
+unsafe impl<T> Sync for Slot<T> {}
+impl<T> Slot<T> {
+    /// A pointer to the start of `v`, or `None` for an empty `v` (nothing to write).
+    fn of(v: &mut [T]) -> Option<Self> {
+        (!v.is_empty()).then_some(Slot(v.as_mut_ptr()))
+    }
+    /// # Safety
+    /// `i` is in bounds of the slice and no other task writes index `i` concurrently.
+    #[inline(always)]
+    unsafe fn set(self, i: usize, v: T) {
+        *self.0.add(i) = v;
+    }
+}
+
+/// Refills the diagnostic array `v` with `n` times `fill` when `keep`, else releases it.
+fn diagnostic<T: Clone>(v: &mut Vec<T>, keep: bool, n: usize, fill: T) {
+    if keep {
+        v.clear();
+        v.resize(n, fill);
+    } else if v.capacity() > 0 {
+        *v = Vec::new();
     }
 }
 
@@ -663,19 +735,26 @@ impl<const D: usize> Simulation<D> {
             self.particles.strain.iter_mut().for_each(|v| *v = 0.0);
             return;
         }
+        let t0 = std::time::Instant::now();
         // Per-particle arrays only for the closures that use them (memory, issue 5).
         let st = &mut self.turb;
-        if tp.needs_mixing_length() {
-            st.mixing_length.resize(n, 0.0);
-            st.wall_distance.resize(n, f64::INFINITY);
-        }
+        let keep = st.diagnostics;
+        let ml_keep = keep && tp.needs_mixing_length();
+        // `wall_functions.log_law_strain` reads y and the nearest edge after the wall
+        // functions: then they are stored, diagnostics or not.
+        let log_law = tp.log_law_strain();
+        diagnostic(&mut st.mixing_length, ml_keep, n, 0.0);
+        diagnostic(&mut st.wall_distance, ml_keep || log_law, n, f64::INFINITY);
+        diagnostic(&mut st.nearest_edge, log_law, n, u32::MAX);
+        diagnostic(&mut st.div_r, keep, n, 0.0);
         st.free_surface.resize(n, false);
-        st.div_r.resize(n, 0.0);
         with_kernel!(self.params.kernel, K => self.strain_pass::<K>());
+        let t1 = self.phases.add_part(crate::phases::TurbulencePart::Strain, t0);
         let tp = self.params.turbulence.clone();
         if tp.model == TurbulenceModel::Constant {
             let nu = tp.eddy_viscosity as Real;
             self.particles.nu_t.iter_mut().for_each(|v| *v = nu);
+            self.phases.add_part(crate::phases::TurbulencePart::Closure, t1);
             return;
         }
         if tp.free_surface_k_zero && tp.transports_k() {
@@ -687,41 +766,73 @@ impl<const D: usize> Simulation<D> {
             }
         }
         if tp.needs_mixing_length() {
-            self.mixing_lengths();
-            self.log_law_strain();
+            self.prepare_mixing_lengths();
+            if log_law {
+                self.wall_distances();
+                self.log_law_strain();
+            }
         }
-        let p = &mut self.particles;
-        let st = &self.turb;
+        // ν_T and ε are written while the particles are read (positions, k, S): taken out
+        // for the loop, like the diagnostic arrays.
+        let mut nu_t = std::mem::take(&mut self.particles.nu_t);
+        let mut eps = std::mem::take(&mut self.particles.eps);
+        // With the log-law strain y is already stored (and read from there).
+        let mut y_diag = if log_law {
+            Vec::new()
+        } else {
+            std::mem::take(&mut self.turb.wall_distance)
+        };
+        let mut l_diag = std::mem::take(&mut self.turb.mixing_length);
+        let ctx = MixingContext::new(self);
+        let p = &self.particles;
         let c_mu = tp.c_mu;
-        let (kind, k, strain, l_m) = (&p.kind, &p.k, &p.strain, &st.mixing_length);
-        let eps_keps = &p.eps;
+        let (kind, k, strain) = (&p.kind, &p.k, &p.strain);
+        let (y_out, l_out) = (Slot::of(&mut y_diag), Slot::of(&mut l_diag));
+        // L_m of fluid particle i (and y), stored only for the diagnostics.
+        let l_m = |i: usize| -> f64 {
+            let (y, l) = ctx.mixing_length(i);
+            // SAFETY: index `i` is written only by the task handling particle `i`.
+            unsafe {
+                if let Some(o) = y_out {
+                    o.set(i, y);
+                }
+                if let Some(o) = l_out {
+                    o.set(i, l);
+                }
+            }
+            l as f64
+        };
         match tp.model {
             TurbulenceModel::MixingLength => {
-                p.nu_t.par_iter_mut().enumerate().for_each(|(i, nu)| {
+                nu_t.par_iter_mut().enumerate().with_min_len(256).for_each(|(i, nu)| {
                     *nu = if kind[i] == Kind::Fluid {
-                        (l_m[i] * l_m[i] * strain[i]) as Real
+                        let l = l_m(i);
+                        (l * l * strain[i] as f64) as Real
                     } else {
                         0.0
                     };
                 });
             }
             TurbulenceModel::K => {
-                p.nu_t.par_iter_mut().enumerate().for_each(|(i, nu)| {
-                    *nu = if kind[i] == Kind::Fluid {
-                        k_model_eddy_viscosity(k[i] as f64, l_m[i] as f64, c_mu) as Real
-                    } else {
-                        0.0
-                    };
-                });
-                // ε of eq. 31 (diagnostic field, and the sink of the k equation).
-                p.eps.par_iter_mut().enumerate().for_each(|(i, e)| {
-                    if kind[i] == Kind::Fluid {
-                        *e = k_model_dissipation(k[i] as f64, l_m[i] as f64, c_mu) as Real;
-                    }
-                });
+                // ν_T of eq. 27/31 and ε of eq. 31 (diagnostic field, and the sink of the k
+                // equation) from the same L_m.
+                nu_t.par_iter_mut()
+                    .zip(eps.par_iter_mut())
+                    .enumerate()
+                    .with_min_len(256)
+                    .for_each(|(i, (nu, e))| {
+                        if kind[i] == Kind::Fluid {
+                            let l = l_m(i);
+                            *nu = k_model_eddy_viscosity(k[i] as f64, l, c_mu) as Real;
+                            *e = k_model_dissipation(k[i] as f64, l, c_mu) as TurbReal;
+                        } else {
+                            *nu = 0.0;
+                        }
+                    });
             }
             TurbulenceModel::KEpsilon => {
-                p.nu_t.par_iter_mut().enumerate().for_each(|(i, nu)| {
+                let eps_keps = &eps;
+                nu_t.par_iter_mut().enumerate().for_each(|(i, nu)| {
                     *nu = if kind[i] == Kind::Fluid {
                         k_epsilon_eddy_viscosity(k[i] as f64, eps_keps[i] as f64, c_mu) as Real
                     } else {
@@ -731,6 +842,13 @@ impl<const D: usize> Simulation<D> {
             }
             TurbulenceModel::None | TurbulenceModel::Constant => {}
         }
+        self.particles.nu_t = nu_t;
+        self.particles.eps = eps;
+        if !log_law {
+            self.turb.wall_distance = y_diag;
+        }
+        self.turb.mixing_length = l_diag;
+        self.phases.add_part(crate::phases::TurbulencePart::Closure, t1);
     }
 
     /// The neighbour pass of eq. 26: renormalised velocity gradient → S, and ∇·r → the
@@ -745,17 +863,12 @@ impl<const D: usize> Simulation<D> {
         let (pos, vel, rho, mass, kind, cell) = (&p.pos, &p.vel, &p.rho, &p.mass, &p.kind, &p.cell);
         let support2 = kern.support2;
         let st = &mut self.turb;
+        let div_out = Slot::of(&mut st.div_r);
         let any_periodic = grid.periodic.iter().any(Option::is_some);
         let keep = filter == StrainFilter::Shepard;
         // `wall_functions.log_law_strain`: the gradient of the fluid alone (see
         // `log_law_strain`).
-        let fluid_only = self.params.turbulence.needs_mixing_length()
-            && self
-                .params
-                .turbulence
-                .wall_functions
-                .as_ref()
-                .is_some_and(|w| w.log_law_strain);
+        let fluid_only = self.params.turbulence.log_law_strain();
         if keep {
             st.grad.resize(p.len(), [[0.0; D]; D]);
         } else {
@@ -771,7 +884,8 @@ impl<const D: usize> Simulation<D> {
             let ua: [Real; D] = std::array::from_fn(|d| vel[d][a]);
             let mut g = [[0.0f64; D]; D];
             // `m`: the renormalisation of `g` (over the same neighbours); `m_all`: over all
-            // neighbours, for ∇·r (walls are not a free surface).
+            // neighbours, for ∇·r (walls are not a free surface), summed only with
+            // `fluid_only` (else `m` is it).
             let mut m = [[0.0f64; D]; D];
             let mut m_all = [[0.0f64; D]; D];
             // The neighbours b ≠ a inside the support, in cell order (the vectorised
@@ -787,7 +901,9 @@ impl<const D: usize> Simulation<D> {
                     let du = (ua[i] - vel[i][b]) as f64;
                     for j in 0..D {
                         let mr = mb * r[i] * fw * r[j];
-                        m_all[i][j] += mr;
+                        if fluid_only {
+                            m_all[i][j] += mr;
+                        }
                         if in_gradient {
                             g[i][j] += mb * du * fw * r[j];
                             m[i][j] += mr;
@@ -802,7 +918,8 @@ impl<const D: usize> Simulation<D> {
                     g[i][j] *= inv_rho;
                     m[i][j] *= inv_rho;
                 }
-                trace += m_all[i][i] * inv_rho;
+                // Without `fluid_only`, `m` (scaled above) is over all neighbours.
+                trace += if fluid_only { m_all[i][i] * inv_rho } else { m[i][i] };
             }
             let grad = match invert(&m) {
                 Some(mi) if determinant(&m) >= MIN_RENORMALISATION_DET => {
@@ -820,32 +937,36 @@ impl<const D: usize> Simulation<D> {
             };
             Some((grad, trace))
         };
-        let write = |r: Option<([[f64; D]; D], f64)>, s_out: &mut Real, div_out: &mut Real, fs_out: &mut bool| {
+        // S, ∇·r (kept only with the diagnostics) and the free-surface flag of particle `a`.
+        let write = |r: Option<([[f64; D]; D], f64)>, a: usize, s_out: &mut TurbReal, fs_out: &mut bool| {
             let (s, div, fs) = match r {
-                Some((grad, trace)) => (strain_rate(&grad) as Real, trace as Real, trace < threshold),
+                Some((grad, trace)) => (strain_rate(&grad) as TurbReal, trace as Real, trace < threshold),
                 None => (0.0, 0.0, false),
             };
-            (*s_out, *div_out, *fs_out) = (s, div, fs);
+            (*s_out, *fs_out) = (s, fs);
+            if let Some(o) = div_out {
+                // SAFETY: index `a` is written only by the task handling particle `a`.
+                unsafe { o.set(a, div) };
+            }
         };
         let outputs = p
             .strain
             .par_iter_mut()
-            .zip(st.div_r.par_iter_mut())
             .zip(st.free_surface.par_iter_mut())
             .enumerate()
             .with_min_len(512);
         if keep {
             outputs.zip(grads.par_iter_mut()).for_each_init(
                 NeighbourList::<D>::default,
-                |list, ((a, ((s_out, div_out), fs_out)), g_out)| {
+                |list, ((a, (s_out, fs_out)), g_out)| {
                     let r = gradient(list, a);
                     *g_out = r.map_or([[0.0; D]; D], |(g, _)| g);
-                    write(r, s_out, div_out, fs_out);
+                    write(r, a, s_out, fs_out);
                 },
             );
         } else {
-            outputs.for_each_init(NeighbourList::<D>::default, |list, (a, ((s_out, div_out), fs_out))| {
-                write(gradient(list, a), s_out, div_out, fs_out)
+            outputs.for_each_init(NeighbourList::<D>::default, |list, (a, (s_out, fs_out))| {
+                write(gradient(list, a), a, s_out, fs_out)
             });
         }
         if keep {
@@ -888,7 +1009,7 @@ impl<const D: usize> Simulation<D> {
                             *v /= sum;
                         }
                     }
-                    *s_out = strain_rate(&g) as Real;
+                    *s_out = strain_rate(&g) as TurbReal;
                 },
             );
         }
@@ -907,11 +1028,12 @@ impl<const D: usize> Simulation<D> {
     /// fluid neighbours only (`strain_pass`): the wall particles carry the
     /// log law's slip at δ, a boundary value, not a sample of the velocity field, and on the
     /// rows above M the jump to it made S 1.07–1.26 du/dy at the exact log profile.
+    /// Reads `wall_distance` and `nearest_edge` ([`Simulation::wall_distances`]).
     fn log_law_strain(&mut self) {
         let Some(wf) = self.params.turbulence.wall_functions.as_ref() else {
             return;
         };
-        if !wf.log_law_strain || !self.params.turbulence.needs_mixing_length() {
+        if !self.params.turbulence.log_law_strain() {
             return;
         }
         let (y_m, y_min, kappa) = (wf.y_m(), wf.edge_offset, wf.law.kappa);
@@ -927,36 +1049,27 @@ impl<const D: usize> Simulation<D> {
             }
             let us = st.u_star.get(p.id[e as usize] as usize).copied().unwrap_or(0.0) as f64;
             if us > 0.0 {
-                p.strain[a] = (us / (kappa * y.max(y_min))) as Real;
+                p.strain[a] = (us / (kappa * y.max(y_min))) as TurbReal;
             }
         }
     }
 
-    /// L_m per fluid particle for the mixing-length and k closures.
-    fn mixing_lengths(&mut self) {
+    /// The wall distance y and the nearest edge particle of every fluid particle, stored in
+    /// `wall_distance` and `nearest_edge` (∞ and `u32::MAX` for the others, and for all with
+    /// a constant L_m): only with `wall_functions.log_law_strain`, which reads them after the
+    /// wall functions; otherwise y is computed per particle where L_m is (`MixingContext`).
+    fn wall_distances(&mut self) {
         let tp = &self.params.turbulence;
-        let kappa = tp.kappa;
         let ml = tp.mixing_length;
-        let p = &self.particles;
-        let n = p.len();
-        let st = &mut self.turb;
-        if let MixingLength::Constant { value } = ml {
-            for i in 0..n {
-                st.mixing_length[i] = if p.kind[i] == Kind::Fluid { value as Real } else { 0.0 };
-            }
+        if let MixingLength::Constant { .. } = ml {
             return;
         }
-        // Wall distance for every fluid particle.
-        let y_cap = match ml {
-            MixingLength::WallDistance { max } if max.is_finite() => max / kappa,
-            _ => f64::INFINITY,
-        };
-        let support = self.params.support();
-        st.edges.rebuild(p, 2.0 * support, y_cap);
+        let y_cap = wall_distance_cap(ml, tp.kappa);
+        let p = &self.particles;
+        let st = &mut self.turb;
         let grid = &self.grid;
         let walls = &self.walls;
         let edges = &st.edges;
-        st.nearest_edge.resize(n, u32::MAX);
         st.wall_distance
             .par_iter_mut()
             .zip(st.nearest_edge.par_iter_mut())
@@ -970,55 +1083,131 @@ impl<const D: usize> Simulation<D> {
                     (f64::INFINITY, u32::MAX)
                 };
             });
-        match ml {
-            MixingLength::WallDistance { max } => {
-                for i in 0..n {
-                    st.mixing_length[i] = if p.kind[i] == Kind::Fluid {
-                        wall_mixing_length(st.wall_distance[i], kappa, max) as Real
-                    } else {
-                        0.0
-                    };
+    }
+
+    /// The per-evaluation preparation of the mixing length: the edge-particle grid of the
+    /// wall distance, and the column tops of the channel form.
+    fn prepare_mixing_lengths(&mut self) {
+        let tp = &self.params.turbulence;
+        let ml = tp.mixing_length;
+        let p = &self.particles;
+        let n = p.len();
+        let st = &mut self.turb;
+        if let MixingLength::Constant { .. } = ml {
+            return;
+        }
+        let support = self.params.support();
+        st.edges.rebuild(p, 2.0 * support, wall_distance_cap(ml, tp.kappa));
+        if let MixingLength::Channel = ml {
+            let dx = self.params.dx;
+            let vz = D - 1;
+            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+            for i in 0..n {
+                if p.kind[i] == Kind::Fluid {
+                    lo = lo.min(p.pos[0][i]);
+                    hi = hi.max(p.pos[0][i]);
                 }
+            }
+            st.column_top.clear();
+            if !lo.is_finite() {
+                return;
+            }
+            let nc = ((hi - lo) / dx).floor() as usize + 1;
+            st.column_top.resize(nc, f64::NEG_INFINITY);
+            st.column_lo = lo;
+            for i in 0..n {
+                if p.kind[i] == Kind::Fluid {
+                    let c = column(p.pos[0][i], lo, dx, nc);
+                    st.column_top[c] = st.column_top[c].max(p.pos[vz][i]);
+                }
+            }
+        }
+    }
+}
+
+/// The search radius (m) of the wall distance for a mixing length: `L_max / κ` for the
+/// wall-distance form with a finite cap, else no cap.
+fn wall_distance_cap(ml: MixingLength, kappa: f64) -> f64 {
+    match ml {
+        MixingLength::WallDistance { max } if max.is_finite() => max / kappa,
+        _ => f64::INFINITY,
+    }
+}
+
+/// The column of width `dx` of abscissa `x`, for columns from `lo`, `nc` of them.
+#[inline]
+fn column(x: f64, lo: f64, dx: f64, nc: usize) -> usize {
+    (((x - lo) / dx).floor() as usize).min(nc - 1)
+}
+
+/// What the mixing length of one fluid particle reads, borrowed for one evaluation.
+struct MixingContext<'a, const D: usize> {
+    ml: MixingLength,
+    kappa: f64,
+    y_cap: f64,
+    dx: f64,
+    p: &'a Particles<D>,
+    walls: &'a WallTable<D>,
+    grid: &'a crate::neighbours::CellGrid<D>,
+    edges: &'a EdgeGrid<D>,
+    column_top: &'a [f64],
+    column_lo: f64,
+    /// The stored wall distances, when computed before (`wall_functions.log_law_strain`).
+    y_stored: Option<&'a [f64]>,
+}
+
+impl<'a, const D: usize> MixingContext<'a, D> {
+    fn new(s: &'a Simulation<D>) -> Self {
+        let tp = &s.params.turbulence;
+        MixingContext {
+            ml: tp.mixing_length,
+            kappa: tp.kappa,
+            y_cap: wall_distance_cap(tp.mixing_length, tp.kappa),
+            dx: s.params.dx,
+            p: &s.particles,
+            walls: &s.walls,
+            grid: &s.grid,
+            edges: &s.turb.edges,
+            column_top: &s.turb.column_top,
+            column_lo: s.turb.column_lo,
+            y_stored: tp.log_law_strain().then_some(s.turb.wall_distance.as_slice()),
+        }
+    }
+
+    /// `(y, L_m)` of fluid particle `i`: the distance to the nearest wall line (m; ∞ when
+    /// not needed or beyond the search radius) and the mixing length (m).
+    #[inline]
+    fn mixing_length(&self, i: usize) -> (f64, Real) {
+        let p = self.p;
+        let distance = || {
+            if let Some(y) = self.y_stored {
+                return y[i];
+            }
+            let grid = self.grid;
+            self.edges
+                .distance(p, self.walls, |a, b| grid.relative(a, b), p.position(i), self.y_cap)
+        };
+        match self.ml {
+            MixingLength::Constant { value } => (f64::INFINITY, value as Real),
+            MixingLength::WallDistance { max } => {
+                let y = distance();
+                (y, wall_mixing_length(y, self.kappa, max) as Real)
             }
             MixingLength::Channel => {
-                let dx = self.params.dx;
-                let vz = D - 1;
-                let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-                for i in 0..n {
-                    if p.kind[i] == Kind::Fluid {
-                        lo = lo.min(p.pos[0][i]);
-                        hi = hi.max(p.pos[0][i]);
-                    }
+                let y = distance();
+                let nc = self.column_top.len();
+                if nc == 0 {
+                    return (y, 0.0);
                 }
-                if !lo.is_finite() {
-                    return;
-                }
-                let nc = ((hi - lo) / dx).floor() as usize + 1;
-                st.column_top.clear();
-                st.column_top.resize(nc, f64::NEG_INFINITY);
-                let col = |x: f64| (((x - lo) / dx).floor() as usize).min(nc - 1);
-                for i in 0..n {
-                    if p.kind[i] == Kind::Fluid {
-                        let c = col(p.pos[0][i]);
-                        st.column_top[c] = st.column_top[c].max(p.pos[vz][i]);
-                    }
-                }
-                for i in 0..n {
-                    if p.kind[i] != Kind::Fluid {
-                        st.mixing_length[i] = 0.0;
-                        continue;
-                    }
-                    let c = col(p.pos[0][i]);
-                    let top = st.column_top[c.saturating_sub(1)..=(c + 1).min(nc - 1)]
-                        .iter()
-                        .cloned()
-                        .fold(f64::NEG_INFINITY, f64::max);
-                    let y = st.wall_distance[i];
-                    let h = y + (top + 0.5 * dx - p.pos[vz][i]).max(0.0);
-                    st.mixing_length[i] = channel_mixing_length(y, h, kappa) as Real;
-                }
+                let (dx, vz) = (self.dx, D - 1);
+                let c = column(p.pos[0][i], self.column_lo, dx, nc);
+                let top = self.column_top[c.saturating_sub(1)..=(c + 1).min(nc - 1)]
+                    .iter()
+                    .cloned()
+                    .fold(f64::NEG_INFINITY, f64::max);
+                let h = y + (top + 0.5 * dx - p.pos[vz][i]).max(0.0);
+                (y, channel_mixing_length(y, h, self.kappa) as Real)
             }
-            MixingLength::Constant { .. } => {}
         }
     }
 }
@@ -1030,7 +1219,7 @@ impl<const D: usize> Simulation<D> {
 pub fn integrate_k_eps<const D: usize>(
     tp: &TurbulenceParams,
     p: &mut Particles<D>,
-    base: Option<(&[Real], &[Real])>,
+    base: Option<(&[TurbReal], &[TurbReal])>,
     dt: f64,
 ) {
     if !tp.transports_k() {
@@ -1038,7 +1227,6 @@ pub fn integrate_k_eps<const D: usize>(
     }
     let keps = tp.transports_eps();
     let (c_mu, c1, c2, form) = (tp.c_mu, tp.c_eps1, tp.c_eps2, tp.production);
-    let dtr = dt as Real;
     let Particles {
         kind,
         nu_t,
@@ -1062,12 +1250,12 @@ pub fn integrate_k_eps<const D: usize>(
             let (ki, ei) = (*kv as f64, *ev as f64);
             let prod = production(form, nu_t[i] as f64, strain[i] as f64, ki, c_mu);
             let rk = dk[i] as f64 + k_source(prod, ei);
-            let kb = base.map_or(*kv, |(kb, _)| kb[i]);
-            *kv = (kb + dtr * rk as Real).max(K_FLOOR);
+            let kb = base.map_or(*kv, |(kb, _)| kb[i]) as f64;
+            *kv = (kb + dt * rk).max(K_FLOOR as f64) as TurbReal;
             if keps {
                 let re = deps[i] as f64 + eps_source(prod, ki, ei, c1, c2);
-                let eb = base.map_or(*ev, |(_, eb)| eb[i]);
-                *ev = (eb + dtr * re as Real).max(EPS_FLOOR);
+                let eb = base.map_or(*ev, |(_, eb)| eb[i]) as f64;
+                *ev = (eb + dt * re).max(EPS_FLOOR as f64) as TurbReal;
             }
         });
 }

@@ -54,7 +54,7 @@
 //! slipping edge particle, halving the slip the fluid sees).
 use crate::case::schema::WallSampling;
 use crate::kernel::{Kernel, SphKernel};
-use crate::particles::{Kind, Real};
+use crate::particles::{Kind, Real, TurbReal};
 use crate::physics::log_law::{wall_epsilon, wall_k, LogLaw};
 use crate::simulation::{Simulation, TurbulenceModel};
 use crate::with_kernel;
@@ -325,14 +325,14 @@ impl<const D: usize> Simulation<D> {
         st.wall_values.par_extend(iter);
         let keeps_constant = model == TurbulenceModel::Constant;
         st.wall_shear.clear();
-        st.wall_shear.resize(p.len(), [0.0; D]);
+        st.wall_shear.resize(n_wall, [0.0; D]);
         for &(i, v, coef) in &st.wall_values {
-            st.wall_shear[i] = coef;
+            st.wall_shear[id[i] as usize] = coef;
             for d in 0..D {
                 p.vel[d][i] = v.velocity[d] as Real;
             }
-            p.k[i] = v.k as Real;
-            p.eps[i] = v.eps as Real;
+            p.k[i] = v.k as TurbReal;
+            p.eps[i] = v.eps as TurbReal;
             if !keeps_constant {
                 p.nu_t[i] = v.nu_t as Real;
             }
