@@ -519,7 +519,7 @@ pub fn run_simulation(
 /// Writes every output due at the current time and moves the cursors past it.
 fn write_due_outputs(
     case: &Case,
-    sim: &Simulation<2>,
+    sim: &mut Simulation<2>,
     out: &Path,
     o: &mut Outputs,
     cur: &mut OutputCursors,
@@ -540,6 +540,7 @@ fn write_due_outputs(
     if case.output_every > 0.0 && sim.time >= cur.next_frame - 1e-12 {
         let name = format!("frame_{:05}.vtu", cur.frame_no);
         let path = o.frames_dir.join(&name);
+        sim.refresh_strain();
         write_frame(sim, &path).map_err(ioe(&path))?;
         o.pvd.push(sim.time, &format!("frames/{name}"));
         o.pvd.write().map_err(ioe(&o.pvd_path))?;
@@ -582,6 +583,7 @@ fn write_due_outputs(
                     let path = out.join("lines").join(format!("{}_{}.csv", p.name, fmt_time(t)));
                     let mut header = vec!["x".to_string(), "z".to_string()];
                     header.extend(fields.iter().map(|f| f.as_str().to_string()));
+                    sim.refresh_strain();
                     let rows = probes::line(sim, *from, *to, *points, fields);
                     io::csv::write_table(&path, &header, &rows).map_err(ioe(&path))?;
                     cur.profiles_done[ip][it] = true;

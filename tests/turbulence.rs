@@ -75,10 +75,9 @@ fn model(m: TurbulenceModel) -> TurbulenceParams {
 /// moment (~1 %), the edges by up to 50 %.
 #[test]
 fn strain_rate_of_a_linear_field_is_exact() {
+    // Symmetric part s = [[0.3, 0.25], [0.25, -0.1]]: S = √(2 s:s).
     let a = [[0.3, 0.7], [-0.2, -0.1]];
-    let s_ij = [[0.3, 0.25], [0.25, -0.1]];
     let s_exact = (2.0f64 * (0.09 + 2.0 * 0.0625 + 0.01)).sqrt();
-    let _ = s_ij;
     for kernel in [KernelKind::Quartic, KernelKind::Cubic, KernelKind::Wendland2] {
         let s = evaluated(
             lattice(
@@ -137,6 +136,58 @@ fn strain_rate_of_a_linear_field_is_exact() {
 /// - Noise: with velocity noise uniform in ±γ dx/2 per component on a shear γ, the raw S
 ///   scatters and is biased high (the noise enters `sqrt(2 s:s)`); the filtered S scatters
 ///   less (measured: rms 0.105 → 0.056, mean +0.013 → +0.003 of γ).
+/// The constant closure reads no S: its evaluations skip the strain pass (the flume's default
+/// closure spent half its step there) and leave S stale; `refresh_strain`, called before a
+/// frame or a line probe is written, then gives the exact S of eq. 26 for the current state,
+/// and the dynamics do not depend on whether S was computed (bit-identical steps).
+#[test]
+fn constant_closure_computes_the_strain_rate_only_for_output() {
+    let a = [[0.3, 0.7], [-0.2, -0.1]];
+    let s_exact = (2.0f64 * (0.09 + 2.0 * 0.0625 + 0.01)).sqrt();
+    let field = |x: f64, z: f64| [a[0][0] * x + a[0][1] * z, a[1][0] * x + a[1][1] * z];
+    let build = |diagnostics: bool| {
+        let mut s = Simulation::new(
+            params(KernelKind::Quartic, model(TurbulenceModel::Constant)),
+            lattice(15, field, |_, _| 0.0),
+            WallTable::default(),
+            Vec::new(),
+        );
+        s.turb.diagnostics = diagnostics;
+        s
+    };
+    let mut lazy = build(false);
+    lazy.rebuild_neighbours();
+    lazy.evaluate();
+    assert!(
+        lazy.turb.strain_stale,
+        "the constant closure computed S in an evaluation"
+    );
+    assert!(lazy.particles.strain.iter().all(|&v| v == 0.0));
+    assert!(lazy.particles.nu_t.iter().all(|&v| v == 1e-3));
+    lazy.refresh_strain();
+    assert!(!lazy.turb.strain_stale);
+    for i in 0..lazy.particles.len() {
+        let v = lazy.particles.strain[i] as f64;
+        assert!(
+            (v - s_exact).abs() < f32::EPSILON as f64 * s_exact,
+            "S = {v} vs {s_exact}"
+        );
+    }
+    // A second refresh of an up-to-date S changes nothing.
+    let before = lazy.particles.strain.clone();
+    lazy.refresh_strain();
+    assert_eq!(before, lazy.particles.strain);
+    // The steps are the same whether S is computed every evaluation or not.
+    let (mut on, mut off) = (build(true), build(false));
+    for _ in 0..5 {
+        on.advance().unwrap();
+        off.advance().unwrap();
+    }
+    assert_eq!(on.particles.pos, off.particles.pos);
+    assert_eq!(on.particles.vel, off.particles.vel);
+    assert_eq!(on.particles.rho, off.particles.rho);
+}
+
 #[test]
 fn shepard_strain_filter_is_exact_for_linear_fields_and_averages_the_gradient() {
     use plunge::case::schema::StrainFilter;

@@ -631,6 +631,9 @@ pub struct TurbulenceState<const D: usize> {
     pub free_surface: Vec<bool>,
     /// Divergence of position ∇·r per particle (-); only with `diagnostics`.
     pub div_r: Vec<Real>,
+    /// The particles' S is older than their state (the constant closure skips the strain
+    /// pass; `Simulation::refresh_strain` computes it for output).
+    pub strain_stale: bool,
     /// Friction velocity u* (m/s) per wall particle id, from the wall functions.
     pub u_star: Vec<Real>,
     /// Edge particles bucketed for the wall distance.
@@ -736,21 +739,19 @@ impl<const D: usize> Simulation<D> {
             return;
         }
         let t0 = std::time::Instant::now();
-        // Per-particle arrays only for the closures that use them (memory, issue 5).
-        let st = &mut self.turb;
-        let keep = st.diagnostics;
-        let ml_keep = keep && tp.needs_mixing_length();
-        // `wall_functions.log_law_strain` reads y and the nearest edge after the wall
-        // functions: then they are stored, diagnostics or not.
-        let log_law = tp.log_law_strain();
-        diagnostic(&mut st.mixing_length, ml_keep, n, 0.0);
-        diagnostic(&mut st.wall_distance, ml_keep || log_law, n, f64::INFINITY);
-        diagnostic(&mut st.nearest_edge, log_law, n, u32::MAX);
-        diagnostic(&mut st.div_r, keep, n, 0.0);
-        st.free_surface.resize(n, false);
-        with_kernel!(self.params.kernel, K => self.strain_pass::<K>());
+        if tp.model == TurbulenceModel::Constant && !self.turb.diagnostics {
+            // A constant ν_T reads no strain rate: S is an output field then, computed when
+            // a frame or a line probe asks for it (`refresh_strain`), not every evaluation.
+            let nu = tp.eddy_viscosity as Real;
+            self.particles.nu_t.iter_mut().for_each(|v| *v = nu);
+            self.turb.strain_stale = true;
+            self.phases.add_part(crate::phases::TurbulencePart::Closure, t0);
+            return;
+        }
+        self.strain_and_flags();
         let t1 = self.phases.add_part(crate::phases::TurbulencePart::Strain, t0);
         let tp = self.params.turbulence.clone();
+        let log_law = tp.log_law_strain();
         if tp.model == TurbulenceModel::Constant {
             let nu = tp.eddy_viscosity as Real;
             self.particles.nu_t.iter_mut().for_each(|v| *v = nu);
@@ -849,6 +850,37 @@ impl<const D: usize> Simulation<D> {
         }
         self.turb.mixing_length = l_diag;
         self.phases.add_part(crate::phases::TurbulencePart::Closure, t1);
+    }
+
+    /// The strain rate S (eq. 26) and the free-surface flags of every particle for the
+    /// current positions and velocities (one neighbour pass; sizes the per-particle
+    /// turbulence arrays the closure keeps).
+    fn strain_and_flags(&mut self) {
+        let n = self.particles.len();
+        let tp = &self.params.turbulence;
+        // Per-particle arrays only for the closures that use them (memory, issue 5).
+        let st = &mut self.turb;
+        st.strain_stale = false;
+        let keep = st.diagnostics;
+        let ml_keep = keep && tp.needs_mixing_length();
+        // `wall_functions.log_law_strain` reads y and the nearest edge after the wall
+        // functions: then they are stored, diagnostics or not.
+        let log_law = tp.log_law_strain();
+        diagnostic(&mut st.mixing_length, ml_keep, n, 0.0);
+        diagnostic(&mut st.wall_distance, ml_keep || log_law, n, f64::INFINITY);
+        diagnostic(&mut st.nearest_edge, log_law, n, u32::MAX);
+        diagnostic(&mut st.div_r, keep, n, 0.0);
+        st.free_surface.resize(n, false);
+        with_kernel!(self.params.kernel, K => self.strain_pass::<K>());
+    }
+
+    /// Brings the strain rate S of the particles up to date for output (frames, line probes):
+    /// a no-op when the closure computed it in the last evaluation; with a constant ν_T,
+    /// which reads no S, it is computed here from the current state.
+    pub fn refresh_strain(&mut self) {
+        if self.turb.strain_stale && self.params.turbulence.model != TurbulenceModel::None {
+            self.strain_and_flags();
+        }
     }
 
     /// The neighbour pass of eq. 26: renormalised velocity gradient → S, and ∇·r → the
