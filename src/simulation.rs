@@ -174,6 +174,9 @@ pub struct Simulation<const D: usize> {
     pressure_term: Vec<Real>,
     /// Particle shifting after each step (off: the paper's scheme).
     pub shifting: Shifting<D>,
+    /// Keep wall particles' density ≥ ρ0 after every density update (`numerics.
+    /// wall_density_floor`; off: the paper's scheme).
+    pub wall_density_floor: bool,
     backup: Backup<D>,
     /// Displacement and velocity of each `[[wall]]` at the current time (reused buffer).
     wall_kinematics: Vec<(f64, f64)>,
@@ -244,6 +247,7 @@ impl<const D: usize> Simulation<D> {
             wall_kinematics: Vec::new(),
             verlet_count: 0,
             watch_limits: WatchLimits::default(),
+            wall_density_floor: false,
         };
         s.turbulence_closure();
         s
@@ -653,6 +657,7 @@ impl<const D: usize> Simulation<D> {
             .zip(p.drho.par_iter())
             .for_each(|(r, &dr)| *r += dtr * dr);
         turbulence::integrate_k_eps(&self.params.turbulence, p, None, dt);
+        self.floor_wall_density();
     }
 
     /// DualSPHysics' Verlet scheme, one evaluation per step (Monaghan 1994 form):
@@ -701,6 +706,7 @@ impl<const D: usize> Simulation<D> {
                 *r = if euler { rn } else { *rm } + step * dr;
                 *rm = rn;
             });
+        self.floor_wall_density();
     }
 
     /// Symplectic predictor–corrector (second order; Monaghan 2005, as in DualSPHysics):
@@ -748,6 +754,7 @@ impl<const D: usize> Simulation<D> {
                 .for_each(|(r, &dr)| *r += h * dr);
             turbulence::integrate_k_eps(&self.params.turbulence, p, None, half);
         }
+        self.floor_wall_density();
         self.move_walls(self.time + half);
         self.wrap_periodic();
         self.evaluate();
@@ -780,6 +787,26 @@ impl<const D: usize> Simulation<D> {
                 *r = rho0[i] * (2.0 - eps) / (2.0 + eps);
             });
         turbulence::integrate_k_eps(&self.params.turbulence, p, Some((&b.k, &b.eps)), dt);
+        self.floor_wall_density();
+    }
+
+    /// `numerics.wall_density_floor`: wall particles below ρ0 are set to ρ0, so that their
+    /// pressure (eq. 24) is never negative. Without it, a wall particle that fluid recedes
+    /// from (a bottom that the piston slides over, the fluid pushed away from it) expands by
+    /// continuity to 0.7–0.85 ρ0 and its tension draws the fluid of the corner into the wall
+    /// (docs/validation.md, the piston corner). Fluid particles are not touched.
+    fn floor_wall_density(&mut self) {
+        if !self.wall_density_floor {
+            return;
+        }
+        let rho0 = self.params.eos.rho0 as Real;
+        let p = &mut self.particles;
+        let kind = &p.kind;
+        p.rho.par_iter_mut().enumerate().for_each(|(i, r)| {
+            if kind[i] != Kind::Fluid && *r < rho0 {
+                *r = rho0;
+            }
+        });
     }
 
     /// Bytes of heap memory held by the solver state, from the `Vec` capacities: particle

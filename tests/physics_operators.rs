@@ -282,3 +282,50 @@ fn wall_particles_do_not_move_and_follow_continuity_from_fluid_only() {
     assert_eq!(s.particles.pos[0][i], 0.05);
     assert_eq!(s.particles.pos[1][i], 0.05);
 }
+
+/// `numerics.wall_density_floor`: fluid receding from a wall row (uniform upward flow, no
+/// gravity) expands the wall particles by continuity (dρ/dt = Σ m_b u_ab·∇W < 0): without
+/// the floor their density falls below ρ0 (tension that would pull the fluid back), with it
+/// every wall particle stays at ρ0 exactly, with each integrator (the symplectic mid-step
+/// included); fluid densities are not floored.
+#[test]
+fn wall_density_floor_keeps_a_receding_wall_at_rho0() {
+    for integrator in [Integrator::Euler, Integrator::Symplectic, Integrator::Verlet] {
+        let run = |floor: bool| {
+            let n = 11;
+            let mut p = lattice(n, |_, z| [0.0, if z > 0.0 { 0.2 } else { 0.0 }], |_, _| 1000.0);
+            let mut walls = WallTable::default();
+            for i in 0..n {
+                // The bottom row (ids 0..n) is the wall.
+                p.kind[i] = Kind::Edge;
+                walls.anchor.push([p.pos[0][i], 0.0]);
+                walls.normal.push([0.0, 1.0]);
+                walls.wall.push(0);
+                walls.depth.push(0.005);
+            }
+            let mut prm = params(KernelKind::Quartic, 0.0, [0.0, 0.0]);
+            prm.integrator = integrator;
+            let mut s = Simulation::new(prm, p, walls, vec![plunge::physics::motion::WallMotion::Fixed]);
+            s.wall_density_floor = floor;
+            for _ in 0..20 {
+                s.advance().unwrap();
+            }
+            let p = &s.particles;
+            let wall_min = (0..p.len())
+                .filter(|&i| p.kind[i] != Kind::Fluid)
+                .map(|i| p.rho[i])
+                .fold(f64::INFINITY, f64::min);
+            let fluid_min = (0..p.len())
+                .filter(|&i| p.kind[i] == Kind::Fluid)
+                .map(|i| p.rho[i])
+                .fold(f64::INFINITY, f64::min);
+            (wall_min, fluid_min)
+        };
+        let (wall_free, _) = run(false);
+        let (wall_floored, fluid_floored) = run(true);
+        assert!(wall_free < 999.0, "{integrator:?}: the receding wall did not expand ({wall_free})");
+        assert_eq!(wall_floored, 1000.0, "{integrator:?}: floored wall density {wall_floored}");
+        // The fluid still expands (the floor is for walls only).
+        assert!(fluid_floored < 1000.0, "{integrator:?}: fluid {fluid_floored}");
+    }
+}

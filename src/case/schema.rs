@@ -121,6 +121,10 @@ pub struct Numerics {
     pub density_diffusion: DensityDiffusion,
     /// Particle shifting. Default none.
     pub shifting: Shifting,
+    /// Keep the wall particles' density at or above ρ0 (their pressure ≥ 0: a wall pushes the
+    /// fluid, never pulls it), as DualSPHysics does for its boundary particles. Default false
+    /// (the paper's scheme: the walls' density follows continuity unbounded).
+    pub wall_density_floor: bool,
 }
 
 impl Numerics {

@@ -44,6 +44,7 @@ const NUMERICS_KEYS: &[&str] = &[
     "max_density_deviation",
     "density_diffusion",
     "shifting",
+    "wall_density_floor",
 ];
 const TURBULENCE_KEYS: &[&str] = &[
     "model",
@@ -437,6 +438,11 @@ fn numerics(t: &Tbl) -> Result<Numerics, CaseError> {
             "the anti-clumping weight R, a number ≥ 0 (0.2 in Sun et al. 2017)",
         )?,
     };
+    let wall_density_floor = t.bool_or(
+        "wall_density_floor",
+        false,
+        "keep the wall particles' density ≥ ρ0 (no suction at walls)",
+    )?;
     Ok(Numerics {
         dx,
         h,
@@ -450,6 +456,7 @@ fn numerics(t: &Tbl) -> Result<Numerics, CaseError> {
         max_density_deviation,
         density_diffusion,
         shifting,
+        wall_density_floor,
     })
 }
 
