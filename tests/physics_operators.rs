@@ -323,8 +323,14 @@ fn wall_density_floor_keeps_a_receding_wall_at_rho0() {
         };
         let (wall_free, _) = run(false);
         let (wall_floored, fluid_floored) = run(true);
-        assert!(wall_free < 999.0, "{integrator:?}: the receding wall did not expand ({wall_free})");
-        assert_eq!(wall_floored, 1000.0, "{integrator:?}: floored wall density {wall_floored}");
+        assert!(
+            wall_free < 999.0,
+            "{integrator:?}: the receding wall did not expand ({wall_free})"
+        );
+        assert_eq!(
+            wall_floored, 1000.0,
+            "{integrator:?}: floored wall density {wall_floored}"
+        );
         // The fluid still expands (the floor is for walls only).
         assert!(fluid_floored < 1000.0, "{integrator:?}: fluid {fluid_floored}");
     }

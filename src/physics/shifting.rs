@@ -57,9 +57,11 @@
 //! particle from a smoothed surface field would be needed for that, not done.) Far from the
 //! surface the full `δr_a = −D_a ∇C_a` applies.
 //!
-//! Two gather passes (concentration/divergence/normal, then the shift), written each to its
-//! own slot in fixed neighbour order, then the positions are moved: deterministic whatever
-//! the thread count, no allocation once the buffers have the particle count.
+//! One gather pass (concentration/divergence/normal) written to each particle's slot in
+//! fixed neighbour order; the free-surface particles then mark their neighbours as near the
+//! surface (an OR, order-free); then the shift per particle and the positions are moved:
+//! deterministic whatever the thread count, no allocation once the buffers have the
+//! particle count.
 
 // `Real` may become `f32`: the casts to f64 are deliberate; loops over dimensions index several
 // arrays at once.
@@ -67,7 +69,7 @@
 
 use crate::case::schema::ShiftingKind;
 use crate::kernel::{Kernel, SphKernel};
-use crate::neighbours::CellGrid;
+use crate::neighbours::{CellGrid, NeighbourList};
 use crate::particles::{Kind, Particles};
 use rayon::prelude::*;
 
@@ -94,13 +96,21 @@ pub struct Shifting<const D: usize> {
     divergence: Vec<f64>,
     /// Per particle: the shift `δr` of the last application (m).
     shift: Vec<[f64; D]>,
+    /// Per particle: a free-surface particle or one of its neighbours is (the shift normal
+    /// to the surface is removed).
+    near: Vec<bool>,
+    /// The free-surface particles of the last application (reused buffer).
+    surface: Vec<u32>,
 }
 
 impl<const D: usize> Shifting<D> {
     /// Bytes of heap memory held by the per-particle buffers (from the `Vec` capacities).
     pub fn heap_bytes(&self) -> usize {
         let v = std::mem::size_of::<[f64; D]>();
-        (self.grad_c.capacity() + self.normal.capacity() + self.shift.capacity()) * v + self.divergence.capacity() * 8
+        (self.grad_c.capacity() + self.normal.capacity() + self.shift.capacity()) * v
+            + self.divergence.capacity() * 8
+            + self.near.capacity()
+            + self.surface.capacity() * 4
     }
 
     /// The shifting `kind` with coefficient `A`, free-surface threshold on `∇·r`,
@@ -150,18 +160,21 @@ impl<const D: usize> Shifting<D> {
             self.normal.resize(n, [0.0; D]);
             self.divergence.resize(n, 0.0);
             self.shift.resize(n, [0.0; D]);
+            self.near.resize(n, false);
         }
         let support2 = kern.support2;
         let (anti, w_dx) = (self.anti_clumping, kern.w(self.spacing));
         let (pos, rho, mass, kind, cell, vel) = (&p.pos, &p.rho, &p.mass, &p.kind, &p.cell, &p.vel);
-        // Pass 1: concentration gradient, position divergence, normal.
+        let any_periodic = grid.periodic.iter().any(Option::is_some);
+        // Pass 1: concentration gradient, position divergence, normal (the neighbours listed
+        // by the vectorised candidate scan of the interactions pass, in cell order).
         self.grad_c
             .par_iter_mut()
             .zip(self.normal.par_iter_mut())
             .zip(self.divergence.par_iter_mut())
             .with_min_len(512)
             .enumerate()
-            .for_each(|(a, ((gc, nrm), div))| {
+            .for_each_init(NeighbourList::<D>::default, |list, (a, ((gc, nrm), div))| {
                 *gc = [0.0; D];
                 *nrm = [0.0; D];
                 *div = 0.0;
@@ -169,10 +182,10 @@ impl<const D: usize> Shifting<D> {
                     return;
                 }
                 let xa: [f64; D] = std::array::from_fn(|d| pos[d][a]);
-                grid.for_each_neighbour(pos, xa, cell[a] as usize, support2, |b, r, r2| {
-                    if b == a {
-                        return;
-                    }
+                grid.gather_neighbours(pos, xa, cell[a] as usize, support2, a, list);
+                for &b in &list.idx[..list.len] {
+                    let b = b as usize;
+                    let (r, r2) = grid.separation(pos, xa, b, any_periodic);
                     let r_ab = r2.sqrt();
                     let mut vf = mass[b] as f64 / rho[b] as f64 * kern.grad_factor(r_ab);
                     if anti > 0.0 {
@@ -182,15 +195,33 @@ impl<const D: usize> Shifting<D> {
                         gc[d] += vf * r[d];
                     }
                     *div -= vf * r2;
-                });
+                }
                 let norm = gc.iter().map(|x| x * x).sum::<f64>().sqrt();
                 if norm > 0.0 {
                     *nrm = std::array::from_fn(|d| -gc[d] / norm);
                 }
             });
+        let threshold = self.surface_threshold;
+        // Near the surface: the free-surface particles mark themselves and every neighbour
+        // (the neighbour relation is symmetric: r_ba = −r_ab exactly), so the shift pass
+        // needs no second neighbour search. The marks are an OR: the same in any order.
+        {
+            let (divergence, near, surface) = (&self.divergence, &mut self.near, &mut self.surface);
+            near.par_iter_mut().for_each(|v| *v = false);
+            surface.clear();
+            surface.extend(
+                (0..n as u32).filter(|&a| kind[a as usize] == Kind::Fluid && divergence[a as usize] < threshold),
+            );
+            for &a in surface.iter() {
+                let a = a as usize;
+                near[a] = true;
+                let xa: [f64; D] = std::array::from_fn(|d| pos[d][a]);
+                grid.for_each_neighbour(pos, xa, cell[a] as usize, support2, |b, _, _| near[b] = true);
+            }
+        }
         // Pass 2: the shift, with the normal part removed near the surface.
-        let (grad_c, normal, divergence) = (&self.grad_c, &self.normal, &self.divergence);
-        let (a_coef, threshold, h, global) = (self.coefficient, self.surface_threshold, kern.h, self.global_speed);
+        let (grad_c, normal, near) = (&self.grad_c, &self.normal, &self.near);
+        let (a_coef, h, global) = (self.coefficient, kern.h, self.global_speed);
         // δ⁺-SPH: one speed scale, the largest fluid speed (a max: the same whatever the
         // thread count).
         let u_max = if self.global_speed {
@@ -218,15 +249,8 @@ impl<const D: usize> Shifting<D> {
                     (0..D).map(|d| (vel[d][a] as f64).powi(2)).sum::<f64>().sqrt()
                 };
                 let diff = a_coef * h * speed * dt;
-                let mut near = divergence[a] < threshold;
-                if !near {
-                    let xa: [f64; D] = std::array::from_fn(|d| pos[d][a]);
-                    grid.for_each_neighbour(pos, xa, cell[a] as usize, support2, |b, _, _| {
-                        near |= kind[b] == Kind::Fluid && divergence[b] < threshold;
-                    });
-                }
                 let mut g = grad_c[a];
-                if near {
+                if near[a] {
                     let nrm = normal[a];
                     let gn: f64 = (0..D).map(|d| g[d] * nrm[d]).sum();
                     for d in 0..D {
