@@ -123,19 +123,6 @@ fn strain_rate_of_a_linear_field_is_exact() {
     assert!(s.particles.strain.iter().all(|&v| v.abs() < 1e-12));
 }
 
-/// The Shepard strain filter (`turbulence.strain_filter = "shepard"`): S is taken from
-/// `Ḡ_a = Σ_b V_b w_ab G_b / Σ_b V_b w_ab` over the fluid particles of the support, `a`
-/// included, `G` the renormalised eq. 26.
-/// - A linear field: `G` is exact at every particle, so `Ḡ` and S are exact to round-off at
-///   every particle, interior and block edges alike (a filter that forgot to normalise, or
-///   left `a` out of one of the two sums, would be off by the lattice sum, ~1e-3, or more).
-/// - A disordered field (a shear plus per-particle noise): S equals the brute-force average
-///   of the kept gradients, recomputed here over all pairs with the kernel (index, weights,
-///   self term), and the filter off gives `S = sqrt(2 s:s)` of the particle's own `G`
-///   (eq. 26 unchanged).
-/// - Noise: with velocity noise uniform in ±γ dx/2 per component on a shear γ, the raw S
-///   scatters and is biased high (the noise enters `sqrt(2 s:s)`); the filtered S scatters
-///   less (measured: rms 0.105 → 0.056, mean +0.013 → +0.003 of γ).
 /// The constant closure reads no S: its evaluations skip the strain pass (the flume's default
 /// closure spent half its step there) and leave S stale; `refresh_strain`, called before a
 /// frame or a line probe is written, then gives the exact S of eq. 26 for the current state,
@@ -188,6 +175,19 @@ fn constant_closure_computes_the_strain_rate_only_for_output() {
     assert_eq!(on.particles.rho, off.particles.rho);
 }
 
+/// The Shepard strain filter (`turbulence.strain_filter = "shepard"`): S is taken from
+/// `Ḡ_a = Σ_b V_b w_ab G_b / Σ_b V_b w_ab` over the fluid particles of the support, `a`
+/// included, `G` the renormalised eq. 26.
+/// - A linear field: `G` is exact at every particle, so `Ḡ` and S are exact to round-off at
+///   every particle, interior and block edges alike (a filter that forgot to normalise, or
+///   left `a` out of one of the two sums, would be off by the lattice sum, ~1e-3, or more).
+/// - A disordered field (a shear plus per-particle noise): S equals the brute-force average
+///   of the kept gradients, recomputed here over all pairs with the kernel (index, weights,
+///   self term), and the filter off gives `S = sqrt(2 s:s)` of the particle's own `G`
+///   (eq. 26 unchanged).
+/// - Noise: with velocity noise uniform in ±γ dx/2 per component on a shear γ, the raw S
+///   scatters and is biased high (the noise enters `sqrt(2 s:s)`); the filtered S scatters
+///   less (measured: rms 0.105 → 0.056, mean +0.013 → +0.003 of γ).
 #[test]
 fn shepard_strain_filter_is_exact_for_linear_fields_and_averages_the_gradient() {
     use plunge::case::schema::StrainFilter;
