@@ -8,10 +8,10 @@
 //! neighbours are close in memory; `id` keeps each particle's identity across reorders
 //! (walls have ids `0..n_wall`, fluid `n_wall..n`, see [`WallTable`]).
 
-/// Floating-point type of the non-position fields (velocity, density, acceleration, ν_T).
+/// Floating-point type of the non-position fields (velocity, density, acceleration).
 pub type Real = f64;
 
-/// Floating-point type of the stored turbulence fields k, ε, S, dk/dt and dε/dt (and the
+/// Floating-point type of the stored turbulence fields k, ε, S, ν_T, dk/dt and dε/dt (and the
 /// symplectic backup of k and ε): single precision, to halve their memory (issue 5). Every
 /// operation on them is done in `f64`; only the stored values are rounded.
 pub type TurbReal = f32;
@@ -62,8 +62,8 @@ pub struct Particles<const D: usize> {
     pub drho: Vec<Real>,
     /// Acceleration du/dt (m/s²), eq. 21.
     pub acc: [Vec<Real>; D],
-    /// Eddy viscosity ν_T (m²/s).
-    pub nu_t: Vec<Real>,
+    /// Eddy viscosity ν_T (m²/s), stored in single precision (`TurbReal`).
+    pub nu_t: Vec<TurbReal>,
     /// Strain rate S = sqrt(2 s_ij s_ij) (1/s), eq. 26.
     pub strain: Vec<TurbReal>,
     /// dk/dt (m²/s³), eq. 28.
@@ -194,13 +194,14 @@ impl<const D: usize> Particles<D> {
             self.vel[d].shrink_to_fit();
             self.acc[d].shrink_to_fit();
         }
-        for v in [&mut self.rho, &mut self.mass, &mut self.drho, &mut self.nu_t] {
+        for v in [&mut self.rho, &mut self.mass, &mut self.drho] {
             v.shrink_to_fit();
         }
         for v in [
             &mut self.k,
             &mut self.eps,
             &mut self.strain,
+            &mut self.nu_t,
             &mut self.dk,
             &mut self.deps,
         ] {

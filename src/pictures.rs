@@ -54,7 +54,7 @@ pub fn field_values(sim: &Simulation<2>, field: PictureField) -> Vec<f64> {
             PictureField::Velocity => p.vel[0][i].hypot(p.vel[1][i]),
             PictureField::Pressure => sim.pressure(i),
             PictureField::Density => p.rho[i],
-            PictureField::NuT => p.nu_t[i],
+            PictureField::NuT => p.nu_t[i] as f64,
             PictureField::K => p.k[i] as f64,
         })
         .collect()

@@ -14,7 +14,7 @@ const F: usize = std::mem::size_of::<f64>();
 
 /// Bytes of memory per particle while running, in 2D: the particle arrays (x, u, du/dt, ρ, m,
 /// k, ε, p, dρ/dt, ν_T, strain rate, dk/dt, dε/dt, kind, id, cell: 137 B), the symplectic
-/// backup (x, u, ρ: 40 B) or the `verlet` n−1 state (u, ρ: 24 B; the larger is counted), the
+/// backup (u, ρ: 24 B; x^n is not kept) or the `verlet` n−1 state (u, ρ: 24 B), the
 /// reorder scratch and permutation (25 B), the turbulence scratch (mixing length, wall
 /// distance, ∇·r, free-surface flag: 25 B), the shifting and δ-SPH buffers (∇C, n, ∇·r, δr,
 /// ∇ρ: 72 B) and the largest transient, the arrays gathered to write a frame (97 B). An upper
@@ -22,7 +22,7 @@ const F: usize = std::mem::size_of::<f64>();
 /// options and the frame (docs/performance.md).
 pub const BYTES_PER_PARTICLE: usize = {
     let arrays = 2 * F + 2 * R + 2 * R + 10 * R + 1 + 4 + 4;
-    let backup = 2 * F + 2 * R + R;
+    let backup = 2 * R + R;
     let reorder = F + R + 4 + 1 + 4;
     let turbulence = R + F + R + 1;
     let options = 2 * F + 2 * F + F + 2 * F + 2 * R;

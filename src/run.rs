@@ -213,7 +213,7 @@ pub fn write_frame(sim: &Simulation<2>, path: &Path) -> std::io::Result<()> {
     let (rho, pres, nu_t, k, eps, s) = (
         f64s(&p.rho),
         (0..n).map(|i| sim.pressure(i) as f64).collect::<Vec<f64>>(),
-        f64s(&p.nu_t),
+        p.nu_t.iter().map(|&x| x as f64).collect::<Vec<f64>>(),
         p.k.iter().map(|&x| x as f64).collect::<Vec<f64>>(),
         p.eps.iter().map(|&x| x as f64).collect::<Vec<f64>>(),
         p.strain.iter().map(|&x| x as f64).collect::<Vec<f64>>(),

@@ -119,7 +119,6 @@ pub struct StepInfo {
 /// State copied at the start of a symplectic step.
 #[derive(Clone, Debug)]
 struct Backup<const D: usize> {
-    pos: [Vec<f64>; D],
     vel: [Vec<Real>; D],
     rho: Vec<Real>,
     k: Vec<TurbReal>,
@@ -129,7 +128,6 @@ struct Backup<const D: usize> {
 impl<const D: usize> Default for Backup<D> {
     fn default() -> Self {
         Backup {
-            pos: std::array::from_fn(|_| Vec::new()),
             vel: std::array::from_fn(|_| Vec::new()),
             rho: Vec::new(),
             k: Vec::new(),
@@ -438,7 +436,7 @@ impl<const D: usize> Simulation<D> {
                 };
                 if fluid_a {
                     let pa = if MOMENTUM { pr2[a] } else { 0.0 };
-                    let nu_a = nu_t[a] + nu_mol;
+                    let nu_a = nu_t[a] as Real + nu_mol;
                     for k in 0..nl {
                         let b = idx[k] as usize;
                         let (r, r2) = grid.separation(pos, xa, b, any_periodic);
@@ -474,7 +472,7 @@ impl<const D: usize> Simulation<D> {
                             } else {
                                 viscous_pi(
                                     dim,
-                                    nu_a + nu_t[b] + nu_mol,
+                                    nu_a + nu_t[b] as Real + nu_mol,
                                     rho_a + rho[b],
                                     u_dot_r_visc,
                                     r2 as Real,
@@ -713,6 +711,9 @@ impl<const D: usize> Simulation<D> {
     /// half step with the rates at `n`, rates at `n+½`, then
     /// `u^{n+1} = u^n + δt f^{n+½}`, `x^{n+1} = x^n + δt (u^n + u^{n+1})/2`,
     /// `ρ^{n+1} = ρ^n (2 − ε)/(2 + ε)` with `ε = −(dρ/dt)^{n+½} δt / ρ^{n+½}`.
+    /// The position update is taken from the mid-step position, `x^{n+1} = x^{n+½} +
+    /// (δt/2) u^{n+1}` (the same as `x^n + δt (u^n + u^{n+1})/2` since `x^{n+½} = x^n +
+    /// (δt/2) u^n`, to round-off), so `x^n` is not kept: 16 bytes per particle less in 2D.
     fn symplectic(&mut self, dt: f64) {
         let half = 0.5 * dt;
         // Backup of state n.
@@ -720,7 +721,6 @@ impl<const D: usize> Simulation<D> {
             let p = &self.particles;
             let b = &mut self.backup;
             for d in 0..D {
-                b.pos[d].clone_from(&p.pos[d]);
                 b.vel[d].clone_from(&p.vel[d]);
             }
             b.rho.clone_from(&p.rho);
@@ -765,14 +765,14 @@ impl<const D: usize> Simulation<D> {
         let kind = &p.kind;
         for d in 0..D {
             let (pos, vel, acc) = (&mut p.pos[d], &mut p.vel[d], &p.acc[d]);
-            let (x0, u0) = (&b.pos[d], &b.vel[d]);
+            let u0 = &b.vel[d];
             pos.par_iter_mut()
                 .zip(vel.par_iter_mut())
                 .enumerate()
                 .for_each(|(i, (x, u))| {
                     if kind[i] == Kind::Fluid {
                         let un = u0[i] + dtr * acc[i];
-                        *x = x0[i] + 0.5 * dt * (u0[i] + un) as f64;
+                        *x += half * un as f64;
                         *u = un;
                     }
                 });
@@ -828,8 +828,8 @@ impl<const D: usize> Simulation<D> {
         let mut parts = self.particles.heap_parts();
         parts.extend([
             (
-                "symplectic backup: x, u, ρ",
-                bk.pos.iter().map(b).sum::<usize>() + bk.vel.iter().map(b).sum::<usize>() + b(&bk.rho),
+                "symplectic backup: u, ρ",
+                bk.vel.iter().map(b).sum::<usize>() + b(&bk.rho),
             ),
             ("symplectic backup: k, ε", b(&bk.k) + b(&bk.eps)),
             ("p/ρ² buffer", b(&self.pressure_term)),

@@ -113,7 +113,7 @@ fn strain_rate_of_a_linear_field_is_exact() {
             .unwrap();
         assert!(s.turb.free_surface[corner]);
         // Mixing length: ν_T = L_m² S with the constant L_m = 0.02 m (S as stored).
-        assert!((p.nu_t[corner] - 0.02 * 0.02 * p.strain[corner] as f64).abs() < 1e-15);
+        assert_eq!(p.nu_t[corner], (0.02 * 0.02 * p.strain[corner] as f64) as TurbReal);
     }
     // A rigid rotation has no strain.
     let s = evaluated(
@@ -150,7 +150,7 @@ fn constant_closure_computes_the_strain_rate_only_for_output() {
         "the constant closure computed S in an evaluation"
     );
     assert!(lazy.particles.strain.iter().all(|&v| v == 0.0));
-    assert!(lazy.particles.nu_t.iter().all(|&v| v == 1e-3));
+    assert!(lazy.particles.nu_t.iter().all(|&v| v == 1e-3 as TurbReal));
     lazy.refresh_strain();
     assert!(!lazy.turb.strain_stale);
     for i in 0..lazy.particles.len() {

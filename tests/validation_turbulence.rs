@@ -373,7 +373,7 @@ fn pair_stress(sim: &Simulation<2>, n: usize) -> (Vec<f64>, Vec<f64>) {
             let pres = sim.pressure(a) / (p.rho[a] * p.rho[a]) + sim.pressure(b) / (p.rho[b] * p.rho[b]);
             let pi = if p.kind[b] == Kind::Fluid {
                 let udr = (p.vel[0][a] - p.vel[0][b]) * rx + (p.vel[1][a] - p.vel[1][b]) * rz;
-                -8.0 * (p.nu_t[a] + p.nu_t[b] + 2.0 * nu_mol) / (p.rho[a] + p.rho[b]) * udr / (r2 + eta2)
+                -8.0 * (p.nu_t[a] as f64 + p.nu_t[b] as f64 + 2.0 * nu_mol) / (p.rho[a] + p.rho[b]) * udr / (r2 + eta2)
             } else {
                 0.0
             };
@@ -470,7 +470,7 @@ fn run_channel(text: &str, spin_up: f64, average: f64) -> ChannelStats {
                     st.u[j] += p.vel[0][i];
                     st.k[j] += p.k[i] as f64;
                     st.s[j] += p.strain[i] as f64;
-                    st.nu_t[j] += p.nu_t[i];
+                    st.nu_t[j] += p.nu_t[i] as f64;
                     st.w[j] += p.vel[1][i];
                     st.uw[j] += p.vel[0][i] * p.vel[1][i];
                     counts[j] += 1;
@@ -719,7 +719,7 @@ fn channel_balance(
         let j = ((p.pos[1][i] / dx).floor() as usize).min(n - 1);
         acc[j] += p.mass[i] * p.acc[0][i];
         mass[j] += p.mass[i];
-        nu[j] += p.nu_t[i];
+        nu[j] += p.nu_t[i] as f64;
         s[j] += p.strain[i] as f64;
         cnt[j] += 1;
     }

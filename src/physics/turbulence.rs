@@ -289,7 +289,7 @@ pub struct TransportView<'a> {
     /// ε per particle (m²/s³).
     pub eps: &'a [TurbReal],
     /// ν_T per particle (m²/s).
-    pub nu_t: &'a [Real],
+    pub nu_t: &'a [TurbReal],
     /// Mass per particle (kg).
     pub mass: &'a [Real],
     /// Density per particle (kg/m³).
@@ -317,7 +317,7 @@ pub fn k_eps_transport(
     if v.kind[b] != Kind::Fluid && tp.wall_functions.is_none() {
         return;
     }
-    let nu = v.nu_t[a] + v.nu_t[b];
+    let nu = v.nu_t[a] as Real + v.nu_t[b] as Real;
     let (m_b, rho_b, r2) = (v.mass[b], v.rho[b], r2 as Real);
     acc.0 += diffusion_pair(
         m_b,
@@ -742,7 +742,7 @@ impl<const D: usize> Simulation<D> {
         if tp.model == TurbulenceModel::Constant && !self.turb.diagnostics {
             // A constant ν_T reads no strain rate: S is an output field then, computed when
             // a frame or a line probe asks for it (`refresh_strain`), not every evaluation.
-            let nu = tp.eddy_viscosity as Real;
+            let nu = tp.eddy_viscosity as TurbReal;
             self.particles.nu_t.iter_mut().for_each(|v| *v = nu);
             self.turb.strain_stale = true;
             self.phases.add_part(crate::phases::TurbulencePart::Closure, t0);
@@ -753,7 +753,7 @@ impl<const D: usize> Simulation<D> {
         let tp = self.params.turbulence.clone();
         let log_law = tp.log_law_strain();
         if tp.model == TurbulenceModel::Constant {
-            let nu = tp.eddy_viscosity as Real;
+            let nu = tp.eddy_viscosity as TurbReal;
             self.particles.nu_t.iter_mut().for_each(|v| *v = nu);
             self.phases.add_part(crate::phases::TurbulencePart::Closure, t1);
             return;
@@ -808,7 +808,7 @@ impl<const D: usize> Simulation<D> {
                 nu_t.par_iter_mut().enumerate().with_min_len(256).for_each(|(i, nu)| {
                     *nu = if kind[i] == Kind::Fluid {
                         let l = l_m(i);
-                        (l * l * strain[i] as f64) as Real
+                        (l * l * strain[i] as f64) as TurbReal
                     } else {
                         0.0
                     };
@@ -824,7 +824,7 @@ impl<const D: usize> Simulation<D> {
                     .for_each(|(i, (nu, e))| {
                         if kind[i] == Kind::Fluid {
                             let l = l_m(i);
-                            *nu = k_model_eddy_viscosity(k[i] as f64, l, c_mu) as Real;
+                            *nu = k_model_eddy_viscosity(k[i] as f64, l, c_mu) as TurbReal;
                             *e = k_model_dissipation(k[i] as f64, l, c_mu) as TurbReal;
                         } else {
                             *nu = 0.0;
@@ -835,7 +835,7 @@ impl<const D: usize> Simulation<D> {
                 let eps_keps = &eps;
                 nu_t.par_iter_mut().enumerate().for_each(|(i, nu)| {
                     *nu = if kind[i] == Kind::Fluid {
-                        k_epsilon_eddy_viscosity(k[i] as f64, eps_keps[i] as f64, c_mu) as Real
+                        k_epsilon_eddy_viscosity(k[i] as f64, eps_keps[i] as f64, c_mu) as TurbReal
                     } else {
                         0.0
                     };

@@ -334,7 +334,7 @@ impl<const D: usize> Simulation<D> {
             p.k[i] = v.k as TurbReal;
             p.eps[i] = v.eps as TurbReal;
             if !keeps_constant {
-                p.nu_t[i] = v.nu_t as Real;
+                p.nu_t[i] = v.nu_t as TurbReal;
             }
             st.u_star[id[i] as usize] = v.u_star as Real;
         }
