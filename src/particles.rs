@@ -16,6 +16,13 @@ pub type Real = f64;
 /// operation on them is done in `f64`; only the stored values are rounded.
 pub type TurbReal = f32;
 
+/// Floating-point type of `p/ρ²`, stored per particle between the equation of state and the
+/// momentum pass. Single precision (issue 5: 4 bytes per particle): the pair sum is done in
+/// `f64`, only the stored value is rounded (relative 6e-8, far below the scheme's truncation
+/// error), and the same rounded value enters both particles of a pair, so the pair force
+/// stays exactly antisymmetric.
+pub type PressureReal = f32;
+
 /// What a particle is.
 #[repr(u8)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]

@@ -16,7 +16,7 @@
 
 use crate::kernel::{Kernel, SphKernel};
 use crate::neighbours::{CellGrid, NeighbourList};
-use crate::particles::{Kind, Particles, Real, TurbReal, WallTable};
+use crate::particles::{Kind, Particles, PressureReal, Real, TurbReal, WallTable};
 use crate::phases::{Phase, PhaseTimes, TurbulencePart};
 use crate::physics::continuity::continuity_term;
 use crate::physics::density_diffusion::{density_gradient, DensityDiffusion};
@@ -169,7 +169,7 @@ pub struct Simulation<const D: usize> {
     /// term without it, empty (not read) without density diffusion.
     density_gradient: Vec<[Real; D]>,
     /// `p/ρ²` per particle (m⁵/(kg s²)), refreshed at the start of each momentum pass.
-    pressure_term: Vec<Real>,
+    pressure_term: Vec<PressureReal>,
     /// Particle shifting after each step (off: the paper's scheme).
     pub shifting: Shifting<D>,
     /// Keep wall particles' density ≥ ρ0 after every density update (`numerics.
@@ -187,12 +187,12 @@ pub struct Simulation<const D: usize> {
 /// `p/ρ²` of every particle (eq. 21 with the equation of state, eq. 24), into a reused
 /// buffer: one division per particle instead of one per pair in the momentum sum. The
 /// pressure itself is not stored (`Simulation::pressure` recomputes it from ρ).
-fn pressure_terms(eos: &Tait, rho: &[Real], out: &mut Vec<Real>) {
+fn pressure_terms(eos: &Tait, rho: &[Real], out: &mut Vec<PressureReal>) {
     out.resize(rho.len(), 0.0);
     out.par_iter_mut()
         .zip(rho.par_iter())
         .with_min_len(4096)
-        .for_each(|(o, &r)| *o = pressure_over_rho2(eos.pressure(r), r));
+        .for_each(|(o, &r)| *o = pressure_over_rho2(eos.pressure(r), r) as PressureReal);
 }
 
 /// Raw pointer for disjoint parallel writes: every index is written by exactly one task.
@@ -435,7 +435,7 @@ impl<const D: usize> Simulation<D> {
                     s
                 };
                 if fluid_a {
-                    let pa = if MOMENTUM { pr2[a] } else { 0.0 };
+                    let pa = if MOMENTUM { pr2[a] as Real } else { 0.0 };
                     let nu_a = nu_t[a] as Real + nu_mol;
                     for k in 0..nl {
                         let b = idx[k] as usize;
@@ -479,7 +479,7 @@ impl<const D: usize> Simulation<D> {
                                     eta2,
                                 )
                             };
-                            let c = momentum_coefficient(m_b, pa, pr2[b], pi, fw);
+                            let c = momentum_coefficient(m_b, pa, pr2[b] as Real, pi, fw);
                             for d in 0..D {
                                 acc[d] -= c * r[d] as Real;
                             }

@@ -68,7 +68,7 @@ use crate::case::schema::{MixingLength, Production, StrainFilter, Turbulence, Tu
 use crate::kernel::{Kernel, SphKernel};
 use crate::neighbours::NeighbourList;
 use crate::particles::{Kind, Particles, Real, TurbReal, WallTable};
-use crate::physics::wall_functions::{WallFunctionParams, WallValues};
+use crate::physics::wall_functions::WallFunctionParams;
 use crate::simulation::Simulation;
 use crate::with_kernel;
 use rayon::prelude::*;
@@ -605,6 +605,22 @@ impl<const D: usize> EdgeGrid<D> {
     }
 }
 
+/// What the wall-function pass writes to one wall particle, in the stored precisions (the
+/// pass's scratch: 56 bytes per wall particle in 2D).
+#[derive(Clone, Copy, Debug)]
+pub struct WallUpdate<const D: usize> {
+    /// Particle index.
+    pub index: u32,
+    /// Dirichlet k (m²/s²), ε (m²/s³) and the wall particle's ν_T (m²/s).
+    pub k_eps_nu: [TurbReal; 3],
+    /// Friction velocity u* (m/s).
+    pub u_star: Real,
+    /// Velocity of the wall particle (m/s): wall motion plus tangential slip.
+    pub velocity: [Real; D],
+    /// Wall shear coefficient of an edge particle (see `wall_shear`; zero otherwise).
+    pub shear: [f64; D],
+}
+
 /// Scratch and per-particle turbulence data that are not particle fields of the restart
 /// state. Indexed by particle index (valid between an evaluation and the integration that
 /// follows it) except `u_star` and `wall_shear`, indexed by wall particle id.
@@ -627,7 +643,8 @@ pub struct TurbulenceState<const D: usize> {
     /// Renormalised velocity gradient per particle (1/s), `grad[a][i][j] = ∂u_i/∂x_j`, kept
     /// for the Shepard strain filter only.
     pub grad: Vec<[[f64; D]; D]>,
-    /// Free-surface flag per particle (fluid only).
+    /// Free-surface flag per particle (fluid only); only with `diagnostics` or
+    /// `turbulence.free_surface_k_zero`.
     pub free_surface: Vec<bool>,
     /// Divergence of position ∇·r per particle (-); only with `diagnostics`.
     pub div_r: Vec<Real>,
@@ -642,8 +659,8 @@ pub struct TurbulenceState<const D: usize> {
     pub column_top: Vec<f64>,
     /// Abscissa (m) where the first column of `column_top` starts.
     pub column_lo: f64,
-    /// Scratch of the wall-function pass: the values of each wall particle.
-    pub wall_values: Vec<(usize, WallValues<D>, [f64; D])>,
+    /// Scratch of the wall-function pass: what it writes to each wall particle.
+    pub wall_values: Vec<WallUpdate<D>>,
     /// Wall shear of the wall functions per wall particle id (valid for one evaluation): for
     /// an edge particle `e`, `ρ0 Δs_e u*² e_e / Σ_b V_b w_eb` (kg/s² per m of depth), so that
     /// fluid particle `a` receives `−coef · w_ae / ρ_a` (m/s²); zero for other wall particles.
@@ -870,7 +887,8 @@ impl<const D: usize> Simulation<D> {
         diagnostic(&mut st.wall_distance, ml_keep || log_law, n, f64::INFINITY);
         diagnostic(&mut st.nearest_edge, log_law, n, u32::MAX);
         diagnostic(&mut st.div_r, keep, n, 0.0);
-        st.free_surface.resize(n, false);
+        // The free-surface flags are read only by `free_surface_k_zero` (and the tests).
+        diagnostic(&mut st.free_surface, keep || tp.free_surface_k_zero, n, false);
         with_kernel!(self.params.kernel, K => self.strain_pass::<K>());
     }
 
@@ -970,35 +988,36 @@ impl<const D: usize> Simulation<D> {
             Some((grad, trace))
         };
         // S, ∇·r (kept only with the diagnostics) and the free-surface flag of particle `a`.
-        let write = |r: Option<([[f64; D]; D], f64)>, a: usize, s_out: &mut TurbReal, fs_out: &mut bool| {
+        let fs_out = Slot::of(&mut st.free_surface);
+        let write = |r: Option<([[f64; D]; D], f64)>, a: usize, s_out: &mut TurbReal| {
             let (s, div, fs) = match r {
                 Some((grad, trace)) => (strain_rate(&grad) as TurbReal, trace as Real, trace < threshold),
                 None => (0.0, 0.0, false),
             };
-            (*s_out, *fs_out) = (s, fs);
-            if let Some(o) = div_out {
-                // SAFETY: index `a` is written only by the task handling particle `a`.
-                unsafe { o.set(a, div) };
+            *s_out = s;
+            // SAFETY: index `a` is written only by the task handling particle `a`.
+            unsafe {
+                if let Some(o) = div_out {
+                    o.set(a, div);
+                }
+                if let Some(o) = fs_out {
+                    o.set(a, fs);
+                }
             }
         };
-        let outputs = p
-            .strain
-            .par_iter_mut()
-            .zip(st.free_surface.par_iter_mut())
-            .enumerate()
-            .with_min_len(512);
+        let outputs = p.strain.par_iter_mut().enumerate().with_min_len(512);
         if keep {
             outputs.zip(grads.par_iter_mut()).for_each_init(
                 NeighbourList::<D>::default,
-                |list, ((a, (s_out, fs_out)), g_out)| {
+                |list, ((a, s_out), g_out)| {
                     let r = gradient(list, a);
                     *g_out = r.map_or([[0.0; D]; D], |(g, _)| g);
-                    write(r, a, s_out, fs_out);
+                    write(r, a, s_out);
                 },
             );
         } else {
-            outputs.for_each_init(NeighbourList::<D>::default, |list, (a, (s_out, fs_out))| {
-                write(gradient(list, a), a, s_out, fs_out)
+            outputs.for_each_init(NeighbourList::<D>::default, |list, (a, s_out)| {
+                write(gradient(list, a), a, s_out)
             });
         }
         if keep {

@@ -320,23 +320,30 @@ impl<const D: usize> Simulation<D> {
                         coef = std::array::from_fn(|d| rho_ds * v.shear[d] / se);
                     }
                 }
-                (i, v, coef)
+                crate::physics::turbulence::WallUpdate {
+                    index: i as u32,
+                    k_eps_nu: [v.k as TurbReal, v.eps as TurbReal, v.nu_t as TurbReal],
+                    u_star: v.u_star as Real,
+                    velocity: std::array::from_fn(|d| v.velocity[d] as Real),
+                    shear: coef,
+                }
             });
         st.wall_values.par_extend(iter);
         let keeps_constant = model == TurbulenceModel::Constant;
         st.wall_shear.clear();
         st.wall_shear.resize(n_wall, [0.0; D]);
-        for &(i, v, coef) in &st.wall_values {
-            st.wall_shear[id[i] as usize] = coef;
+        for w in &st.wall_values {
+            let i = w.index as usize;
+            st.wall_shear[id[i] as usize] = w.shear;
             for d in 0..D {
-                p.vel[d][i] = v.velocity[d] as Real;
+                p.vel[d][i] = w.velocity[d];
             }
-            p.k[i] = v.k as TurbReal;
-            p.eps[i] = v.eps as TurbReal;
+            p.k[i] = w.k_eps_nu[0];
+            p.eps[i] = w.k_eps_nu[1];
             if !keeps_constant {
-                p.nu_t[i] = v.nu_t as TurbReal;
+                p.nu_t[i] = w.k_eps_nu[2];
             }
-            st.u_star[id[i] as usize] = v.u_star as Real;
+            st.u_star[id[i] as usize] = w.u_star;
         }
     }
 }
