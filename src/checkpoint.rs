@@ -107,7 +107,8 @@ pub enum CheckpointError {
     /// Written for another case (or after `case.toml` was edited).
     #[error(
         "{}: written for another case (case hash {found:016x}, this case.toml gives {expected:016x}): \
-         only end_time, checkpoint_every and checkpoint_times may change between a run and its resume",
+         only end_time, checkpoint_every, checkpoint_times and numerics.max_density_deviation may change \
+         between a run and its resume",
         path.display()
     )]
     ForeignCase {
@@ -143,12 +144,16 @@ pub struct Checkpoint<const D: usize> {
 }
 
 /// 64-bit FNV-1a hash of the case as run, ignoring the keys that may change between a run and
-/// its resume (`end_time`, `checkpoint_every`, `checkpoint_times`).
+/// its resume (`end_time`, `checkpoint_every`, `checkpoint_times`, and the watch's
+/// `numerics.max_density_deviation`, which changes when a run stops, not its state).
 pub fn case_hash(case: &Case) -> u64 {
     let mut c = case.clone();
     c.end_time = 1.0;
     c.checkpoint_every = 0.0;
     c.checkpoint_times.clear();
+    // The watch's density band decides when a run stops, not what it computes: a run
+    // stopped by it may go on from its last checkpoint with a wider band.
+    c.numerics.max_density_deviation = 0.1;
     let text = crate::case::to_toml(&c);
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for b in text.bytes() {

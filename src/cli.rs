@@ -47,7 +47,8 @@ pub enum Command {
         force: bool,
     },
     /// Continue a run from its last good checkpoint (DIR/checkpoints/), re-reading
-    /// DIR/case.toml (end_time, checkpoint_every and checkpoint_times may be changed).
+    /// DIR/case.toml (end_time, checkpoint_every, checkpoint_times and numerics.max_density_deviation
+    /// may be changed).
     Resume {
         /// The output folder of the run.
         dir: PathBuf,

@@ -231,11 +231,17 @@ fn damaged_truncated_and_foreign_files_are_refused_clearly() {
     other.numerics.dx = 0.05;
     let e = checkpoint::read_for_case::<2>(&f, checkpoint::case_hash(&other)).unwrap_err();
     assert!(matches!(e, CheckpointError::ForeignCase { .. }), "{e}");
-    // end_time may change.
+    // end_time may change, and the watch's density band (a stopped run goes on with a wider one).
     let mut longer = c.clone();
     longer.end_time = 5.0;
     longer.checkpoint_every = 30.0;
+    longer.numerics.max_density_deviation = 0.3;
     assert!(checkpoint::read_for_case::<2>(&f, checkpoint::case_hash(&longer)).is_ok());
+    // The band is not ignored otherwise: a physics key still makes it foreign.
+    let mut viscous = longer.clone();
+    viscous.physics.viscosity = 1e-3;
+    let e = checkpoint::read_for_case::<2>(&f, checkpoint::case_hash(&viscous)).unwrap_err();
+    assert!(matches!(e, CheckpointError::ForeignCase { .. }), "{e}");
 }
 
 #[test]
