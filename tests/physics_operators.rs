@@ -335,3 +335,39 @@ fn wall_density_floor_keeps_a_receding_wall_at_rho0() {
         assert!(fluid_floored < 1000.0, "{integrator:?}: fluid {fluid_floored}");
     }
 }
+
+/// The symplectic predictor–corrector (with the corrector's position from the mid-step,
+/// `x^{n+1} = x^{n+½} + (δt/2) u^{n+1}`) is exact for a constant acceleration: an isolated
+/// particle falling under gravity has x = ½ g t² and u = g t to round-off after any number of
+/// fixed steps. A wrong half step (δt instead of δt/2, or the old velocity in the corrector)
+/// is off by O(g t δt).
+#[test]
+fn symplectic_is_exact_for_free_fall() {
+    let g = [1.5, -9.81];
+    let mut prm = params(KernelKind::Quartic, 0.0, g);
+    prm.integrator = Integrator::Symplectic;
+    let dt = 1e-3;
+    prm.time_step = TimeStep::Fixed(dt);
+    let mut p = Particles::<2>::new();
+    p.push([0.0, 0.0], [0.0, 0.0], 1000.0, 0.1, Kind::Fluid, 0);
+    let mut s = Simulation::new(prm, p, WallTable::default(), Vec::new());
+    let steps = 137;
+    for _ in 0..steps {
+        s.advance().unwrap();
+    }
+    let t = steps as f64 * dt;
+    for d in 0..2 {
+        let x = 0.5 * g[d] * t * t;
+        let u = g[d] * t;
+        assert!(
+            (s.particles.pos[d][0] - x).abs() < 1e-12,
+            "x[{d}] {} vs {x}",
+            s.particles.pos[d][0]
+        );
+        assert!(
+            (s.particles.vel[d][0] - u).abs() < 1e-12,
+            "u[{d}] {} vs {u}",
+            s.particles.vel[d][0]
+        );
+    }
+}

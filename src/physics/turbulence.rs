@@ -756,17 +756,16 @@ impl<const D: usize> Simulation<D> {
             return;
         }
         let t0 = std::time::Instant::now();
-        if tp.model == TurbulenceModel::Constant && !self.turb.diagnostics {
-            // A constant ν_T reads no strain rate: S is an output field then, computed when
-            // a frame or a line probe asks for it (`refresh_strain`), not every evaluation.
-            let nu = tp.eddy_viscosity as TurbReal;
-            self.particles.nu_t.iter_mut().for_each(|v| *v = nu);
+        // A constant ν_T reads no strain rate: S is then an output field, computed when a
+        // frame or a line probe asks for it (`refresh_strain`), not every evaluation (unless
+        // the diagnostics are kept).
+        let t1 = if tp.model == TurbulenceModel::Constant && !self.turb.diagnostics {
             self.turb.strain_stale = true;
-            self.phases.add_part(crate::phases::TurbulencePart::Closure, t0);
-            return;
-        }
-        self.strain_and_flags();
-        let t1 = self.phases.add_part(crate::phases::TurbulencePart::Strain, t0);
+            t0
+        } else {
+            self.strain_and_flags();
+            self.phases.add_part(crate::phases::TurbulencePart::Strain, t0)
+        };
         let tp = self.params.turbulence.clone();
         let log_law = tp.log_law_strain();
         if tp.model == TurbulenceModel::Constant {
