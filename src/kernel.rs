@@ -16,6 +16,7 @@
 //! each evaluation, like DualSPHysics' template dispatch).
 
 use std::f64::consts::PI;
+use wide::{f32x8, CmpGt, CmpLt};
 
 /// The kernels a case can choose (`numerics.kernel`).
 pub use crate::case::schema::KernelKind;
@@ -30,6 +31,12 @@ pub trait SphKernel: Copy + Send + Sync {
     fn shape(q: f64) -> f64;
     /// `f'(q) / q`, finite at `q = 0`.
     fn shape_deriv_over_q(q: f64) -> f64;
+    /// `f'(q) / q` of eight `q` at once in single precision (the pair lanes of
+    /// `crate::physics::pair_lanes`): the same piecewise form as
+    /// [`SphKernel::shape_deriv_over_q`], every branch computed and the right one selected
+    /// per lane, with correctly rounded IEEE operations only (no fused multiply-add), so that
+    /// every CPU gives the same bits.
+    fn shape_deriv_over_q_x8(q: f32x8) -> f32x8;
 }
 
 /// A kernel instantiated for a smoothing length and a dimension.
@@ -64,6 +71,12 @@ impl<K: SphKernel> Kernel<K> {
             inv_h: 1.0 / h,
             _k: std::marker::PhantomData,
         }
+    }
+
+    /// `(1/h, σ_d / h^(d+2))` in single precision: `F(r) = grad_norm · f'(q)/q` at
+    /// `q = r / h`, for the pair lanes (1/m, 1/m^(d+2)).
+    pub fn lane_constants(&self) -> (f32, f32) {
+        (self.inv_h as f32, self.grad_norm as f32)
     }
 
     /// `w(r)` (1/m^d).
@@ -120,6 +133,13 @@ impl SphKernel for CubicSpline {
             0.0
         }
     }
+    #[inline(always)]
+    fn shape_deriv_over_q_x8(q: f32x8) -> f32x8 {
+        let inner = f32x8::splat(9.0) * q - f32x8::splat(12.0);
+        let a = pos_x8(f32x8::splat(2.0) - q);
+        let outer = f32x8::splat(-3.0) * a * a / q;
+        q.cmp_lt(f32x8::ONE).blend(inner, outer)
+    }
 }
 
 impl SphKernel for QuarticSpline {
@@ -150,6 +170,13 @@ impl SphKernel for QuarticSpline {
             let b = (1.5 - q).max(0.0);
             (-4.0 * a * a * a + 20.0 * b * b * b) / q
         }
+    }
+    #[inline(always)]
+    fn shape_deriv_over_q_x8(q: f32x8) -> f32x8 {
+        let inner = f32x8::splat(24.0) * q * q - f32x8::splat(30.0);
+        let (a, b) = (pos_x8(f32x8::splat(2.5) - q), pos_x8(f32x8::splat(1.5) - q));
+        let outer = (f32x8::splat(-4.0) * a * a * a + f32x8::splat(20.0) * b * b * b) / q;
+        q.cmp_lt(f32x8::HALF).blend(inner, outer)
     }
 }
 
@@ -189,6 +216,19 @@ impl SphKernel for QuinticSpline {
             -5.0 * (p4(a) - 6.0 * p4(b) + 15.0 * p4(c)) / q
         }
     }
+    #[inline(always)]
+    fn shape_deriv_over_q_x8(q: f32x8) -> f32x8 {
+        let a = pos_x8(f32x8::splat(3.0) - q);
+        let b = pos_x8(f32x8::splat(2.0) - q);
+        let c = pos_x8(f32x8::ONE - q);
+        let p4 = |x: f32x8| {
+            let x2 = x * x;
+            x2 * x2
+        };
+        let inner = f32x8::splat(-120.0) + q * q * (f32x8::splat(120.0) - f32x8::splat(50.0) * q);
+        let outer = f32x8::splat(-5.0) * (p4(a) - f32x8::splat(6.0) * p4(b) + f32x8::splat(15.0) * p4(c)) / q;
+        q.cmp_lt(f32x8::ONE).blend(inner, outer)
+    }
 }
 
 impl SphKernel for WendlandC2 {
@@ -217,6 +257,18 @@ impl SphKernel for WendlandC2 {
         let a = 1.0 - 0.5 * q;
         -5.0 * a * a * a
     }
+    #[inline(always)]
+    fn shape_deriv_over_q_x8(q: f32x8) -> f32x8 {
+        // a = 0 beyond the support (q ≥ 2): no branch.
+        let a = pos_x8(f32x8::ONE - f32x8::HALF * q);
+        f32x8::splat(-5.0) * a * a * a
+    }
+}
+
+/// `max(x, 0)` lane by lane (a compare and a select; a NaN gives 0, as `f64::max` would).
+#[inline(always)]
+fn pos_x8(x: f32x8) -> f32x8 {
+    x.cmp_gt(f32x8::ZERO).blend(x, f32x8::ZERO)
 }
 
 /// Calls `$body` with the type alias `$K` bound to the kernel chosen by `$kind`.

@@ -343,6 +343,7 @@ pub fn build(case: &Case) -> Result<(Simulation<2>, SetupReport), SetupError> {
     let mut sim = Simulation::new(params, particles, walls, motions);
     sim.diffusion = diffusion;
     sim.wall_density_floor = case.numerics.wall_density_floor;
+    sim.pair_precision = case.numerics.pair_precision;
     let sh = &case.numerics.shifting;
     sim.shifting = Shifting::new(sh.kind, sh.coefficient, sh.surface_threshold, sh.anti_clumping, dx);
     if case.turbulence.model != TurbulenceModel::None {

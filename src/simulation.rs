@@ -23,6 +23,7 @@ use crate::physics::density_diffusion::{density_gradient, DensityDiffusion};
 use crate::physics::equation_of_state::Tait;
 use crate::physics::momentum::{momentum_coefficient, pressure_over_rho2, viscous_pi};
 use crate::physics::motion::WallMotion;
+use crate::physics::pair_lanes::{fluid_pairs, PairConstants, PairFields, Transport};
 use crate::physics::shifting::Shifting;
 use crate::physics::time_step::{Limiter, StepLimits};
 use crate::physics::turbulence::{self, TurbulenceParams, TurbulenceState};
@@ -32,7 +33,7 @@ use crate::with_kernel;
 use rayon::prelude::*;
 use std::time::Instant;
 
-pub use crate::case::schema::{Integrator, KernelKind, TimeStep, TurbulenceModel};
+pub use crate::case::schema::{Integrator, KernelKind, PairPrecision, TimeStep, TurbulenceModel};
 
 /// Resolved numerical and physical parameters of a run (SI units).
 #[derive(Clone, Debug)]
@@ -175,6 +176,9 @@ pub struct Simulation<const D: usize> {
     /// Keep wall particles' density ≥ ρ0 after every density update (`numerics.
     /// wall_density_floor`; off: the paper's scheme).
     pub wall_density_floor: bool,
+    /// Arithmetic of the fluid–fluid pair terms (`numerics.pair_precision`; default single,
+    /// `crate::physics::pair_lanes`).
+    pub pair_precision: PairPrecision,
     backup: Backup<D>,
     /// Displacement and velocity of each `[[wall]]` at the current time (reused buffer).
     wall_kinematics: Vec<(f64, f64)>,
@@ -193,6 +197,39 @@ fn pressure_terms(eos: &Tait, rho: &[Real], out: &mut Vec<PressureReal>) {
         .zip(rho.par_iter())
         .with_min_len(4096)
         .for_each(|(o, &r)| *o = pressure_over_rho2(eos.pressure(r), r) as PressureReal);
+}
+
+/// Splits a neighbour list into its fluid and its wall particles, each in list order, into
+/// reused buffers: `(fluid, wall)` (branch-free: every index is written to both buffers, and
+/// the count of the right one advances).
+#[inline(always)]
+fn split_by_kind<'a>(
+    idx: &[u32],
+    kind: &[Kind],
+    fluid: &'a mut Vec<u32>,
+    wall: &'a mut Vec<u32>,
+) -> (&'a [u32], &'a [u32]) {
+    let n = idx.len();
+    if n == 0 {
+        return (&[], &[]);
+    }
+    if fluid.len() < n {
+        fluid.resize(n, 0);
+        wall.resize(n, 0);
+    }
+    let (mut nf, mut nw) = (0usize, 0usize);
+    {
+        let (fl, wl) = (&mut fluid[..n], &mut wall[..n]);
+        for &b in idx {
+            let is_fluid = kind[b as usize] == Kind::Fluid;
+            // `nf + nw` counts the entries seen so far, < n.
+            fl[nf.min(n - 1)] = b;
+            wl[nw.min(n - 1)] = b;
+            nf += is_fluid as usize;
+            nw += !is_fluid as usize;
+        }
+    }
+    (&fluid[..nf], &wall[..nw])
 }
 
 /// Raw pointer for disjoint parallel writes: every index is written by exactly one task.
@@ -246,6 +283,7 @@ impl<const D: usize> Simulation<D> {
             verlet_count: 0,
             watch_limits: WatchLimits::default(),
             wall_density_floor: false,
+            pair_precision: PairPrecision::Single,
         };
         s.turbulence_closure();
         s
@@ -411,11 +449,29 @@ impl<const D: usize> Simulation<D> {
             kind: &p.kind,
         };
         let support2 = kern.support2;
+        // Fluid pairs in single-precision lanes unless a term they do not carry is on.
+        let lanes = self.pair_precision == PairPrecision::Single && !diffuses;
+        let lane_transport = match (transport, keps) {
+            (false, _) => Transport::None,
+            (true, false) => Transport::K,
+            (true, true) => Transport::KEpsilon,
+        };
+        let lane_h = kern.lane_constants();
+        let fields = PairFields {
+            pos,
+            vel,
+            mass,
+            rho,
+            pr2,
+            nu_t,
+            k: &p.k,
+            eps: &p.eps,
+        };
         let any_periodic = grid.periodic.iter().any(Option::is_some);
         let fmax = (0..n)
             .into_par_iter()
             .with_min_len(512)
-            .map_init(NeighbourList::<D>::default, |list, a| {
+            .map_init(<(NeighbourList<D>, (Vec<u32>, Vec<u32>))>::default, |(list, buf), a| {
                 let xa: [f64; D] = std::array::from_fn(|d| pos[d][a]);
                 let ua: [Real; D] = std::array::from_fn(|d| vel[d][a]);
                 let rho_a = rho[a];
@@ -426,6 +482,8 @@ impl<const D: usize> Simulation<D> {
                 let mut drho: Real = 0.0;
                 let mut acc = [0.0 as Real; D];
                 let mut dke: (Real, Real) = (0.0, 0.0);
+                let pa = if MOMENTUM && fluid_a { pr2[a] as Real } else { 0.0 };
+                let nu_a = nu_t[a] as Real + nu_mol;
                 // u_ab · r_ab and m_b of pair `k`.
                 let u_dot_r = |r: &[f64; D], b: usize| {
                     let mut s: Real = 0.0;
@@ -434,60 +492,102 @@ impl<const D: usize> Simulation<D> {
                     }
                     s
                 };
-                if fluid_a {
-                    let pa = if MOMENTUM { pr2[a] as Real } else { 0.0 };
-                    let nu_a = nu_t[a] as Real + nu_mol;
-                    for k in 0..nl {
-                        let b = idx[k] as usize;
-                        let (r, r2) = grid.separation(pos, xa, b, any_periodic);
-                        let fluid_b = kind[b] == Kind::Fluid;
-                        let fw = kern.grad_factor(r2.sqrt()) as Real;
-                        let u_dot_r = u_dot_r(&r, b);
-                        let m_b = mass[b];
-                        // continuity (eq. 20)
-                        if CONTINUITY {
-                            drho += continuity_term(m_b, u_dot_r, fw);
-                            if diffuses && fluid_b {
-                                drho += diffusion.term(true, fluid_b, rho_a, rho[b], m_b, &r, fw, &grad[a], &grad[b]);
-                            }
+                // The pair terms of one neighbour in double precision (every pair of the
+                // double path; the wall pairs of the single path).
+                let pair = |b: usize, drho: &mut Real, acc: &mut [Real; D], dke: &mut (Real, Real)| {
+                    let (r, r2) = grid.separation(pos, xa, b, any_periodic);
+                    let fluid_b = kind[b] == Kind::Fluid;
+                    let fw = kern.grad_factor(r2.sqrt()) as Real;
+                    let u_dot_r = u_dot_r(&r, b);
+                    let m_b = mass[b];
+                    // continuity (eq. 20)
+                    if CONTINUITY {
+                        *drho += continuity_term(m_b, u_dot_r, fw);
+                        if diffuses && fluid_b {
+                            *drho += diffusion.term(true, fluid_b, rho_a, rho[b], m_b, &r, fw, &grad[a], &grad[b]);
                         }
-                        if MOMENTUM {
-                            // momentum (eq. 21-23)
-                            // no-slip walls: the wall particle's velocity extrapolated (Morris et al. 1997)
-                            let u_dot_r_visc = if no_slip && !fluid_b {
-                                no_slip_factor(walls, id[b] as usize, &r, half_dx) as Real * u_dot_r
-                            } else {
-                                u_dot_r
-                            };
-                            // wall functions: the wall's shear is the log law's ρ u*², spread
-                            // over the edge particles' fluid neighbours, not the viscous term
-                            let pi = if !no_slip && !fluid_b {
-                                if kind[b] == Kind::Edge {
-                                    let w = kern.w(r2.sqrt()) / rho_a as f64;
-                                    for d in 0..D {
-                                        acc[d] -= (shear[id[b] as usize][d] * w) as Real;
-                                    }
+                    }
+                    if MOMENTUM {
+                        // momentum (eq. 21-23)
+                        // no-slip walls: the wall particle's velocity extrapolated (Morris et al. 1997)
+                        let u_dot_r_visc = if no_slip && !fluid_b {
+                            no_slip_factor(walls, id[b] as usize, &r, half_dx) as Real * u_dot_r
+                        } else {
+                            u_dot_r
+                        };
+                        // wall functions: the wall's shear is the log law's ρ u*², spread
+                        // over the edge particles' fluid neighbours, not the viscous term
+                        let pi = if !no_slip && !fluid_b {
+                            if kind[b] == Kind::Edge {
+                                let w = kern.w(r2.sqrt()) / rho_a as f64;
+                                for d in 0..D {
+                                    acc[d] -= (shear[id[b] as usize][d] * w) as Real;
                                 }
-                                0.0
-                            } else {
-                                viscous_pi(
-                                    dim,
-                                    nu_a + nu_t[b] as Real + nu_mol,
-                                    rho_a + rho[b],
-                                    u_dot_r_visc,
-                                    r2 as Real,
-                                    eta2,
-                                )
-                            };
-                            let c = momentum_coefficient(m_b, pa, pr2[b] as Real, pi, fw);
-                            for d in 0..D {
-                                acc[d] -= c * r[d] as Real;
                             }
-                            // transport of k and ε (eq. 28)
-                            if transport {
-                                turbulence::k_eps_transport(tp, &tv, a, b, r2, fw, eta2, &mut dke);
-                            }
+                            0.0
+                        } else {
+                            viscous_pi(
+                                dim,
+                                nu_a + nu_t[b] as Real + nu_mol,
+                                rho_a + rho[b],
+                                u_dot_r_visc,
+                                r2 as Real,
+                                eta2,
+                            )
+                        };
+                        let c = momentum_coefficient(m_b, pa, pr2[b] as Real, pi, fw);
+                        for d in 0..D {
+                            acc[d] -= c * r[d] as Real;
                         }
+                        // transport of k and ε (eq. 28)
+                        if transport {
+                            turbulence::k_eps_transport(tp, &tv, a, b, r2, fw, eta2, dke);
+                        }
+                    }
+                };
+                if lanes {
+                    // Fluid pairs eight at a time in single precision (`physics::pair_lanes`),
+                    // wall pairs in double precision.
+                    let (fl, wl) = split_by_kind(idx, kind, &mut buf.0, &mut buf.1);
+                    let consts = PairConstants {
+                        a: a as u32,
+                        xa,
+                        ua: std::array::from_fn(|d| ua[d] as f64),
+                        rho_a: rho_a as f64,
+                        pa_rho2: pa as f32,
+                        nu_a: (nu_a + nu_mol) as f32,
+                        inv_h: lane_h.0,
+                        grad_norm: lane_h.1,
+                        eta2: eta2 as f32,
+                        transport: lane_transport,
+                        nu_t_a: nu_t[a] as f32,
+                        k_a: p.k.get(a).map_or(0.0, |&k| k as f32),
+                        eps_a: p.eps.get(a).map_or(0.0, |&e| e as f32),
+                        inv_sigma_k: (1.0 / tp.sigma_k) as f32,
+                        inv_sigma_eps: (1.0 / tp.sigma_eps) as f32,
+                    };
+                    let sums = if fluid_a {
+                        for &b in wl.iter() {
+                            pair(b as usize, &mut drho, &mut acc, &mut dke);
+                        }
+                        Some(fluid_pairs::<K, D, MOMENTUM, CONTINUITY>(&fields, &consts, grid, fl))
+                    } else if CONTINUITY {
+                        // A wall particle: continuity over its fluid neighbours only.
+                        Some(fluid_pairs::<K, D, false, true>(&fields, &consts, grid, fl))
+                    } else {
+                        None
+                    };
+                    if let Some(sums) = sums {
+                        drho += sums.drho as Real;
+                        for d in 0..D {
+                            acc[d] += sums.acc[d] as Real;
+                        }
+                        dke.0 += sums.dk as Real;
+                        dke.1 += sums.deps as Real;
+                    }
+                } else if fluid_a {
+                    for k in 0..nl {
+                        pair(idx[k] as usize, &mut drho, &mut acc, &mut dke);
                     }
                 } else if CONTINUITY {
                     // A wall particle: continuity over its fluid neighbours only.

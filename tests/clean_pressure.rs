@@ -82,7 +82,7 @@ fn state_hash(sim: &Simulation<2>) -> u64 {
 /// dam break advanced 300 fixed steps (symplectic, so the default CFL and the Euler scheme do
 /// not enter) hashes to the value the solver gave before diffusion and shifting existed
 /// (commit 8d67c72). If the plain scheme is changed on purpose, print the new hash with
-/// `cargo test --release --test clean_pressure golden -- --nocapture` and update it here.
+/// `cargo test --release --test suite clean_pressure::golden -- --nocapture` and update it here.
 #[test]
 fn golden_none_is_the_papers_scheme() {
     let text = r#"
@@ -99,6 +99,7 @@ integrator = "symplectic"
 time_step = 2e-4
 density_diffusion = { kind = "none", delta = 0.1 }
 shifting = { kind = "none" }
+pair_precision = "double"
 [turbulence]
 model = "constant"
 eddy_viscosity = 1e-4
@@ -115,6 +116,45 @@ polyline = [[0.0, 0.9], [0.0, 0.0], [0.8, 0.0], [0.8, 0.9]]
     println!("golden hash {h:#018x}");
     assert_eq!(h, GOLDEN, "the plain scheme changed: {h:#018x}");
 }
+
+/// The same dam break with the fluid pairs in single precision (`numerics.pair_precision =
+/// "single"`, the default; `physics::pair_lanes`): pins the lanes' arithmetic (batching,
+/// padding, rounding, the order of the sums). Minted when the lanes were introduced
+/// (session 7), after the equation tests of both precisions and the validation suite passed.
+#[test]
+fn golden_single_precision_pairs() {
+    let text = r#"
+[case]
+name = "golden"
+end_time = 1.0
+[physics]
+sound_speed = 25.0
+[numerics]
+dx = 0.025
+h = 1.3
+kernel = "quartic"
+integrator = "symplectic"
+time_step = 2e-4
+pair_precision = "single"
+[turbulence]
+model = "constant"
+eddy_viscosity = 1e-4
+[[fluid]]
+box = { min = [0.0, 0.0], max = [0.3, 0.6] }
+[[wall]]
+polyline = [[0.0, 0.9], [0.0, 0.0], [0.8, 0.0], [0.8, 0.9]]
+"#;
+    let mut sim = build(text);
+    for _ in 0..300 {
+        sim.advance().unwrap();
+    }
+    let h = state_hash(&sim);
+    println!("golden single hash {h:#018x}");
+    assert_eq!(h, GOLDEN_SINGLE, "the single-precision pair lanes changed: {h:#018x}");
+}
+
+/// The hash of `golden_single_precision_pairs`.
+const GOLDEN_SINGLE: u64 = 0x4575_d8b7_73ec_4ef5;
 
 /// Re-minted twice: Morris et al.'s extrapolated wall velocity (β ≤ 1.5) for walls without
 /// wall functions (`wall_functions::no_slip_factor`, turbulence branch) changed the plain

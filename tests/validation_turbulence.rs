@@ -3,7 +3,7 @@
 use plunge::case;
 use plunge::particles::Kind;
 use plunge::setup;
-use plunge::simulation::Simulation;
+use plunge::simulation::{PairPrecision, Simulation};
 use std::path::Path;
 
 fn build(text: &str) -> Simulation<2> {
@@ -155,17 +155,22 @@ fn no_slip_walls_continue_the_linear_field() {
         sim.rebuild_neighbours();
         sim.evaluate();
     };
-    set(&mut sim, &|z| gamma * z);
-    let scale = 1e-6 * gamma / dx;
-    let p = &sim.particles;
-    let worst = (0..p.len())
-        .filter(|&i| p.kind[i] == Kind::Fluid)
-        .map(|i| p.acc[0][i].abs().max(p.acc[1][i].abs()))
-        .fold(0.0f64, f64::max);
-    assert!(
-        worst < 1e-9 * scale,
-        "linear shear: |du/dt| up to {worst:e} m/s² (ν γ/dx = {scale:e})"
-    );
+    // Double precision: zero to round-off; the single-precision lanes: f32 round-off of the
+    // viscous terms (8e-8 of ν γ/dx measured).
+    for (prec, tol) in [(PairPrecision::Single, 1e-6), (PairPrecision::Double, 1e-9)] {
+        sim.pair_precision = prec;
+        set(&mut sim, &|z| gamma * z);
+        let scale = 1e-6 * gamma / dx;
+        let p = &sim.particles;
+        let worst = (0..p.len())
+            .filter(|&i| p.kind[i] == Kind::Fluid)
+            .map(|i| p.acc[0][i].abs().max(p.acc[1][i].abs()))
+            .fold(0.0f64, f64::max);
+        assert!(
+            worst < tol * scale,
+            "{prec:?} linear shear: |du/dt| up to {worst:e} m/s² (ν γ/dx = {scale:e})"
+        );
+    }
 
     // The exact steady parabola, with the body force F: mean du/dt over F and the centre row.
     let f = 1e-4;
@@ -193,7 +198,7 @@ fn no_slip_walls_continue_the_linear_field() {
 }
 
 /// The steady state of the Poiseuille flow (t = 1 s): L2 error against the 2 % target.
-/// Long: `cargo test --release --test validation_turbulence -- --ignored --nocapture poiseuille_steady`.
+/// Long: `cargo test --release --test suite validation_turbulence::poiseuille_steady -- --ignored --nocapture`.
 #[test]
 #[ignore]
 fn poiseuille_steady_state() {
@@ -756,7 +761,7 @@ fn channel_balance(
     mean
 }
 
-/// `cargo test --release --test validation_turbulence -- --ignored --nocapture channel_initial`.
+/// `cargo test --release --test suite validation_turbulence::channel_initial -- --ignored --nocapture`.
 #[test]
 #[ignore]
 fn channel_initial_balance() {
@@ -813,37 +818,42 @@ fn wall_function_shear_enters_the_fluid_as_rho_u_star_squared() {
         3,
         &log,
     );
-    let mut sim = build(&text);
-    sim.rebuild_neighbours();
-    sim.evaluate();
-    let len = sim.params.periodic[0].unwrap().1;
-    let gs = sim.params.gravity[0];
-    let p = &sim.particles;
-    let (mut force, mut us2, mut ne) = (0.0, 0.0, 0);
-    for i in 0..p.len() {
-        match p.kind[i] {
-            Kind::Fluid => force += p.mass[i] * (gs - p.acc[0][i]),
-            Kind::Edge => {
-                us2 += (sim.turb.u_star[p.id[i] as usize] as f64).powi(2);
-                ne += 1;
+    // Double precision: to round-off; the single-precision lanes: the fluid pairs cancel to
+    // f32 round-off (2.8e-5 of the shear measured).
+    for (prec, tol) in [(PairPrecision::Single, 1e-4), (PairPrecision::Double, 1e-9)] {
+        let mut sim = build(&text);
+        sim.pair_precision = prec;
+        sim.rebuild_neighbours();
+        sim.evaluate();
+        let len = sim.params.periodic[0].unwrap().1;
+        let gs = sim.params.gravity[0];
+        let p = &sim.particles;
+        let (mut force, mut us2, mut ne) = (0.0, 0.0, 0);
+        for i in 0..p.len() {
+            match p.kind[i] {
+                Kind::Fluid => force += p.mass[i] * (gs - p.acc[0][i]),
+                Kind::Edge => {
+                    us2 += (sim.turb.u_star[p.id[i] as usize] as f64).powi(2);
+                    ne += 1;
+                }
+                Kind::Dummy => {}
             }
-            Kind::Dummy => {}
         }
+        let (tau, tau_law) = (force / len, 1000.0 * us2 / ne as f64);
+        println!(
+            "bed shear {tau:.6} Pa, ρ0 <u*²> = {tau_law:.6} Pa, ρghS = {:.6} Pa",
+            1000.0 * gs * CH_DEPTH
+        );
+        assert!(
+            tau_law > 0.9 * 1000.0 * gs * CH_DEPTH,
+            "u* = {}",
+            (us2 / ne as f64).sqrt()
+        );
+        assert!(
+            (tau / tau_law - 1.0).abs() < tol,
+            "{prec:?}: bed shear {tau} Pa vs ρ0 u*² = {tau_law} Pa"
+        );
     }
-    let (tau, tau_law) = (force / len, 1000.0 * us2 / ne as f64);
-    println!(
-        "bed shear {tau:.6} Pa, ρ0 <u*²> = {tau_law:.6} Pa, ρghS = {:.6} Pa",
-        1000.0 * gs * CH_DEPTH
-    );
-    assert!(
-        tau_law > 0.9 * 1000.0 * gs * CH_DEPTH,
-        "u* = {}",
-        (us2 / ne as f64).sqrt()
-    );
-    assert!(
-        (tau / tau_law - 1.0).abs() < 1e-9,
-        "bed shear {tau} Pa vs ρ0 u*² = {tau_law} Pa"
-    );
 }
 
 /// `wall_functions.log_law_strain`, one evaluation of the rough channel:

@@ -125,6 +125,8 @@ pub struct Numerics {
     /// fluid, never pulls it), as DualSPHysics does for its boundary particles. Default false
     /// (the paper's scheme: the walls' density follows continuity unbounded).
     pub wall_density_floor: bool,
+    /// Arithmetic of the fluid–fluid pair terms of continuity and momentum. Default single.
+    pub pair_precision: PairPrecision,
 }
 
 impl Numerics {
@@ -146,6 +148,19 @@ pub enum KernelKind {
     Quintic,
     /// Wendland C2, support 2h (`"wendland2"`).
     Wendland2,
+}
+
+/// Arithmetic of the fluid–fluid pair terms (`numerics.pair_precision`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PairPrecision {
+    /// Eight pairs at a time in `f32`, relative positions rounded from `f64`, sums in `f64`
+    /// (`"single"`, `crate::physics::pair_lanes`): about twice as fast, results equal to
+    /// single-precision round-off. Pairs with walls, density diffusion and the transport of
+    /// k and ε stay in double precision.
+    Single,
+    /// Every pair term in `f64` (`"double"`).
+    Double,
 }
 
 /// Time integrator (`numerics.integrator`).

@@ -45,6 +45,7 @@ const NUMERICS_KEYS: &[&str] = &[
     "density_diffusion",
     "shifting",
     "wall_density_floor",
+    "pair_precision",
 ];
 const TURBULENCE_KEYS: &[&str] = &[
     "model",
@@ -443,6 +444,12 @@ fn numerics(t: &Tbl) -> Result<Numerics, CaseError> {
         false,
         "keep the wall particles' density ≥ ρ0 (no suction at walls)",
     )?;
+    let pair_precision = t.choice_or(
+        "pair_precision",
+        PairPrecision::Single,
+        &[("single", PairPrecision::Single), ("double", PairPrecision::Double)],
+        "pair precision",
+    )?;
     Ok(Numerics {
         dx,
         h,
@@ -457,6 +464,7 @@ fn numerics(t: &Tbl) -> Result<Numerics, CaseError> {
         density_diffusion,
         shifting,
         wall_density_floor,
+        pair_precision,
     })
 }
 

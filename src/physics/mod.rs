@@ -10,6 +10,7 @@ pub mod equation_of_state;
 pub mod log_law;
 pub mod momentum;
 pub mod motion;
+pub mod pair_lanes;
 pub mod shifting;
 pub mod time_step;
 pub mod turbulence;

@@ -1,0 +1,642 @@
+//! Fluid–fluid pairs of continuity (eq. 20) and momentum (eq. 21–23), eight pairs at a time
+//! in single precision (`numerics.pair_precision = "single"`, the default).
+//!
+//! The pair loop of `Simulation::interactions` is bound by its square root and divisions. For
+//! the pairs of two fluid particles (the great majority) this module evaluates
+//!
+//! ```text
+//! dρ_a/dt  += m_b (u_ab · r_ab) F_ab                                             (eq. 20)
+//! du_a/dt  −= m_b (p_a/ρ_a² + p_b/ρ_b² + Π_ab) F_ab r_ab                         (eq. 21)
+//! Π_ab      = −2 (d + 2) (ν_a + ν_b) (u_ab · r_ab) / ((ρ_a + ρ_b)(r_ab² + η²))   (eq. 23)
+//! ```
+//!
+//! with `F_ab = w'(r)/r`, on eight lanes of `f32`, the neighbours taken eight at a time in
+//! list order (the last batch padded with particle `a` itself, whose terms are exactly zero:
+//! `r_aa = 0`). Π takes one division instead of the double path's two.
+//!
+//! Precision: `r_ab = x_a − x_b` and `u_ab` are formed in `f64` and rounded once, so single
+//! precision costs no resolution far from the origin; each lane sums its few pairs in `f32`
+//! and the eight lanes are added in `f64`, in index order, so the result does not depend on
+//! the thread count. Only correctly rounded IEEE operations are used (no fused
+//! multiply-add, no approximate reciprocal or square root): `wide::f32x8` compiles to SSE on
+//! any x86-64 and to plain `f32` elsewhere, with the same bits.
+//!
+//! The diffusion of k and ε (eq. 28) between fluid particles rides in the same lanes:
+//! `(m_b/ρ_b) (ν_T,a + ν_T,b)/σ φ_ab F r²/(r² + η²)`, one division shared by k and ε.
+//! Pairs with a wall particle and density diffusion stay on the double-precision path
+//! (`Simulation::interactions` decides).
+
+use crate::kernel::SphKernel;
+use crate::neighbours::CellGrid;
+use crate::particles::{PressureReal, Real, TurbReal};
+use wide::f32x8;
+
+/// Pairs per batch.
+pub const LANES: usize = 8;
+
+/// The per-particle arrays the pair terms read.
+#[derive(Clone, Copy)]
+pub struct PairFields<'a, const D: usize> {
+    /// Positions (m).
+    pub pos: &'a [Vec<f64>; D],
+    /// Velocities (m/s).
+    pub vel: &'a [Vec<Real>; D],
+    /// Masses (kg; kg/m in 2D).
+    pub mass: &'a [Real],
+    /// Densities (kg/m³).
+    pub rho: &'a [Real],
+    /// `p/ρ²` (m⁵/(kg s²) in 3D units; see `Simulation::interactions`).
+    pub pr2: &'a [PressureReal],
+    /// Eddy viscosities ν_T (m²/s).
+    pub nu_t: &'a [TurbReal],
+    /// k (m²/s²): read when [`PairConstants::transport`] is not [`Transport::None`].
+    pub k: &'a [TurbReal],
+    /// ε (m²/s³): read for [`Transport::KEpsilon`].
+    pub eps: &'a [TurbReal],
+}
+
+/// Which turbulence quantities the pairs diffuse (eq. 28).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Transport {
+    /// None (no transported closure).
+    None,
+    /// k (the one-equation model).
+    K,
+    /// k and ε.
+    KEpsilon,
+}
+
+/// The constants of particle `a` and of the scheme.
+#[derive(Clone, Copy, Debug)]
+pub struct PairConstants<const D: usize> {
+    /// Index of particle `a` (pads the last batch).
+    pub a: u32,
+    /// `x_a` (m).
+    pub xa: [f64; D],
+    /// `u_a` (m/s).
+    pub ua: [f64; D],
+    /// `ρ_a` (kg/m³).
+    pub rho_a: f64,
+    /// `p_a / ρ_a²`.
+    pub pa_rho2: f32,
+    /// `ν_T,a + 2 ν` (m²/s): `ν_a + ν_b = this + ν_T,b`.
+    pub nu_a: f32,
+    /// `1/h` (1/m).
+    pub inv_h: f32,
+    /// `σ_d / h^(d+2)` (1/m^(d+2)).
+    pub grad_norm: f32,
+    /// `η² = 0.01 h²` (m²).
+    pub eta2: f32,
+    /// The transported quantities.
+    pub transport: Transport,
+    /// `ν_T,a` (m²/s), for the diffusion of k and ε.
+    pub nu_t_a: f32,
+    /// `k_a` (m²/s²).
+    pub k_a: f32,
+    /// `ε_a` (m²/s³).
+    pub eps_a: f32,
+    /// `1/σ_k`.
+    pub inv_sigma_k: f32,
+    /// `1/σ_ε`.
+    pub inv_sigma_eps: f32,
+}
+
+/// One batch of pairs, lane by lane.
+#[derive(Clone, Copy, Debug)]
+struct Lanes<const D: usize> {
+    r: [[f32; LANES]; D],
+    u: [[f32; LANES]; D],
+    m: [f32; LANES],
+    pr2: [f32; LANES],
+    nu: [f32; LANES],
+    rho_sum: [f32; LANES],
+    rho: [f32; LANES],
+    nu_t: [f32; LANES],
+    k: [f32; LANES],
+    eps: [f32; LANES],
+}
+
+impl<const D: usize> Default for Lanes<D> {
+    fn default() -> Self {
+        Lanes {
+            r: [[0.0; LANES]; D],
+            u: [[0.0; LANES]; D],
+            m: [0.0; LANES],
+            pr2: [0.0; LANES],
+            nu: [0.0; LANES],
+            rho_sum: [0.0; LANES],
+            rho: [0.0; LANES],
+            nu_t: [0.0; LANES],
+            k: [0.0; LANES],
+            eps: [0.0; LANES],
+        }
+    }
+}
+
+/// The batches' sums, lane by lane (each lane sums a few pairs in `f32`; the lanes are added
+/// in `f64`, in index order, at the end).
+#[derive(Clone, Copy, Debug)]
+struct LaneSums<const D: usize> {
+    drho: f32x8,
+    acc: [f32x8; D],
+    dk: f32x8,
+    deps: f32x8,
+}
+
+/// The sums of [`fluid_pairs`] over the fluid neighbours of one particle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PairSums<const D: usize> {
+    /// `Σ_b` of the continuity terms (kg/(m³ s)).
+    pub drho: f64,
+    /// `Σ_b` of the momentum terms (m/s²).
+    pub acc: [f64; D],
+    /// `Σ_b` of the diffusion terms of k (m²/s³).
+    pub dk: f64,
+    /// `Σ_b` of the diffusion terms of ε (m²/s⁴).
+    pub deps: f64,
+}
+
+impl<const D: usize> LaneSums<D> {
+    fn new() -> Self {
+        LaneSums {
+            drho: f32x8::ZERO,
+            acc: [f32x8::ZERO; D],
+            dk: f32x8::ZERO,
+            deps: f32x8::ZERO,
+        }
+    }
+
+    /// The lanes added in index order, in `f64`.
+    #[inline(always)]
+    fn total(&self) -> PairSums<D> {
+        let sum = |v: f32x8| v.to_array().iter().fold(0.0f64, |s, &x| s + x as f64);
+        PairSums {
+            drho: sum(self.drho),
+            acc: std::array::from_fn(|d| sum(self.acc[d])),
+            dk: sum(self.dk),
+            deps: sum(self.deps),
+        }
+    }
+}
+
+/// The pair terms of one batch, added to `s` (`wide::f32x8`: SSE on any x86-64).
+#[inline(always)]
+fn terms<K: SphKernel, const D: usize, const MOMENTUM: bool, const CONTINUITY: bool>(
+    l: &Lanes<D>,
+    c: &PairConstants<D>,
+    s: &mut LaneSums<D>,
+) {
+    let r: [f32x8; D] = std::array::from_fn(|d| f32x8::from(l.r[d]));
+    let u: [f32x8; D] = std::array::from_fn(|d| f32x8::from(l.u[d]));
+    let mut r2 = f32x8::ZERO;
+    let mut u_dot_r = f32x8::ZERO;
+    for d in 0..D {
+        r2 += r[d] * r[d];
+        u_dot_r += u[d] * r[d];
+    }
+    let fw = K::shape_deriv_over_q_x8(r2.sqrt() * f32x8::splat(c.inv_h)) * f32x8::splat(c.grad_norm);
+    let m = f32x8::from(l.m);
+    if CONTINUITY {
+        // continuity (eq. 20)
+        s.drho += m * u_dot_r * fw;
+    }
+    if MOMENTUM {
+        // momentum (eq. 21-23), Π_ab with one division
+        let visc = f32x8::splat(-2.0 * (D as f32 + 2.0));
+        let pi = visc * f32x8::from(l.nu) * u_dot_r / (f32x8::from(l.rho_sum) * (r2 + f32x8::splat(c.eta2)));
+        let coef = m * (f32x8::splat(c.pa_rho2) + f32x8::from(l.pr2) + pi) * fw;
+        for d in 0..D {
+            s.acc[d] -= coef * r[d];
+        }
+        if c.transport != Transport::None {
+            // transport of k and ε (eq. 28): (m_b/ρ_b) (ν_T,a + ν_T,b)/σ φ_ab F r²/(r² + η²)
+            let w = m * fw * r2 / (f32x8::from(l.rho) * (r2 + f32x8::splat(c.eta2)));
+            let w = w * (f32x8::splat(c.nu_t_a) + f32x8::from(l.nu_t));
+            s.dk += w * f32x8::splat(c.inv_sigma_k) * (f32x8::splat(c.k_a) - f32x8::from(l.k));
+            if c.transport == Transport::KEpsilon {
+                s.deps += w * f32x8::splat(c.inv_sigma_eps) * (f32x8::splat(c.eps_a) - f32x8::from(l.eps));
+            }
+        }
+    }
+}
+
+/// Loads one batch (periodic minimum image through `grid`); `p/ρ²`, ν and ρ only for the
+/// momentum equation (`pr2` is not sized otherwise). The values are first copied, then
+/// differenced and rounded lane by lane (vectorised).
+#[inline(always)]
+fn load<const D: usize, const MOMENTUM: bool>(
+    f: &PairFields<D>,
+    c: &PairConstants<D>,
+    grid: &CellGrid<D>,
+    periodic: bool,
+    idx: &[u32; LANES],
+) -> Lanes<D> {
+    let n = f.mass.len();
+    let mut x = [[0.0f64; LANES]; D];
+    let mut v = [[0.0f64; LANES]; D];
+    let (mut m, mut rho) = ([0.0f64; LANES], [0.0f64; LANES]);
+    let (mut pr2, mut nu) = ([0.0f32; LANES], [0.0f32; LANES]);
+    let mut l = Lanes::<D>::default();
+    for j in 0..LANES {
+        let b = idx[j] as usize;
+        assert!(b < n, "pair_lanes: neighbour {b} of {n} particles");
+        // SAFETY: `b < n`, and every array of `f` has length `n` (checked by `fluid_pairs`).
+        unsafe {
+            for d in 0..D {
+                x[d][j] = *f.pos[d].get_unchecked(b);
+                v[d][j] = *f.vel[d].get_unchecked(b) as f64;
+            }
+            m[j] = *f.mass.get_unchecked(b) as f64;
+            if MOMENTUM {
+                rho[j] = *f.rho.get_unchecked(b) as f64;
+                pr2[j] = *f.pr2.get_unchecked(b) as f32;
+                nu[j] = *f.nu_t.get_unchecked(b) as f32;
+                if c.transport != Transport::None {
+                    l.k[j] = *f.k.get_unchecked(b) as f32;
+                    if c.transport == Transport::KEpsilon {
+                        l.eps[j] = *f.eps.get_unchecked(b) as f32;
+                    }
+                }
+            }
+        }
+    }
+    for d in 0..D {
+        sub_round(c.xa[d], &x[d], &mut l.r[d]);
+        sub_round(c.ua[d], &v[d], &mut l.u[d]);
+    }
+    if periodic {
+        for j in 0..LANES {
+            let r = grid.relative(c.xa, std::array::from_fn(|d| x[d][j]));
+            for d in 0..D {
+                l.r[d][j] = r[d] as f32;
+            }
+        }
+    }
+    add_round(0.0, &m, &mut l.m);
+    if MOMENTUM {
+        add_round(c.rho_a, &rho, &mut l.rho_sum);
+        l.pr2 = pr2;
+        l.nu = (f32x8::splat(c.nu_a) + f32x8::from(nu)).to_array();
+        if c.transport != Transport::None {
+            add_round(0.0, &rho, &mut l.rho);
+            l.nu_t = nu;
+        }
+    }
+    l
+}
+
+/// `out = (base − v) as f32` lane by lane (SSE2 on x86-64: the same rounding as `as f32`).
+#[inline(always)]
+fn sub_round(base: f64, v: &[f64; LANES], out: &mut [f32; LANES]) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: SSE2 is part of every x86-64 CPU; the loads and stores stay inside the arrays.
+    unsafe {
+        use std::arch::x86_64::*;
+        let b = _mm_set1_pd(base);
+        for k in 0..LANES / 4 {
+            let lo = _mm_sub_pd(b, _mm_loadu_pd(v.as_ptr().add(4 * k)));
+            let hi = _mm_sub_pd(b, _mm_loadu_pd(v.as_ptr().add(4 * k + 2)));
+            _mm_storeu_ps(
+                out.as_mut_ptr().add(4 * k),
+                _mm_movelh_ps(_mm_cvtpd_ps(lo), _mm_cvtpd_ps(hi)),
+            );
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    for j in 0..LANES {
+        out[j] = (base - v[j]) as f32;
+    }
+}
+
+/// `out = (base + v) as f32` lane by lane (SSE2 on x86-64: the same rounding as `as f32`).
+#[inline(always)]
+fn add_round(base: f64, v: &[f64; LANES], out: &mut [f32; LANES]) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: SSE2 is part of every x86-64 CPU; the loads and stores stay inside the arrays.
+    unsafe {
+        use std::arch::x86_64::*;
+        let b = _mm_set1_pd(base);
+        for k in 0..LANES / 4 {
+            let lo = _mm_add_pd(b, _mm_loadu_pd(v.as_ptr().add(4 * k)));
+            let hi = _mm_add_pd(b, _mm_loadu_pd(v.as_ptr().add(4 * k + 2)));
+            _mm_storeu_ps(
+                out.as_mut_ptr().add(4 * k),
+                _mm_movelh_ps(_mm_cvtpd_ps(lo), _mm_cvtpd_ps(hi)),
+            );
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    for j in 0..LANES {
+        out[j] = (base + v[j]) as f32;
+    }
+}
+
+/// The sums of the pair terms over the fluid neighbours `fluid` of particle `c.a` (every
+/// index < the arrays' length), single precision (module doc). `MOMENTUM` and `CONTINUITY`
+/// select the equations, as in `Simulation::interactions`; the transport of k and ε (eq. 28)
+/// goes with the momentum equation.
+#[inline(always)]
+pub fn fluid_pairs<K: SphKernel, const D: usize, const MOMENTUM: bool, const CONTINUITY: bool>(
+    f: &PairFields<D>,
+    c: &PairConstants<D>,
+    grid: &CellGrid<D>,
+    fluid: &[u32],
+) -> PairSums<D> {
+    let periodic = grid.periodic.iter().any(Option::is_some);
+    let n = f.mass.len();
+    assert!(
+        f.rho.len() == n && f.nu_t.len() == n && (!MOMENTUM || f.pr2.len() == n),
+        "pair_lanes: the per-particle arrays differ in length"
+    );
+    for d in 0..D {
+        assert!(
+            f.pos[d].len() == n && f.vel[d].len() == n,
+            "pair_lanes: the per-particle arrays differ in length"
+        );
+    }
+    let mut s = LaneSums::<D>::new();
+    let mut chunks = fluid.chunks_exact(LANES);
+    for chunk in &mut chunks {
+        let idx: &[u32; LANES] = chunk.try_into().expect("a chunk of LANES");
+        let l = load::<D, MOMENTUM>(f, c, grid, periodic, idx);
+        terms::<K, D, MOMENTUM, CONTINUITY>(&l, c, &mut s);
+    }
+    let rest = chunks.remainder();
+    if !rest.is_empty() {
+        // The last batch padded with `a` itself: `r_aa = u_aa = 0`, terms exactly zero.
+        let idx: [u32; LANES] = std::array::from_fn(|j| rest.get(j).copied().unwrap_or(c.a));
+        let l = load::<D, MOMENTUM>(f, c, grid, periodic, &idx);
+        terms::<K, D, MOMENTUM, CONTINUITY>(&l, c, &mut s);
+    }
+    s.total()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kernel::{CubicSpline, Kernel, QuarticSpline, QuinticSpline, WendlandC2};
+    use crate::physics::continuity::continuity_term;
+    use crate::physics::momentum::{momentum_coefficient, viscous_pi};
+    use crate::physics::turbulence::diffusion_pair;
+
+    /// A deterministic stream in [0, 1).
+    fn lcg(state: &mut u64) -> f64 {
+        *state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (*state >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// Particle 0 at a far-from-origin point and `n` neighbours inside the support.
+    struct Cloud {
+        pos: [Vec<f64>; 2],
+        vel: [Vec<f64>; 2],
+        mass: Vec<f64>,
+        rho: Vec<f64>,
+        pr2: Vec<f32>,
+        nu_t: Vec<f32>,
+        k: Vec<f32>,
+        eps: Vec<f32>,
+    }
+
+    fn cloud(n: usize, support: f64, seed: u64) -> Cloud {
+        let mut s = seed;
+        let mut c = Cloud {
+            pos: [vec![12.5], vec![0.75]],
+            vel: [vec![0.3], vec![-0.2]],
+            mass: vec![0.1],
+            rho: vec![1003.0],
+            pr2: vec![0.011],
+            nu_t: vec![2e-4],
+            k: vec![3e-3],
+            eps: vec![2e-3],
+        };
+        for _ in 0..n {
+            let rr = support * lcg(&mut s);
+            let th = std::f64::consts::TAU * lcg(&mut s);
+            c.pos[0].push(12.5 + rr * th.cos());
+            c.pos[1].push(0.75 + rr * th.sin());
+            c.vel[0].push(lcg(&mut s) - 0.5);
+            c.vel[1].push(lcg(&mut s) - 0.5);
+            c.mass.push(0.1 * (0.5 + lcg(&mut s)));
+            c.rho.push(995.0 + 10.0 * lcg(&mut s));
+            c.pr2.push((0.02 * lcg(&mut s)) as f32);
+            c.nu_t.push((1e-3 * lcg(&mut s)) as f32);
+            c.k.push((5e-3 * lcg(&mut s)) as f32);
+            c.eps.push((4e-3 * lcg(&mut s)) as f32);
+        }
+        c
+    }
+
+    fn fields(c: &Cloud) -> PairFields<'_, 2> {
+        PairFields {
+            pos: &c.pos,
+            vel: &c.vel,
+            mass: &c.mass,
+            rho: &c.rho,
+            pr2: &c.pr2,
+            nu_t: &c.nu_t,
+            k: &c.k,
+            eps: &c.eps,
+        }
+    }
+
+    fn constants<K: SphKernel>(c: &Cloud, kern: &Kernel<K>, nu_mol: f64) -> PairConstants<2> {
+        let (inv_h, grad_norm) = kern.lane_constants();
+        PairConstants {
+            a: 0,
+            xa: [c.pos[0][0], c.pos[1][0]],
+            ua: [c.vel[0][0], c.vel[1][0]],
+            rho_a: c.rho[0],
+            pa_rho2: c.pr2[0],
+            nu_a: (c.nu_t[0] as f64 + 2.0 * nu_mol) as f32,
+            inv_h,
+            grad_norm,
+            eta2: (0.01 * kern.h * kern.h) as f32,
+            transport: Transport::KEpsilon,
+            nu_t_a: c.nu_t[0],
+            k_a: c.k[0],
+            eps_a: c.eps[0],
+            inv_sigma_k: 1.0,
+            inv_sigma_eps: (1.0 / 1.3f64) as f32,
+        }
+    }
+
+    /// The lanes agree with the double-precision pair terms of `continuity_term`,
+    /// `viscous_pi` and `momentum_coefficient` to single-precision round-off, for every
+    /// kernel and partial batches; a sign, factor or index slip fails by far more.
+    fn check_against_double<K: SphKernel>() {
+        let (h, nu_mol) = (0.0141, 1e-6);
+        let kern = Kernel::<K>::new(h, 2);
+        let grid = CellGrid::<2>::new(kern.support * 1.1, [None, None]);
+        for n in [1usize, 5, 8, 13, 21, 40] {
+            let c = cloud(n, kern.support, 7 + n as u64);
+            let k = constants(&c, &kern, nu_mol);
+            let list: Vec<u32> = (1..=n as u32).collect();
+            let got = fluid_pairs::<K, 2, true, true>(&fields(&c), &k, &grid, &list);
+            let (d32, a32) = (got.drho, got.acc);
+            let (mut drho, mut acc, mut scale) = (0.0f64, [0.0f64; 2], (0.0f64, 0.0f64));
+            let (mut dk, mut deps, mut kscale) = (0.0f64, 0.0f64, (0.0f64, 0.0f64));
+            for b in 1..=n {
+                let r = [c.pos[0][0] - c.pos[0][b], c.pos[1][0] - c.pos[1][b]];
+                let u = [c.vel[0][0] - c.vel[0][b], c.vel[1][0] - c.vel[1][b]];
+                let r2 = r[0] * r[0] + r[1] * r[1];
+                let fw = kern.grad_factor(r2.sqrt());
+                let udr = u[0] * r[0] + u[1] * r[1];
+                let ct = continuity_term(c.mass[b], udr, fw);
+                drho += ct;
+                let nu_sum = c.nu_t[0] as f64 + c.nu_t[b] as f64 + 2.0 * nu_mol;
+                let pi = viscous_pi(2, nu_sum, c.rho[0] + c.rho[b], udr, r2, 0.01 * h * h);
+                let coef = momentum_coefficient(c.mass[b], c.pr2[0] as f64, c.pr2[b] as f64, pi, fw);
+                for d in 0..2 {
+                    acc[d] -= coef * r[d];
+                }
+                let eta2 = 0.01 * h * h;
+                let nu_t = c.nu_t[0] as f64 + c.nu_t[b] as f64;
+                let tk = diffusion_pair(c.mass[b], c.rho[b], nu_t, (c.k[0] - c.k[b]) as f64, r2, fw, eta2);
+                let te = diffusion_pair(
+                    c.mass[b],
+                    c.rho[b],
+                    nu_t / 1.3,
+                    (c.eps[0] - c.eps[b]) as f64,
+                    r2,
+                    fw,
+                    eta2,
+                );
+                dk += tk;
+                deps += te;
+                kscale.0 += tk.abs();
+                kscale.1 += te.abs();
+                scale.0 += ct.abs();
+                scale.1 += (coef * r2.sqrt()).abs();
+            }
+            assert!((d32 - drho).abs() <= 2e-6 * scale.0, "n={n}: dρ/dt {d32} vs {drho}");
+            for d in 0..2 {
+                assert!(
+                    (a32[d] - acc[d]).abs() <= 2e-6 * scale.1,
+                    "n={n}: du/dt[{d}] {} vs {}",
+                    a32[d],
+                    acc[d]
+                );
+            }
+            assert!(
+                (got.dk - dk).abs() <= 2e-6 * kscale.0,
+                "n={n}: dk/dt {} vs {dk}",
+                got.dk
+            );
+            assert!(
+                (got.deps - deps).abs() <= 2e-6 * kscale.1,
+                "n={n}: dε/dt {} vs {deps}",
+                got.deps
+            );
+            // Continuity alone gives the same dρ/dt, no acceleration and no transport.
+            let cont = fluid_pairs::<K, 2, false, true>(&fields(&c), &k, &grid, &list);
+            assert_eq!(
+                (cont.drho.to_bits(), cont.acc, cont.dk),
+                (d32.to_bits(), [0.0, 0.0], 0.0)
+            );
+            // The k model diffuses k only.
+            let k1 = PairConstants {
+                transport: Transport::K,
+                ..k
+            };
+            let one = fluid_pairs::<K, 2, true, true>(&fields(&c), &k1, &grid, &list);
+            assert_eq!((one.dk.to_bits(), one.deps), (got.dk.to_bits(), 0.0));
+        }
+    }
+
+    #[test]
+    fn lanes_match_the_double_pair_terms_for_every_kernel() {
+        check_against_double::<CubicSpline>();
+        check_against_double::<QuarticSpline>();
+        check_against_double::<QuinticSpline>();
+        check_against_double::<WendlandC2>();
+    }
+
+    #[test]
+    fn kernel_lanes_match_the_double_derivative() {
+        fn check<K: SphKernel>() {
+            for i in 0..=400 {
+                let q = (i as f64 * K::SUPPORT * 1.05 / 400.0) as f32;
+                let lane = K::shape_deriv_over_q_x8(f32x8::splat(q)).to_array()[5] as f64;
+                let exact = K::shape_deriv_over_q(q as f64);
+                assert!(
+                    (lane - exact).abs() <= 2e-6 * (1.0 + exact.abs()),
+                    "q = {q}: lane {lane} vs {exact}"
+                );
+            }
+        }
+        check::<CubicSpline>();
+        check::<QuarticSpline>();
+        check::<QuinticSpline>();
+        check::<WendlandC2>();
+    }
+
+    #[test]
+    fn a_periodic_image_gives_the_terms_of_the_shifted_neighbours() {
+        // The same cloud seen across a periodic boundary at x = 0 (period 3 m) and, without
+        // periodicity, with the neighbours shifted by hand: the same terms to round-off of
+        // the shift.
+        let kern = Kernel::<QuarticSpline>::new(0.0125, 2);
+        let len = 3.0;
+        let periodic = CellGrid::<2>::new(kern.support * 1.1, [Some((0.0, len)), None]);
+        let plain = CellGrid::<2>::new(kern.support * 1.1, [None, None]);
+        let mut c = cloud(19, kern.support, 5);
+        let x0 = c.pos[0][0];
+        for x in c.pos[0].iter_mut() {
+            *x -= x0; // particle a at x = 0, neighbours on both sides
+        }
+        let shifted = Cloud {
+            pos: [c.pos[0].clone(), c.pos[1].clone()],
+            vel: [c.vel[0].clone(), c.vel[1].clone()],
+            mass: c.mass.clone(),
+            rho: c.rho.clone(),
+            pr2: c.pr2.clone(),
+            nu_t: c.nu_t.clone(),
+            k: c.k.clone(),
+            eps: c.eps.clone(),
+        };
+        for x in c.pos[0].iter_mut().skip(1) {
+            if *x < 0.0 {
+                *x += len; // the images inside [0, len)
+            }
+        }
+        let list: Vec<u32> = (1..=19).collect();
+        let wrapped =
+            fluid_pairs::<QuarticSpline, 2, true, true>(&fields(&c), &constants(&c, &kern, 1e-6), &periodic, &list);
+        let direct = fluid_pairs::<QuarticSpline, 2, true, true>(
+            &fields(&shifted),
+            &constants(&shifted, &kern, 1e-6),
+            &plain,
+            &list,
+        );
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-4 * b.abs().max(1e-3);
+        assert!(
+            close(wrapped.drho, direct.drho),
+            "dρ/dt {} vs {}",
+            wrapped.drho,
+            direct.drho
+        );
+        for d in 0..2 {
+            assert!(
+                close(wrapped.acc[d], direct.acc[d]),
+                "du/dt[{d}] {} vs {}",
+                wrapped.acc[d],
+                direct.acc[d]
+            );
+        }
+        assert!(close(wrapped.dk, direct.dk), "dk/dt {} vs {}", wrapped.dk, direct.dk);
+        assert!(direct.acc[0].abs() > 0.0 && direct.drho.abs() > 0.0 && direct.dk.abs() > 0.0);
+    }
+
+    #[test]
+    fn a_null_batch_adds_exactly_zero() {
+        // No neighbours but `a` itself: the padding lanes are r = 0 pairs.
+        let kern = Kernel::<CubicSpline>::new(0.01, 2);
+        let grid = CellGrid::<2>::new(kern.support * 1.1, [None, None]);
+        let c = cloud(0, kern.support, 1);
+        let k = constants(&c, &kern, 1e-6);
+        let got = fluid_pairs::<CubicSpline, 2, true, true>(&fields(&c), &k, &grid, &[0]);
+        assert_eq!((got.drho, got.acc, got.dk, got.deps), (0.0, [0.0, 0.0], 0.0, 0.0));
+    }
+}

@@ -1,0 +1,42 @@
+//! The integration tests, one module per file of `tests/` (one test binary: see
+//! `autotests = false` in Cargo.toml). Run one file with `cargo test --test suite <file>::`,
+//! e.g. `cargo test --release --test suite clean_pressure::`.
+
+#[path = "case_errors.rs"]
+mod case_errors;
+#[path = "checkpoint.rs"]
+mod checkpoint;
+#[path = "clean_pressure.rs"]
+mod clean_pressure;
+#[path = "cli.rs"]
+mod cli;
+#[path = "determinism.rs"]
+mod determinism;
+#[path = "flume.rs"]
+mod flume;
+#[path = "hostile_geometry.rs"]
+mod hostile_geometry;
+#[path = "instability.rs"]
+mod instability;
+#[path = "io_plot.rs"]
+mod io_plot;
+#[path = "io_writers.rs"]
+mod io_writers;
+#[path = "physics_operators.rs"]
+mod physics_operators;
+#[path = "resources.rs"]
+mod resources;
+#[path = "resume_kill.rs"]
+mod resume_kill;
+#[path = "shipped_cases.rs"]
+mod shipped_cases;
+#[path = "still_beach.rs"]
+mod still_beach;
+#[path = "taylor_green.rs"]
+mod taylor_green;
+#[path = "turbulence.rs"]
+mod turbulence;
+#[path = "validation_quick.rs"]
+mod validation_quick;
+#[path = "validation_turbulence.rs"]
+mod validation_turbulence;
