@@ -6,7 +6,9 @@
 //! RAYON_NUM_THREADS=1 cargo run --release --example pressure_validation -- dambreak 0.01 2
 //! RAYON_NUM_THREADS=1 cargo run --release --example pressure_validation -- beach 0.05 30
 //! OPTS=none,fourtakas cargo run --release --example pressure_validation -- beach 0.025 30
+//! SET=numerics.wall_density_floor=true cargo run --release --example pressure_validation -- dambreak 0.02 8
 //! ```
+//! `SET=key=value,...` overrides keys of the base case before the options are applied.
 //! Each prints a markdown table and writes its figures under docs/figures/. The options are
 //! the plain scheme, the three density diffusion terms, δ⁺ shifting, and Fourtakas + δ⁺.
 
@@ -41,6 +43,16 @@ fn options() -> Vec<(&'static str, String)> {
             all.into_iter().filter(|(l, _)| want.contains(l)).collect()
         }
         Err(_) => all,
+    }
+}
+
+/// The base case with the `SET=key=value,...` overrides of the environment.
+fn with_set(base: String) -> String {
+    match std::env::var("SET") {
+        Ok(list) => list.split(',').fold(base, |text, kv| {
+            case::apply_override(&text, kv).unwrap_or_else(|e| panic!("SET {kv}: {e}"))
+        }),
+        Err(_) => base,
     }
 }
 
@@ -187,7 +199,7 @@ fn smooth(v: &[f64], k: usize) -> Vec<f64> {
 /// (42 ms) centred moving average after the impact.
 fn dambreak(dx: f64, t_end: f64) {
     let base = std::fs::read_to_string("cases/dam_break.toml").expect("cases/dam_break.toml");
-    let base = case::apply_override(&base, &format!("numerics.dx={dx}")).unwrap();
+    let base = with_set(case::apply_override(&base, &format!("numerics.dx={dx}")).unwrap());
     println!("\n### Dam break, dx = {dx} m, {t_end} s, probe at (1.6, 0.02) m\n");
     println!(
         "| option | impact time (s) | mean p over the second half of the run (Pa) | dry samples (%) | noise rms after impact (Pa) | max p (Pa) | result |"

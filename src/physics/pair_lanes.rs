@@ -21,6 +21,9 @@
 //! multiply-add, no approximate reciprocal or square root): `wide::f32x8` compiles to SSE on
 //! any x86-64 and to plain `f32` elsewhere, with the same bits.
 //!
+//! The velocity-gradient pass of the closures (eq. 26, `Simulation::strain_pass`) uses the
+//! same lanes ([`gradient_pairs`]).
+//!
 //! The diffusion of k and ε (eq. 28) between fluid particles rides in the same lanes:
 //! `(m_b/ρ_b) (ν_T,a + ν_T,b)/σ φ_ab F r²/(r² + η²)`, one division shared by k and ε.
 //! Pairs with a wall particle and density diffusion stay on the double-precision path
@@ -28,7 +31,7 @@
 
 use crate::kernel::SphKernel;
 use crate::neighbours::CellGrid;
-use crate::particles::{PressureReal, Real, TurbReal};
+use crate::particles::{Kind, PressureReal, Real, TurbReal};
 use wide::f32x8;
 
 /// Pairs per batch.
@@ -371,6 +374,90 @@ pub fn fluid_pairs<K: SphKernel, const D: usize, const MOMENTUM: bool, const CON
     s.total()
 }
 
+/// The sums of the velocity-gradient pass (eq. 26, `Simulation::strain_pass`) over the
+/// neighbours of one fluid particle `a`, with `F = w'(r)/r`:
+/// `g_ij = Σ_b m_b (u_a − u_b)_i F r_j` and `m_ij = Σ_b m_b r_i F r_j` over the neighbours in
+/// the gradient, `m_all_ij` the same over every neighbour (only with `fluid_only`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GradientSums<const D: usize> {
+    /// `Σ_b m_b u_ab,i F r_j` (kg/s in 2D units of the solver).
+    pub g: [[f64; D]; D],
+    /// `Σ_b m_b r_i F r_j` over the neighbours in the gradient.
+    pub m: [[f64; D]; D],
+    /// `Σ_b m_b r_i F r_j` over every neighbour (zero unless `fluid_only`).
+    pub m_all: [[f64; D]; D],
+}
+
+/// [`GradientSums`] of particle `c.a` over `list` (every index < the arrays' length), eight
+/// neighbours at a time in single precision like [`fluid_pairs`]; with `fluid_only` the wall
+/// neighbours enter `m_all` only (`wall_functions.log_law_strain`). `c`'s `a`, `xa`, `ua`,
+/// `inv_h` and `grad_norm` are read.
+#[inline(always)]
+pub fn gradient_pairs<K: SphKernel, const D: usize>(
+    f: &PairFields<D>,
+    kind: &[Kind],
+    c: &PairConstants<D>,
+    grid: &CellGrid<D>,
+    list: &[u32],
+    fluid_only: bool,
+) -> GradientSums<D> {
+    let periodic = grid.periodic.iter().any(Option::is_some);
+    let n = f.mass.len();
+    assert!(kind.len() == n, "pair_lanes: the per-particle arrays differ in length");
+    for d in 0..D {
+        assert!(
+            f.pos[d].len() == n && f.vel[d].len() == n,
+            "pair_lanes: the per-particle arrays differ in length"
+        );
+    }
+    let mut g = [[f32x8::ZERO; D]; D];
+    let mut m = [[f32x8::ZERO; D]; D];
+    let mut m_all = [[f32x8::ZERO; D]; D];
+    let mut batch = |idx: &[u32; LANES]| {
+        let l = load::<D, false>(f, c, grid, periodic, idx);
+        let mut in_gradient = [1.0f32; LANES];
+        if fluid_only {
+            for j in 0..LANES {
+                in_gradient[j] = if kind[idx[j] as usize] == Kind::Fluid { 1.0 } else { 0.0 };
+            }
+        }
+        let r: [f32x8; D] = std::array::from_fn(|d| f32x8::from(l.r[d]));
+        let u: [f32x8; D] = std::array::from_fn(|d| f32x8::from(l.u[d]));
+        let mut r2 = f32x8::ZERO;
+        for d in 0..D {
+            r2 += r[d] * r[d];
+        }
+        let fw = K::shape_deriv_over_q_x8(r2.sqrt() * f32x8::splat(c.inv_h)) * f32x8::splat(c.grad_norm);
+        let mb = f32x8::from(l.m);
+        let mg = mb * f32x8::from(in_gradient);
+        for j in 0..D {
+            let t = fw * r[j];
+            for i in 0..D {
+                g[i][j] += mg * u[i] * t;
+                m[i][j] += mg * r[i] * t;
+                if fluid_only {
+                    m_all[i][j] += mb * r[i] * t;
+                }
+            }
+        }
+    };
+    let mut chunks = list.chunks_exact(LANES);
+    for chunk in &mut chunks {
+        batch(chunk.try_into().expect("a chunk of LANES"));
+    }
+    let rest = chunks.remainder();
+    if !rest.is_empty() {
+        // Padded with `a` itself: `r_aa = u_aa = 0`, terms exactly zero.
+        batch(&std::array::from_fn(|j| rest.get(j).copied().unwrap_or(c.a)));
+    }
+    let sum = |v: f32x8| v.to_array().iter().fold(0.0f64, |s, &x| s + x as f64);
+    GradientSums {
+        g: std::array::from_fn(|i| std::array::from_fn(|j| sum(g[i][j]))),
+        m: std::array::from_fn(|i| std::array::from_fn(|j| sum(m[i][j]))),
+        m_all: std::array::from_fn(|i| std::array::from_fn(|j| sum(m_all[i][j]))),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -627,6 +714,70 @@ mod tests {
         }
         assert!(close(wrapped.dk, direct.dk), "dk/dt {} vs {}", wrapped.dk, direct.dk);
         assert!(direct.acc[0].abs() > 0.0 && direct.drho.abs() > 0.0 && direct.dk.abs() > 0.0);
+    }
+
+    /// The velocity-gradient sums agree with the double-precision loop of
+    /// `Simulation::strain_pass` (`g_ij = Σ m_b u_ab,i F r_j`, not its transpose), with
+    /// and without `fluid_only` (every third neighbour a wall particle).
+    #[test]
+    fn gradient_lanes_match_the_double_sums() {
+        let kern = Kernel::<QuarticSpline>::new(0.0125, 2);
+        let grid = CellGrid::<2>::new(kern.support * 1.1, [None, None]);
+        for n in [4usize, 8, 11, 30] {
+            let c = cloud(n, kern.support, 31 + n as u64);
+            let kind: Vec<Kind> = (0..=n)
+                .map(|b| if b % 3 == 2 { Kind::Edge } else { Kind::Fluid })
+                .collect();
+            let list: Vec<u32> = (1..=n as u32).collect();
+            for fluid_only in [false, true] {
+                let got = gradient_pairs::<QuarticSpline, 2>(
+                    &fields(&c),
+                    &kind,
+                    &constants(&c, &kern, 0.0),
+                    &grid,
+                    &list,
+                    fluid_only,
+                );
+                let (mut g, mut m, mut m_all) = ([[0.0f64; 2]; 2], [[0.0f64; 2]; 2], [[0.0f64; 2]; 2]);
+                let mut scale = [[0.0f64; 2]; 2];
+                for b in 1..=n {
+                    let r = [c.pos[0][0] - c.pos[0][b], c.pos[1][0] - c.pos[1][b]];
+                    let fw = kern.grad_factor((r[0] * r[0] + r[1] * r[1]).sqrt());
+                    let in_gradient = !fluid_only || kind[b] == Kind::Fluid;
+                    for i in 0..2 {
+                        let du = c.vel[i][0] - c.vel[i][b];
+                        for j in 0..2 {
+                            let mr = c.mass[b] * r[i] * fw * r[j];
+                            if fluid_only {
+                                m_all[i][j] += mr;
+                            }
+                            if in_gradient {
+                                g[i][j] += c.mass[b] * du * fw * r[j];
+                                m[i][j] += mr;
+                            }
+                            scale[i][j] += (c.mass[b] * du * fw * r[j]).abs() + mr.abs();
+                        }
+                    }
+                }
+                for i in 0..2 {
+                    for j in 0..2 {
+                        let tol = 2e-6 * scale[i][j];
+                        assert!(
+                            (got.g[i][j] - g[i][j]).abs() <= tol,
+                            "n={n} g[{i}][{j}] {} vs {}",
+                            got.g[i][j],
+                            g[i][j]
+                        );
+                        assert!((got.m[i][j] - m[i][j]).abs() <= tol, "n={n} m[{i}][{j}]");
+                        assert!((got.m_all[i][j] - m_all[i][j]).abs() <= tol, "n={n} m_all[{i}][{j}]");
+                    }
+                }
+                assert!(
+                    (g[0][1] - g[1][0]).abs() > 1e-3 * scale[0][1],
+                    "the test field must tell g from its transpose"
+                );
+            }
+        }
     }
 
     #[test]

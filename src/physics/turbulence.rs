@@ -68,8 +68,9 @@ use crate::case::schema::{MixingLength, Production, StrainFilter, Turbulence, Tu
 use crate::kernel::{Kernel, SphKernel};
 use crate::neighbours::NeighbourList;
 use crate::particles::{Kind, Particles, Real, TurbReal, WallTable};
+use crate::physics::pair_lanes::{gradient_pairs, PairConstants, PairFields, Transport};
 use crate::physics::wall_functions::WallFunctionParams;
-use crate::simulation::Simulation;
+use crate::simulation::{PairPrecision, Simulation};
 use crate::with_kernel;
 use rayon::prelude::*;
 
@@ -918,6 +919,18 @@ impl<const D: usize> Simulation<D> {
         // `wall_functions.log_law_strain`: the gradient of the fluid alone (see
         // `log_law_strain`).
         let fluid_only = self.params.turbulence.log_law_strain();
+        let single = self.pair_precision == PairPrecision::Single;
+        let lane_h = kern.lane_constants();
+        let fields = PairFields {
+            pos,
+            vel,
+            mass,
+            rho,
+            pr2: &[],
+            nu_t: &p.nu_t,
+            k: &[],
+            eps: &[],
+        };
         if keep {
             st.grad.resize(p.len(), [[0.0; D]; D]);
         } else {
@@ -940,7 +953,29 @@ impl<const D: usize> Simulation<D> {
             // The neighbours b ≠ a inside the support, in cell order (the vectorised
             // candidate scan of the interactions pass), then the sums in that order.
             grid.gather_neighbours(pos, xa, cell[a] as usize, support2, a, list);
-            for &b in &list.idx[..list.len] {
+            if single {
+                // Eight neighbours at a time in single precision (`physics::pair_lanes`).
+                let c = PairConstants {
+                    a: a as u32,
+                    xa,
+                    ua: std::array::from_fn(|d| ua[d] as f64),
+                    rho_a: 0.0,
+                    pa_rho2: 0.0,
+                    nu_a: 0.0,
+                    inv_h: lane_h.0,
+                    grad_norm: lane_h.1,
+                    eta2: 0.0,
+                    transport: Transport::None,
+                    nu_t_a: 0.0,
+                    k_a: 0.0,
+                    eps_a: 0.0,
+                    inv_sigma_k: 0.0,
+                    inv_sigma_eps: 0.0,
+                };
+                let sums = gradient_pairs::<K, D>(&fields, kind, &c, grid, &list.idx[..list.len], fluid_only);
+                (g, m, m_all) = (sums.g, sums.m, sums.m_all);
+            }
+            for &b in &list.idx[..if single { 0 } else { list.len }] {
                 let b = b as usize;
                 let (r, r2) = grid.separation(pos, xa, b, any_periodic);
                 let fw = kern.grad_factor(r2.sqrt());
