@@ -974,23 +974,24 @@ impl<const D: usize> Simulation<D> {
                 };
                 let sums = gradient_pairs::<K, D>(&fields, kind, &c, grid, &list.idx[..list.len], fluid_only);
                 (g, m, m_all) = (sums.g, sums.m, sums.m_all);
-            }
-            for &b in &list.idx[..if single { 0 } else { list.len }] {
-                let b = b as usize;
-                let (r, r2) = grid.separation(pos, xa, b, any_periodic);
-                let fw = kern.grad_factor(r2.sqrt());
-                let mb = mass[b] as f64;
-                let in_gradient = !fluid_only || kind[b] == Kind::Fluid;
-                for i in 0..D {
-                    let du = (ua[i] - vel[i][b]) as f64;
-                    for j in 0..D {
-                        let mr = mb * r[i] * fw * r[j];
-                        if fluid_only {
-                            m_all[i][j] += mr;
-                        }
-                        if in_gradient {
-                            g[i][j] += mb * du * fw * r[j];
-                            m[i][j] += mr;
+            } else {
+                for &b in &list.idx[..list.len] {
+                    let b = b as usize;
+                    let (r, r2) = grid.separation(pos, xa, b, any_periodic);
+                    let fw = kern.grad_factor(r2.sqrt());
+                    let mb = mass[b] as f64;
+                    let in_gradient = !fluid_only || kind[b] == Kind::Fluid;
+                    for i in 0..D {
+                        let du = (ua[i] - vel[i][b]) as f64;
+                        for j in 0..D {
+                            let mr = mb * r[i] * fw * r[j];
+                            if fluid_only {
+                                m_all[i][j] += mr;
+                            }
+                            if in_gradient {
+                                g[i][j] += mb * du * fw * r[j];
+                                m[i][j] += mr;
+                            }
                         }
                     }
                 }
