@@ -550,14 +550,9 @@ impl<const D: usize> Simulation<D> {
                     // wall pairs in double precision.
                     let (fl, wl) = split_by_kind(idx, kind, &mut buf.0, &mut buf.1);
                     let consts = PairConstants {
-                        a: a as u32,
-                        xa,
-                        ua: std::array::from_fn(|d| ua[d] as f64),
                         rho_a: rho_a as f64,
                         pa_rho2: pa as f32,
                         nu_a: (nu_a + nu_mol) as f32,
-                        inv_h: lane_h.0,
-                        grad_norm: lane_h.1,
                         eta2: eta2 as f32,
                         transport: lane_transport,
                         nu_t_a: nu_t[a] as f32,
@@ -565,6 +560,7 @@ impl<const D: usize> Simulation<D> {
                         eps_a: p.eps.get(a).map_or(0.0, |&e| e as f32),
                         inv_sigma_k: (1.0 / tp.sigma_k) as f32,
                         inv_sigma_eps: (1.0 / tp.sigma_eps) as f32,
+                        ..PairConstants::at(a, xa, std::array::from_fn(|d| ua[d] as f64), lane_h)
                     };
                     let sums = if fluid_a {
                         for &b in wl.iter() {

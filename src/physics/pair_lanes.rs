@@ -104,6 +104,31 @@ pub struct PairConstants<const D: usize> {
     pub inv_sigma_eps: f32,
 }
 
+impl<const D: usize> PairConstants<D> {
+    /// The constants of particle `a` at `xa` with velocity `ua` for the kernel's
+    /// `(1/h, σ_d/h^(d+2))` (`Kernel::lane_constants`); the momentum and transport constants
+    /// zero (what [`gradient_pairs`] and a continuity-only pass read).
+    pub fn at(a: usize, xa: [f64; D], ua: [f64; D], (inv_h, grad_norm): (f32, f32)) -> Self {
+        PairConstants {
+            a: a as u32,
+            xa,
+            ua,
+            rho_a: 0.0,
+            pa_rho2: 0.0,
+            nu_a: 0.0,
+            inv_h,
+            grad_norm,
+            eta2: 0.0,
+            transport: Transport::None,
+            nu_t_a: 0.0,
+            k_a: 0.0,
+            eps_a: 0.0,
+            inv_sigma_k: 0.0,
+            inv_sigma_eps: 0.0,
+        }
+    }
+}
+
 /// One batch of pairs, lane by lane.
 #[derive(Clone, Copy, Debug)]
 struct Lanes<const D: usize> {

@@ -68,7 +68,7 @@ use crate::case::schema::{MixingLength, Production, StrainFilter, Turbulence, Tu
 use crate::kernel::{Kernel, SphKernel};
 use crate::neighbours::NeighbourList;
 use crate::particles::{Kind, Particles, Real, TurbReal, WallTable};
-use crate::physics::pair_lanes::{gradient_pairs, PairConstants, PairFields, Transport};
+use crate::physics::pair_lanes::{gradient_pairs, PairConstants, PairFields};
 use crate::physics::wall_functions::WallFunctionParams;
 use crate::simulation::{PairPrecision, Simulation};
 use crate::with_kernel;
@@ -955,23 +955,7 @@ impl<const D: usize> Simulation<D> {
             grid.gather_neighbours(pos, xa, cell[a] as usize, support2, a, list);
             if single {
                 // Eight neighbours at a time in single precision (`physics::pair_lanes`).
-                let c = PairConstants {
-                    a: a as u32,
-                    xa,
-                    ua: std::array::from_fn(|d| ua[d] as f64),
-                    rho_a: 0.0,
-                    pa_rho2: 0.0,
-                    nu_a: 0.0,
-                    inv_h: lane_h.0,
-                    grad_norm: lane_h.1,
-                    eta2: 0.0,
-                    transport: Transport::None,
-                    nu_t_a: 0.0,
-                    k_a: 0.0,
-                    eps_a: 0.0,
-                    inv_sigma_k: 0.0,
-                    inv_sigma_eps: 0.0,
-                };
+                let c = PairConstants::at(a, xa, std::array::from_fn(|d| ua[d] as f64), lane_h);
                 let sums = gradient_pairs::<K, D>(&fields, kind, &c, grid, &list.idx[..list.len], fluid_only);
                 (g, m, m_all) = (sums.g, sums.m, sums.m_all);
             } else {
