@@ -78,14 +78,8 @@ fn state_hash(sim: &Simulation<2>) -> u64 {
     h
 }
 
-/// `density_diffusion = none` and `shifting = none` keep the paper's scheme bit for bit: a
-/// dam break advanced 300 fixed steps (symplectic, so the default CFL and the Euler scheme do
-/// not enter) hashes to the value the solver gave before diffusion and shifting existed
-/// (commit 8d67c72). If the plain scheme is changed on purpose, print the new hash with
-/// `cargo test --release --test suite clean_pressure::golden -- --nocapture` and update it here.
-#[test]
-fn golden_none_is_the_papers_scheme() {
-    let text = r#"
+/// The golden dam break (symplectic, 300 fixed steps), in double precision.
+const GOLDEN_CASE: &str = r#"
 [case]
 name = "golden"
 end_time = 1.0
@@ -108,11 +102,24 @@ box = { min = [0.0, 0.0], max = [0.3, 0.6] }
 [[wall]]
 polyline = [[0.0, 0.9], [0.0, 0.0], [0.8, 0.0], [0.8, 0.9]]
 "#;
+
+/// [`state_hash`] of a case after 300 steps.
+fn golden_hash(text: &str) -> u64 {
     let mut sim = build(text);
     for _ in 0..300 {
         sim.advance().unwrap();
     }
-    let h = state_hash(&sim);
+    state_hash(&sim)
+}
+
+/// `density_diffusion = none` and `shifting = none` keep the paper's scheme bit for bit: a
+/// dam break advanced 300 fixed steps (symplectic, so the default CFL and the Euler scheme do
+/// not enter) hashes to the value the solver gave before diffusion and shifting existed
+/// (commit 8d67c72). If the plain scheme is changed on purpose, print the new hash with
+/// `cargo test --release --test suite clean_pressure::golden -- --nocapture` and update it here.
+#[test]
+fn golden_none_is_the_papers_scheme() {
+    let h = golden_hash(GOLDEN_CASE);
     println!("golden hash {h:#018x}");
     assert_eq!(h, GOLDEN, "the plain scheme changed: {h:#018x}");
 }
@@ -123,32 +130,8 @@ polyline = [[0.0, 0.9], [0.0, 0.0], [0.8, 0.0], [0.8, 0.9]]
 /// (session 7), after the equation tests of both precisions and the validation suite passed.
 #[test]
 fn golden_single_precision_pairs() {
-    let text = r#"
-[case]
-name = "golden"
-end_time = 1.0
-[physics]
-sound_speed = 25.0
-[numerics]
-dx = 0.025
-h = 1.3
-kernel = "quartic"
-integrator = "symplectic"
-time_step = 2e-4
-pair_precision = "single"
-[turbulence]
-model = "constant"
-eddy_viscosity = 1e-4
-[[fluid]]
-box = { min = [0.0, 0.0], max = [0.3, 0.6] }
-[[wall]]
-polyline = [[0.0, 0.9], [0.0, 0.0], [0.8, 0.0], [0.8, 0.9]]
-"#;
-    let mut sim = build(text);
-    for _ in 0..300 {
-        sim.advance().unwrap();
-    }
-    let h = state_hash(&sim);
+    let text = GOLDEN_CASE.replace("pair_precision = \"double\"", "pair_precision = \"single\"");
+    let h = golden_hash(&text);
     println!("golden single hash {h:#018x}");
     assert_eq!(h, GOLDEN_SINGLE, "the single-precision pair lanes changed: {h:#018x}");
 }

@@ -289,8 +289,8 @@ fn load<const D: usize, const MOMENTUM: bool>(
         }
     }
     for d in 0..D {
-        sub_round(c.xa[d], &x[d], &mut l.r[d]);
-        sub_round(c.ua[d], &v[d], &mut l.u[d]);
+        offset_round::<true>(c.xa[d], &x[d], &mut l.r[d]);
+        offset_round::<true>(c.ua[d], &v[d], &mut l.u[d]);
     }
     if periodic {
         for j in 0..LANES {
@@ -300,30 +300,32 @@ fn load<const D: usize, const MOMENTUM: bool>(
             }
         }
     }
-    add_round(0.0, &m, &mut l.m);
+    offset_round::<false>(0.0, &m, &mut l.m);
     if MOMENTUM {
-        add_round(c.rho_a, &rho, &mut l.rho_sum);
+        offset_round::<false>(c.rho_a, &rho, &mut l.rho_sum);
         l.pr2 = pr2;
         l.nu = (f32x8::splat(c.nu_a) + f32x8::from(nu)).to_array();
         if c.transport != Transport::None {
-            add_round(0.0, &rho, &mut l.rho);
+            offset_round::<false>(0.0, &rho, &mut l.rho);
             l.nu_t = nu;
         }
     }
     l
 }
 
-/// `out = (base − v) as f32` lane by lane (SSE2 on x86-64: the same rounding as `as f32`).
+/// `out = (base − v) as f32` (`SUB`) or `(base + v) as f32` lane by lane (SSE2 on x86-64:
+/// the same rounding as `as f32`).
 #[inline(always)]
-fn sub_round(base: f64, v: &[f64; LANES], out: &mut [f32; LANES]) {
+fn offset_round<const SUB: bool>(base: f64, v: &[f64; LANES], out: &mut [f32; LANES]) {
     #[cfg(target_arch = "x86_64")]
     // SAFETY: SSE2 is part of every x86-64 CPU; the loads and stores stay inside the arrays.
     unsafe {
         use std::arch::x86_64::*;
         let b = _mm_set1_pd(base);
+        let op = |x| if SUB { _mm_sub_pd(b, x) } else { _mm_add_pd(b, x) };
         for k in 0..LANES / 4 {
-            let lo = _mm_sub_pd(b, _mm_loadu_pd(v.as_ptr().add(4 * k)));
-            let hi = _mm_sub_pd(b, _mm_loadu_pd(v.as_ptr().add(4 * k + 2)));
+            let lo = op(_mm_loadu_pd(v.as_ptr().add(4 * k)));
+            let hi = op(_mm_loadu_pd(v.as_ptr().add(4 * k + 2)));
             _mm_storeu_ps(
                 out.as_mut_ptr().add(4 * k),
                 _mm_movelh_ps(_mm_cvtpd_ps(lo), _mm_cvtpd_ps(hi)),
@@ -332,30 +334,7 @@ fn sub_round(base: f64, v: &[f64; LANES], out: &mut [f32; LANES]) {
     }
     #[cfg(not(target_arch = "x86_64"))]
     for j in 0..LANES {
-        out[j] = (base - v[j]) as f32;
-    }
-}
-
-/// `out = (base + v) as f32` lane by lane (SSE2 on x86-64: the same rounding as `as f32`).
-#[inline(always)]
-fn add_round(base: f64, v: &[f64; LANES], out: &mut [f32; LANES]) {
-    #[cfg(target_arch = "x86_64")]
-    // SAFETY: SSE2 is part of every x86-64 CPU; the loads and stores stay inside the arrays.
-    unsafe {
-        use std::arch::x86_64::*;
-        let b = _mm_set1_pd(base);
-        for k in 0..LANES / 4 {
-            let lo = _mm_add_pd(b, _mm_loadu_pd(v.as_ptr().add(4 * k)));
-            let hi = _mm_add_pd(b, _mm_loadu_pd(v.as_ptr().add(4 * k + 2)));
-            _mm_storeu_ps(
-                out.as_mut_ptr().add(4 * k),
-                _mm_movelh_ps(_mm_cvtpd_ps(lo), _mm_cvtpd_ps(hi)),
-            );
-        }
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    for j in 0..LANES {
-        out[j] = (base + v[j]) as f32;
+        out[j] = (if SUB { base - v[j] } else { base + v[j] }) as f32;
     }
 }
 
