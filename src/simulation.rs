@@ -333,15 +333,17 @@ impl<const D: usize> Simulation<D> {
         self.wall_kinematics = disp;
     }
 
-    /// Rebuilds the cell list and sorts the particles by cell.
-    pub fn rebuild_neighbours(&mut self) {
+    /// Rebuilds the cell list and sorts the particles by cell (any dimension; in 2D call
+    /// [`Simulation::rebuild_neighbours`]).
+    pub fn rebuild_neighbours_nd(&mut self) {
         self.grid.rebuild(&mut self.particles);
     }
 
     /// Evaluates the right-hand sides at the current state: pressure, eddy viscosity,
     /// dρ/dt, du/dt, dk/dt and dε/dt for every particle. Returns the largest |f| of fluid
-    /// particles and the largest ν_T (for the time step).
-    pub fn evaluate(&mut self) -> (f64, f64) {
+    /// particles and the largest ν_T (for the time step). Any dimension; in 2D call
+    /// [`Simulation::evaluate`].
+    pub fn evaluate_nd(&mut self) -> (f64, f64) {
         let t1 = Instant::now();
         self.apply_wall_functions();
         self.phases.add_part(TurbulencePart::WallFunctions, t1);
@@ -655,15 +657,16 @@ impl<const D: usize> Simulation<D> {
         }
     }
 
-    /// Advances the simulation by one time step.
-    pub fn advance(&mut self) -> Result<StepInfo, SimError> {
+    /// Advances the simulation by one time step (any dimension; in 2D call
+    /// [`Simulation::advance`]).
+    pub fn advance_nd(&mut self) -> Result<StepInfo, SimError> {
         let t0 = Instant::now();
         self.move_walls(self.time);
-        self.rebuild_neighbours();
+        self.rebuild_neighbours_nd();
         self.phases.add(Phase::Neighbours, t0);
         let (fmax, nu_max) = match self.params.integrator {
             Integrator::Euler => self.evaluate_momentum(),
-            Integrator::Symplectic | Integrator::Verlet => self.evaluate(),
+            Integrator::Symplectic | Integrator::Verlet => self.evaluate_nd(),
         };
         let (t2, timed) = (Instant::now(), self.phases.total());
         let (dt, lim) = self.choose_dt(fmax, nu_max);
@@ -853,7 +856,7 @@ impl<const D: usize> Simulation<D> {
         self.floor_wall_density();
         self.move_walls(self.time + half);
         self.wrap_periodic();
-        self.evaluate();
+        self.evaluate_nd();
         // Corrector.
         let p = &mut self.particles;
         let b = &self.backup;
@@ -969,6 +972,32 @@ impl<const D: usize> Simulation<D> {
             .filter(|&i| p.kind[i] == Kind::Fluid)
             .map(|i| (p.mass[i] / p.rho[i]) as f64)
             .sum()
+    }
+}
+
+/// The 2D solver's entry points, non-generic, so compiled once, in this crate: the command
+/// line, the integration tests and the examples link to this one instance of the time step
+/// instead of instantiating the whole solver (four kernels, both pair precisions) again in
+/// each of them (build time: see `Cargo.toml`). `#[inline(never)]` keeps them out-of-line.
+impl Simulation<2> {
+    /// Advances the simulation by one time step ([`Simulation::advance_nd`] for D = 2).
+    #[inline(never)]
+    pub fn advance(&mut self) -> Result<StepInfo, SimError> {
+        self.advance_nd()
+    }
+
+    /// Evaluates the right-hand sides at the current state ([`Simulation::evaluate_nd`] for
+    /// D = 2): returns the largest |f| of fluid particles (m/s²) and the largest ν_T (m²/s).
+    #[inline(never)]
+    pub fn evaluate(&mut self) -> (f64, f64) {
+        self.evaluate_nd()
+    }
+
+    /// Rebuilds the cell list and sorts the particles by cell
+    /// ([`Simulation::rebuild_neighbours_nd`] for D = 2).
+    #[inline(never)]
+    pub fn rebuild_neighbours(&mut self) {
+        self.rebuild_neighbours_nd()
     }
 }
 
