@@ -195,16 +195,18 @@ fn smooth(v: &[f64], k: usize) -> Vec<f64> {
 /// Dam break (cases/dam_break.toml at dx = `dx`): pressure at the downstream wall near the
 /// bottom, (1.6, 0.02) m, every 2 ms, to `t_end` s. Impact time (first sample above 0.1 ρ g H),
 /// the late level (mean over the second half of the run, against the hydrostatic level at
-/// rest), the share of dry samples (the probe reads 0) after the impact, and the noise: rms of the signal minus its 21-sample
-/// (42 ms) centred moving average after the impact.
+/// rest), the same less the hydrostatic pressure of the water column at the wall
+/// `ρ g (η − z)` (η the surface one spacing from the wall, so the slosh's phase drops out), the
+/// share of dry samples (the probe reads 0) after the impact, and the noise: rms of the signal
+/// minus its 21-sample (42 ms) centred moving average after the impact.
 fn dambreak(dx: f64, t_end: f64) {
     let base = std::fs::read_to_string("cases/dam_break.toml").expect("cases/dam_break.toml");
     let base = with_set(case::apply_override(&base, &format!("numerics.dx={dx}")).unwrap());
     println!("\n### Dam break, dx = {dx} m, {t_end} s, probe at (1.6, 0.02) m\n");
     println!(
-        "| option | impact time (s) | mean p over the second half of the run (Pa) | dry samples (%) | noise rms after impact (Pa) | max p (Pa) | result |"
+        "| option | impact time (s) | mean p over the second half of the run (Pa) | mean p − ρ g (η − z), second half (Pa) | dry samples (%) | noise rms after impact (Pa) | max p (Pa) | result |"
     );
-    println!("|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|");
     // At rest the 0.6 m × 1.2 m column spreads over the 1.6 m tank: depth 0.45 m.
     println!(
         "(hydrostatic level at rest: ρ g (0.45 − 0.02) = {:.0} Pa)\n",
@@ -214,7 +216,7 @@ fn dambreak(dx: f64, t_end: f64) {
     for (label, extra) in options() {
         let text = with_option(&base, &extra);
         let mut sim = build(&text);
-        let (mut t, mut p) = (Vec::new(), Vec::new());
+        let (mut t, mut p, mut hyd) = (Vec::new(), Vec::new(), Vec::new());
         let mut next = 0.0;
         let mut status = "ok".to_string();
         let fluid0 = sim.particles.kind.iter().filter(|&&k| k == Kind::Fluid).count();
@@ -231,12 +233,16 @@ fn dambreak(dx: f64, t_end: f64) {
                 next += 0.002;
                 t.push(sim.time);
                 p.push(probes::pressure(&sim, [1.6, 0.02]));
+                // The hydrostatic pressure of the water column at the wall (its surface η one
+                // spacing from the wall): what the probe reads when the tank is quasi-static.
+                let eta = probes::elevation(&sim, 1.6 - dx);
+                hyd.push(1000.0 * 9.81 * (eta - 0.02).max(0.0));
             }
         }
         series.push(line(label, t.iter().cloned().zip(p.iter().cloned()).collect()));
         let thr = 0.1 * 1000.0 * 9.81 * 1.2;
         let Some(k0) = p.iter().position(|&v| v > thr) else {
-            println!("| {label} | no impact | | | | | {status} |");
+            println!("| {label} | no impact | | | | | | {status} |");
             continue;
         };
         let sm = smooth(&p, 10);
@@ -248,6 +254,16 @@ fn dambreak(dx: f64, t_end: f64) {
         } else {
             mean_std(&late)
         };
+        // The level against the water column above the probe: removes the slosh's phase.
+        let late_excess: Vec<f64> = (0..p.len())
+            .filter(|&i| t[i] >= 0.5 * t_end)
+            .map(|i| p[i] - hyd[i])
+            .collect();
+        let (m_ex, _) = if late_excess.is_empty() {
+            (f64::NAN, 0.0)
+        } else {
+            mean_std(&late_excess)
+        };
         let pmax = p.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
         let dry = 100.0 * p[k0..].iter().filter(|&&v| v == 0.0).count() as f64 / (p.len() - k0) as f64;
         // The level at rest of the water left in the tank (splashes thrown over a wall are
@@ -255,7 +271,7 @@ fn dambreak(dx: f64, t_end: f64) {
         let left = 1.0 - removed as f64 / fluid0 as f64;
         let rest = 1000.0 * 9.81 * (0.45 * left - 0.02);
         println!(
-            "| {label} | {:.3} | {m:.0} (rest {rest:.0}) | {dry:.1} | {noise:.0} | {pmax:.0} | {status}, {removed} particles removed |",
+            "| {label} | {:.3} | {m:.0} (rest {rest:.0}) | {m_ex:+.0} | {dry:.1} | {noise:.0} | {pmax:.0} | {status}, {removed} particles removed |",
             t[k0]
         );
     }

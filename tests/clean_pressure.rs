@@ -187,8 +187,8 @@ fn hydrostatic_rates(kind: &str) -> (f64, f64) {
 
 /// A hydrostatic column: Molteni–Colagrossi's Laplacian diffuses the hydrostatic density
 /// where the support is truncated (free surface, walls), Fourtakas' term subtracts it and is
-/// zero up to the Tait law's nonlinearity, and Antuono's term, exact for linear fields, stays
-/// well below Molteni's.
+/// zero up to the Tait law's nonlinearity, and Antuono's term, exact for linear fields, is
+/// zero up to the same nonlinearity.
 #[test]
 fn hydrostatic_column_molteni_nonzero_fourtakas_zero() {
     let (mol, _) = hydrostatic_rates("molteni_colagrossi");
@@ -212,7 +212,55 @@ fn hydrostatic_column_molteni_nonzero_fourtakas_zero() {
         fou_w < 1e-2 * mol,
         "Fourtakas' wall term {fou_w:e} vs Molteni's {mol:e}"
     );
-    assert!(ant < 0.5 * mol, "Antuono's term {ant:e} vs Molteni's {mol:e}");
+    // With its gradient from the fluid alone (session 8) Antuono's term is 1.2e-3 of Molteni's
+    // here (7e-2 when the walls entered the gradient).
+    assert!(ant < 1e-2 * mol, "Antuono's term {ant:e} vs Molteni's {mol:e}");
+}
+
+/// Regression (session 8): Antuono's renormalised density gradient `G_a` summed over the
+/// wall particles too. The edge and dummy densities are a repulsion device, not the fluid's
+/// hydrostatic extrapolation (at the bed of the sloshing dam break they sat ≈ 4.5 kg/m³ above
+/// the fluid next to them), so the fluid–wall density jump entered `G_a` as a steep gradient
+/// and the term pumped density into the bottom rows: 2.5 × the hydrostatic wall pressure at
+/// rest after 8 s (docs/validation.md). The diffusion of the fluid must not depend on the
+/// wall densities: at rest (no continuity flux, dρ/dt of a fluid particle is its diffusion
+/// alone) raising every wall density by 1 % leaves each fluid particle's dρ/dt unchanged.
+#[test]
+fn antuono_gradient_ignores_wall_densities() {
+    for kind in KINDS {
+        let rates = |wall_factor: f64| {
+            let mut sim = tank(&diffusion(kind), "[0.0, -9.81]");
+            let p = &mut sim.particles;
+            for i in 0..p.len() {
+                // A non-uniform field so that the gradient is not trivially zero.
+                p.rho[i] = (1000.0 + 2.0 * noise(p.id[i])) as _;
+                if p.kind[i] != Kind::Fluid {
+                    p.rho[i] = (p.rho[i] as f64 * wall_factor) as _;
+                }
+            }
+            sim.rebuild_neighbours();
+            sim.evaluate();
+            let p = &sim.particles;
+            let mut out: Vec<(u32, f64)> = (0..p.len())
+                .filter(|&i| p.kind[i] == Kind::Fluid)
+                .map(|i| (p.id[i], p.drho[i] as f64))
+                .collect();
+            out.sort_by_key(|e| e.0);
+            out
+        };
+        let (base, raised) = (rates(1.0), rates(1.01));
+        let scale = base.iter().fold(0.0f64, |m, e| m.max(e.1.abs()));
+        assert!(scale > 0.0, "{kind}: the diffusion should act on a noisy field");
+        for (b, r) in base.iter().zip(&raised) {
+            assert!(
+                (b.1 - r.1).abs() <= 1e-12 * scale,
+                "{kind}: particle {}: dρ/dt {:e} with the walls at +1 % vs {:e}",
+                b.0,
+                r.1,
+                b.1
+            );
+        }
+    }
 }
 
 /// The pair terms are antisymmetric: Σ_a V_a D_a = 0 over fluid and walls for any density

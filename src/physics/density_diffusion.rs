@@ -41,8 +41,15 @@
 //! * Molteni–Colagrossi and Antuono: fluid–fluid pairs only (as DualSPHysics' `DDT` 1 and 2).
 //!   The wall densities carry the hydrostatic gradient of the fluid above them; a plain density
 //!   Laplacian across the wall would pull the first fluid rows towards them and back, a
-//!   mass-conserving but spurious flux. The wall particles do enter Antuono's gradient `G_a` of
-//!   fluid particles (their densities are meaningful and they complete the kernel support).
+//!   mass-conserving but spurious flux. Antuono's gradient `G_a` is summed over fluid
+//!   neighbours only as well, renormalised by the matrix of the same fluid neighbours (first
+//!   order also where the support is one-sided, at a wall or the free surface). Until session 8
+//!   the wall particles entered it; but the edge and dummy densities are a repulsion device, not
+//!   the fluid's density extended (at the bed of the sloshing dam break they sat ≈ 4.5 kg/m³
+//!   above the fluid next to them), so the fluid–wall jump entered `G_a` as a steep downward
+//!   gradient and the term pumped density into the bottom rows: the wall pressure near the bed
+//!   reached 2.5 × its hydrostatic value at rest after 8 s (docs/validation.md;
+//!   `tests/clean_pressure.rs`, `antuono_gradient_ignores_wall_densities`).
 //! * Fourtakas: fluid–fluid pairs only as well (DualSPHysics' `DDT2`). Including fluid–wall
 //!   pairs with the hydrostatic correction (DualSPHysics' `DDT3`) was tried and rejected: the
 //!   wall particles above the free surface are dry, at `ρ0`, not at the hydrostatic
@@ -223,9 +230,10 @@ fn solve<const D: usize>(m: &[[f64; D]; D], b: &[f64; D]) -> Option<[f64; D]> {
 }
 
 /// Antuono's renormalised density gradient `G_a = L_a Σ_b V_b (ρ_b − ρ_a) ∇_a w_ab` (kg/m⁴) of
-/// every fluid particle, written to `out[a]` (walls get zero): one gather pass over all
-/// neighbours (fluid and wall), in the fixed neighbour order, allocation-free once `out` has
-/// the particle count (it is resized only when the count changes).
+/// every fluid particle, written to `out[a]` (walls get zero): one gather pass over the fluid
+/// neighbours (the wall particles' densities are not the fluid's: see the module doc), in the
+/// fixed neighbour order, allocation-free once `out` has the particle count (it is resized
+/// only when the count changes).
 pub fn density_gradient<K: SphKernel, const D: usize>(
     kern: &Kernel<K>,
     grid: &CellGrid<D>,
@@ -248,7 +256,7 @@ pub fn density_gradient<K: SphKernel, const D: usize>(
         let mut m = [[0.0f64; D]; D];
         let mut s = [0.0f64; D];
         grid.for_each_neighbour(pos, xa, cell[a] as usize, support2, |b, r, r2| {
-            if b == a {
+            if b == a || kind[b] != Kind::Fluid {
                 return;
             }
             let fw = kern.grad_factor(r2.sqrt());
