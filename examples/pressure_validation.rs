@@ -204,9 +204,9 @@ fn dambreak(dx: f64, t_end: f64) {
     let base = with_set(case::apply_override(&base, &format!("numerics.dx={dx}")).unwrap());
     println!("\n### Dam break, dx = {dx} m, {t_end} s, probe at (1.6, 0.02) m\n");
     println!(
-        "| option | impact time (s) | mean p over the second half of the run (Pa) | mean p − ρ g (η − z), second half (Pa) | dry samples (%) | noise rms after impact (Pa) | max p (Pa) | result |"
+        "| option | impact time (s) | mean p over the second half of the run (Pa) | mean p − ρ g (η − z), second half (Pa) | the same, wet samples only (Pa) | dry samples (%) | noise rms after impact (Pa) | max p (Pa) | result |"
     );
-    println!("|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|");
     // At rest the 0.6 m × 1.2 m column spreads over the 1.6 m tank: depth 0.45 m.
     println!(
         "(hydrostatic level at rest: ρ g (0.45 − 0.02) = {:.0} Pa)\n",
@@ -242,7 +242,7 @@ fn dambreak(dx: f64, t_end: f64) {
         series.push(line(label, t.iter().cloned().zip(p.iter().cloned()).collect()));
         let thr = 0.1 * 1000.0 * 9.81 * 1.2;
         let Some(k0) = p.iter().position(|&v| v > thr) else {
-            println!("| {label} | no impact | | | | | | {status} |");
+            println!("| {label} | no impact | | | | | | | {status} |");
             continue;
         };
         let sm = smooth(&p, 10);
@@ -264,6 +264,16 @@ fn dambreak(dx: f64, t_end: f64) {
         } else {
             mean_std(&late_excess)
         };
+        // The same over the samples where the probe is wet (a dry probe reads exactly 0).
+        let late_wet: Vec<f64> = (0..p.len())
+            .filter(|&i| t[i] >= 0.5 * t_end && p[i] != 0.0)
+            .map(|i| p[i] - hyd[i])
+            .collect();
+        let (m_wet, _) = if late_wet.is_empty() {
+            (f64::NAN, 0.0)
+        } else {
+            mean_std(&late_wet)
+        };
         let pmax = p.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
         let dry = 100.0 * p[k0..].iter().filter(|&&v| v == 0.0).count() as f64 / (p.len() - k0) as f64;
         // The level at rest of the water left in the tank (splashes thrown over a wall are
@@ -271,7 +281,7 @@ fn dambreak(dx: f64, t_end: f64) {
         let left = 1.0 - removed as f64 / fluid0 as f64;
         let rest = 1000.0 * 9.81 * (0.45 * left - 0.02);
         println!(
-            "| {label} | {:.3} | {m:.0} (rest {rest:.0}) | {m_ex:+.0} | {dry:.1} | {noise:.0} | {pmax:.0} | {status}, {removed} particles removed |",
+            "| {label} | {:.3} | {m:.0} (rest {rest:.0}) | {m_ex:+.0} | {m_wet:+.0} | {dry:.1} | {noise:.0} | {pmax:.0} | {status}, {removed} particles removed |",
             t[k0]
         );
     }
