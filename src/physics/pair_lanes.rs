@@ -533,16 +533,16 @@ mod tests {
     }
 
     fn constants<K: SphKernel>(c: &Cloud, kern: &Kernel<K>, nu_mol: f64) -> PairConstants<2> {
-        let (inv_h, grad_norm) = kern.lane_constants();
+        let base = PairConstants::at(
+            0,
+            [c.pos[0][0], c.pos[1][0]],
+            [c.vel[0][0], c.vel[1][0]],
+            kern.lane_constants(),
+        );
         PairConstants {
-            a: 0,
-            xa: [c.pos[0][0], c.pos[1][0]],
-            ua: [c.vel[0][0], c.vel[1][0]],
             rho_a: c.rho[0],
             pa_rho2: c.pr2[0],
             nu_a: (c.nu_t[0] as f64 + 2.0 * nu_mol) as f32,
-            inv_h,
-            grad_norm,
             eta2: (0.01 * kern.h * kern.h) as f32,
             transport: Transport::KEpsilon,
             nu_t_a: c.nu_t[0],
@@ -550,6 +550,7 @@ mod tests {
             eps_a: c.eps[0],
             inv_sigma_k: 1.0,
             inv_sigma_eps: (1.0 / 1.3f64) as f32,
+            ..base
         }
     }
 
