@@ -978,7 +978,8 @@ impl<const D: usize> Simulation<D> {
 /// The 2D solver's entry points, non-generic, so compiled once, in this crate: the command
 /// line, the integration tests and the examples link to this one instance of the time step
 /// instead of instantiating the whole solver (four kernels, both pair precisions) again in
-/// each of them (build time: see `Cargo.toml`). `#[inline(never)]` keeps them out-of-line.
+/// each of them (build time: docs/performance.md, "Session 8: CI build time").
+/// `#[inline(never)]` keeps them out-of-line.
 impl Simulation<2> {
     /// Advances the simulation by one time step ([`Simulation::advance_nd`] for D = 2).
     #[inline(never)]
