@@ -248,32 +248,23 @@ fn dambreak(dx: f64, t_end: f64) {
         let sm = smooth(&p, 10);
         let after: Vec<f64> = (k0..p.len()).map(|i| p[i] - sm[i]).collect();
         let noise = (after.iter().map(|x| x * x).sum::<f64>() / after.len() as f64).sqrt();
-        let late: Vec<f64> = (0..p.len()).filter(|&i| t[i] >= 0.5 * t_end).map(|i| p[i]).collect();
-        let (m, _) = if late.is_empty() {
-            (f64::NAN, 0.0)
-        } else {
-            mean_std(&late)
+        // Late means (second half of the run; NaN if the run stopped before it): the level,
+        // the level against the water column above the probe (the slosh's phase drops out),
+        // and the same over the samples where the probe is wet (a dry probe reads exactly 0).
+        let late_mean = |keep: &dyn Fn(usize) -> bool, value: &dyn Fn(usize) -> f64| {
+            let v: Vec<f64> = (0..p.len())
+                .filter(|&i| t[i] >= 0.5 * t_end && keep(i))
+                .map(value)
+                .collect();
+            if v.is_empty() {
+                f64::NAN
+            } else {
+                mean_std(&v).0
+            }
         };
-        // The level against the water column above the probe: removes the slosh's phase.
-        let late_excess: Vec<f64> = (0..p.len())
-            .filter(|&i| t[i] >= 0.5 * t_end)
-            .map(|i| p[i] - hyd[i])
-            .collect();
-        let (m_ex, _) = if late_excess.is_empty() {
-            (f64::NAN, 0.0)
-        } else {
-            mean_std(&late_excess)
-        };
-        // The same over the samples where the probe is wet (a dry probe reads exactly 0).
-        let late_wet: Vec<f64> = (0..p.len())
-            .filter(|&i| t[i] >= 0.5 * t_end && p[i] != 0.0)
-            .map(|i| p[i] - hyd[i])
-            .collect();
-        let (m_wet, _) = if late_wet.is_empty() {
-            (f64::NAN, 0.0)
-        } else {
-            mean_std(&late_wet)
-        };
+        let m = late_mean(&|_| true, &|i| p[i]);
+        let m_ex = late_mean(&|_| true, &|i| p[i] - hyd[i]);
+        let m_wet = late_mean(&|i| p[i] != 0.0, &|i| p[i] - hyd[i]);
         let pmax = p.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
         let dry = 100.0 * p[k0..].iter().filter(|&&v| v == 0.0).count() as f64 / (p.len() - k0) as f64;
         // The level at rest of the water left in the tank (splashes thrown over a wall are
