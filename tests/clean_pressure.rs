@@ -217,6 +217,48 @@ fn hydrostatic_column_molteni_nonzero_fourtakas_zero() {
     assert!(ant < 1e-2 * mol, "Antuono's term {ant:e} vs Molteni's {mol:e}");
 }
 
+/// Antuono's renormalised density gradient (`density_gradient`, eq. of δ-SPH
+/// `G_a = L_a Σ_b V_b (ρ_b − ρ_a) ∇_a w_ab`) is exact for a linear density field at every fluid
+/// particle, in the interior and where the fluid support is one-sided (bed, side walls, free
+/// surface, corners): a wrong sign, factor or transposition of `L_a` fails by far more than
+/// the round-off bound. Wall particles get zero.
+#[test]
+fn density_gradient_is_exact_for_a_linear_field() {
+    use plunge::physics::density_diffusion::density_gradient;
+    let g = [30.0, -50.0]; // kg/m⁴
+    let mut sim = tank(&diffusion("antuono"), "[0.0, -9.81]");
+    sim.rebuild_neighbours();
+    let p = &mut sim.particles;
+    for i in 0..p.len() {
+        p.rho[i] = (1000.0 + g[0] * p.pos[0][i] + g[1] * p.pos[1][i]) as _;
+    }
+    let mut out = Vec::new();
+    density_gradient(
+        &Kernel::<QuarticSpline>::new(sim.params.h, 2),
+        &sim.grid,
+        &sim.particles,
+        &mut out,
+    );
+    let p = &sim.particles;
+    let mut fluid = 0;
+    for i in 0..p.len() {
+        let gi = [out[i][0] as f64, out[i][1] as f64];
+        if p.kind[i] != Kind::Fluid {
+            assert_eq!(gi, [0.0, 0.0], "wall particle {i}");
+            continue;
+        }
+        fluid += 1;
+        let err = ((gi[0] - g[0]).powi(2) + (gi[1] - g[1]).powi(2)).sqrt();
+        assert!(
+            err <= 1e-9 * 58.31,
+            "fluid particle at ({:.3}, {:.3}): G = {gi:?}, exact {g:?}",
+            p.pos[0][i],
+            p.pos[1][i]
+        );
+    }
+    assert!(fluid > 200, "{fluid} fluid particles checked");
+}
+
 /// Regression (session 8): Antuono's renormalised density gradient `G_a` summed over the
 /// wall particles too. The edge and dummy densities are a repulsion device, not the fluid's
 /// hydrostatic extrapolation (at the bed of the sloshing dam break they sat ≈ 4.5 kg/m³ above
