@@ -121,6 +121,9 @@ pub struct BenchResult {
     pub end_time: f64,
     /// Projected wall seconds of the whole case: `end_time / dt × seconds_per_step`.
     pub projected_wall_seconds: f64,
+    /// Neighbour-list rebuilds in the timed steps (the list is kept between steps while
+    /// every particle stays within its cell's margin, `Simulation::advance`).
+    pub neighbour_rebuilds: u64,
     /// Share of the wall time of each phase (fractions; `other` is the untimed rest).
     pub phase_share: Vec<(String, f64)>,
     /// Share of the wall time of each part of the turbulence phase (fractions of the whole
@@ -168,6 +171,7 @@ pub fn run_problem(p: &Problem, steps: Option<u64>) -> Result<BenchResult, Strin
     sim.evaluate();
     sim.advance().map_err(|e| format!("{}: warm-up step: {e}", p.name))?;
     sim.phases.reset();
+    let rebuilds0 = sim.rebuild_count.0;
     let mut next_probe = sim.time;
     let mut probe_sink = 0.0;
     let start = Instant::now();
@@ -220,6 +224,7 @@ pub fn run_problem(p: &Problem, steps: Option<u64>) -> Result<BenchResult, Strin
         dt: sim.last.dt,
         end_time: c.end_time,
         projected_wall_seconds: c.end_time / sim.last.dt * wall / steps as f64,
+        neighbour_rebuilds: sim.rebuild_count.0 - rebuilds0,
         phase_share: share,
         turbulence_share,
         memory_per_particle,
@@ -258,7 +263,7 @@ pub fn to_text(r: &BenchResult) -> String {
     format!(
         "{name}: {n} particles ({f} fluid + {w} wall), {steps} steps ({ev} evaluations) in {secs:.3} s on {th} thread(s)\n  \
          {rate:.3e} particle-steps/s, {sps:.3e} s/step, {pairs:.3e} neighbour pairs/s ({ppp:.1} per particle), \
-         {bpp:.1} bytes/particle, dt {dt:.3e} s\n  projected wall time to t = {end} s: {proj:.0} s ({hours:.2} h)\n  \
+         {bpp:.1} bytes/particle, dt {dt:.3e} s, {rb} neighbour rebuilds\n  projected wall time to t = {end} s: {proj:.0} s ({hours:.2} h)\n  \
          time: {shares}\n{turb}  memory (bytes/particle): {mem}\n",
         turb = if r.turbulence_share.iter().any(|(_, s)| *s > 0.0) {
             let t: Vec<String> = r
@@ -289,6 +294,7 @@ pub fn to_text(r: &BenchResult) -> String {
         pairs = r.neighbour_pairs_per_second,
         ppp = r.neighbour_pairs as f64 / r.particles as f64,
         bpp = r.bytes_per_particle,
+        rb = r.neighbour_rebuilds,
         dt = r.dt,
         end = r.end_time,
         proj = r.projected_wall_seconds,

@@ -7,9 +7,11 @@
 //! numbered row by row (`c = cz·nx + cx`), so the three cells of a neighbouring row are one
 //! contiguous range of particles.
 //!
-//! The cell size is the kernel support plus a `margin`: a list built at the start of a step
-//! stays complete while no particle moves more than `margin / 2`, which lets the
-//! predictor–corrector integrator and the probes reuse it within the step.
+//! The cell size is the kernel support plus a `margin` (10 % of the support): a list stays
+//! complete while no particle is more than `margin / 2` outside the box of the cell it was
+//! sorted into ([`CellGrid::excess`]), so the time loop keeps it over many steps (the
+//! predictor–corrector's mid-step, the shifting pass and the probes included) and rebuilds it
+//! only when that could fail within the coming step (`Simulation::advance`).
 //!
 //! Periodicity: a dimension may be periodic over `[lo, hi)`; the grid then spans it exactly
 //! with an integer number of cells, neighbour cells wrap, and relative positions use the
@@ -48,6 +50,8 @@ pub struct CellGrid<const D: usize> {
     pub periodic: [Option<(f64, f64)>; D],
     /// `cell_start[c]..cell_start[c+1]` are the particles of cell `c`.
     pub cell_start: Vec<u32>,
+    /// `1 / dims` per dimension, for [`CellGrid::excess`].
+    inv_dims: [f64; D],
     counts: Vec<u32>,
     perm: Vec<u32>,
 }
@@ -62,6 +66,7 @@ impl<const D: usize> CellGrid<D> {
             reach,
             periodic,
             cell_start: vec![0, 0],
+            inv_dims: [1.0; D],
             counts: Vec::new(),
             perm: Vec::new(),
         }
@@ -76,6 +81,45 @@ impl<const D: usize> CellGrid<D> {
     /// Total number of cells.
     pub fn n_cells(&self) -> usize {
         self.dims.iter().product()
+    }
+
+    /// How far (m) the point `x` lies outside the box of cell `cell`: the largest excess over
+    /// the dimensions (0 inside; periodic dimensions by the minimum image).
+    ///
+    /// A list is complete for every search of radius ≤ `reach − margin` around a particle
+    /// while no particle is more than `margin / 2` outside the cell it was sorted into: for
+    /// `b` to sit two or more cells from `a` along some dimension, `|x_a − x_b| ≥ cell −
+    /// e_a − e_b ≥ reach − margin` there. So the list may be kept between steps while every
+    /// excess stays within `margin / 2` (`Simulation::advance`).
+    #[inline(always)]
+    pub fn excess(&self, x: [f64; D], cell: usize) -> f64 {
+        // In `u32`/`i64` and `f64`: the unsigned 64-bit conversions of the baseline x86-64
+        // target are instruction sequences, and an integer division costs more than this
+        // whole check (`(rem + ½)/n` is at least `½/n` from an integer, far beyond the
+        // quotient's rounding).
+        let mut rem = cell as u32;
+        let mut e: f64 = 0.0;
+        for d in 0..D {
+            let n = self.dims[d] as u32;
+            let c = if d + 1 < D {
+                let q = ((rem as f64 + 0.5) * self.inv_dims[d]) as u32;
+                let c = rem - q * n;
+                rem = q;
+                c
+            } else {
+                rem
+            };
+            let half = 0.5 * self.cell[d];
+            let mut off = x[d] - (self.origin[d] + c as f64 * self.cell[d] + half);
+            if let Some((_, len)) = self.periodic[d] {
+                off -= len * (off / len).round();
+            }
+            let out = off.abs() - half;
+            if out > e {
+                e = out;
+            }
+        }
+        e
     }
 
     /// Wraps a coordinate into the periodic range of dimension `d` (identity if not periodic).
@@ -166,6 +210,7 @@ impl<const D: usize> CellGrid<D> {
             }
         }
         let nc = self.n_cells();
+        self.inv_dims = std::array::from_fn(|d| 1.0 / self.dims[d] as f64);
         // Cell key per particle.
         p.cell.resize(n, 0);
         {

@@ -193,6 +193,17 @@ impl<const D: usize> Particles<D> {
         self.drho = buf;
     }
 
+    /// Applies `perm` to the closures' output fields ν_T and S as well (between steps, so that
+    /// the probes and frames of a step whose list was rebuilt after the integration read them
+    /// in the new order; [`Particles::permute`] leaves them, the next evaluation rewrites them).
+    pub fn permute_outputs(&mut self, perm: &[u32]) {
+        let mut buf = std::mem::take(&mut self.drho);
+        gather_copy(&mut self.nu_t, perm, &mut buf);
+        gather_copy(&mut self.strain, perm, &mut buf);
+        buf.resize(self.len(), 0.0);
+        self.drho = buf;
+    }
+
     /// Releases the spare capacity of every array (after setup: `push` grows them by
     /// doubling, and the time loop never grows them again).
     pub fn shrink_to_fit(&mut self) {
@@ -392,5 +403,27 @@ mod tests {
             assert_eq!(p.rho[i], 1000.0 + id);
         }
         assert_eq!(p.id[0], 9);
+    }
+
+    /// `permute_outputs` moves ν_T and S with the same permutation as `permute` (the list
+    /// rebuilt after a step), and leaves `drho` its length.
+    #[test]
+    fn permute_outputs_follows_the_persistent_fields() {
+        let mut p = Particles::<2>::new();
+        for i in 0..10u32 {
+            p.push([i as f64, 0.0], [0.0, 0.0], 1000.0, 1.0, Kind::Fluid, i);
+        }
+        p.nu_t = (0..10).map(|i| 1e-6 * i as TurbReal).collect();
+        p.strain = (0..10).map(|i| 3.0 * i as TurbReal).collect();
+        let perm: Vec<u32> = vec![3, 7, 0, 9, 1, 8, 2, 6, 4, 5];
+        p.permute(&perm);
+        p.permute_outputs(&perm);
+        assert_eq!(p.drho.len(), 10);
+        for i in 0..10 {
+            let id = p.id[i] as TurbReal;
+            assert_eq!(p.id[i], perm[i]);
+            assert_eq!(p.nu_t[i], 1e-6 * id);
+            assert_eq!(p.strain[i], 3.0 * id);
+        }
     }
 }

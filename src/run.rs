@@ -597,7 +597,7 @@ fn write_due_outputs(
 /// Makes the streamed outputs durable, then writes a checkpoint (so a checkpoint never
 /// refers to samples that are not on disk).
 fn write_checkpoint(
-    sim: &Simulation<2>,
+    sim: &mut Simulation<2>,
     state: &RunState,
     o: &mut Outputs,
     out: &Path,
@@ -608,7 +608,11 @@ fn write_checkpoint(
     let mut st = state.clone();
     st.stats.wall_seconds_before = wall_seconds;
     let dir = out.join(CHECKPOINT_DIR);
-    checkpoint::save(&dir, sim, &st, hash).map_err(ioe(&dir))
+    let path = checkpoint::save(&dir, sim, &st, hash).map_err(ioe(&dir))?;
+    // A run resumed from it starts with a neighbour rebuild: this one rebuilds at the same
+    // step, so that the two go on bit for bit.
+    sim.invalidate_neighbours();
+    Ok(path)
 }
 
 /// The time loop proper: outputs, checkpoints and steps until the end time, a stop request

@@ -28,7 +28,7 @@ use crate::physics::shifting::Shifting;
 use crate::physics::time_step::{Limiter, StepLimits};
 use crate::physics::turbulence::{self, TurbulenceParams, TurbulenceState};
 use crate::physics::wall_functions::no_slip_factor;
-use crate::watch::{Check, WatchLimits};
+use crate::watch::{Check, ListState, WatchLimits};
 use crate::with_kernel;
 use rayon::prelude::*;
 use std::time::Instant;
@@ -179,6 +179,23 @@ pub struct Simulation<const D: usize> {
     /// Arithmetic of the fluid–fluid pair terms (`numerics.pair_precision`; default single,
     /// `crate::physics::pair_lanes`).
     pub pair_precision: PairPrecision,
+    /// Rebuild the neighbour list at every step (`numerics.rebuild_every_step`); off (the
+    /// default), only when a particle could otherwise leave its cell by more than half the
+    /// margin during the coming step ([`Simulation::advance`]).
+    pub rebuild_every_step: bool,
+    /// The list must be rebuilt before its next use (at construction, and after a checkpoint
+    /// is taken, so that a run resumed from it, which starts with a rebuild, takes the same
+    /// steps bit for bit).
+    force_rebuild: bool,
+    /// Neighbour-list rebuilds so far (every `rebuild_neighbours`), and those of them made
+    /// after a step because a particle had left its cell's margin (statistics, `plunge bench`).
+    pub rebuild_count: (u64, u64),
+    /// Largest |du/dt| of fluid particles at the last evaluation (m/s²): the rebuild decision's
+    /// bound on the next step's change of speed.
+    last_fmax: f64,
+    /// The list as the last step's watch measured it (`None` until a step has been taken
+    /// since the last rebuild from outside `advance`).
+    list_state: Option<ListState>,
     backup: Backup<D>,
     /// Displacement and velocity of each `[[wall]]` at the current time (reused buffer).
     wall_kinematics: Vec<(f64, f64)>,
@@ -284,6 +301,11 @@ impl<const D: usize> Simulation<D> {
             watch_limits: WatchLimits::default(),
             wall_density_floor: false,
             pair_precision: PairPrecision::Single,
+            rebuild_every_step: false,
+            force_rebuild: true,
+            rebuild_count: (0, 0),
+            last_fmax: 0.0,
+            list_state: None,
         };
         s.turbulence_closure();
         s
@@ -337,6 +359,80 @@ impl<const D: usize> Simulation<D> {
     /// [`Simulation::rebuild_neighbours`]).
     pub fn rebuild_neighbours_nd(&mut self) {
         self.grid.rebuild(&mut self.particles);
+        self.force_rebuild = false;
+        self.rebuild_count.0 += 1;
+        self.list_state = None;
+    }
+
+    /// Marks the neighbour list for a rebuild at the start of the next step. Called when a
+    /// checkpoint is taken: the resumed run rebuilds first, so the uninterrupted run must
+    /// too for the two to sum their neighbours in the same order.
+    pub fn invalidate_neighbours(&mut self) {
+        self.force_rebuild = true;
+    }
+
+    /// The largest excess of a particle outside its cell's box (m, [`CellGrid::excess`]); one
+    /// pass, a max: the same whatever the thread count. (The watch measures it too, with the
+    /// largest speed, in its own pass: [`ListState`].)
+    fn list_excess(&self) -> f64 {
+        let (p, grid) = (&self.particles, &self.grid);
+        (0..p.len())
+            .into_par_iter()
+            .with_min_len(4096)
+            .map(|i| grid.excess(std::array::from_fn(|d| p.pos[d][i]), p.cell[i] as usize))
+            .reduce(|| 0.0, f64::max)
+    }
+
+    /// The longest step the time-step control can take (s): the CFL bound of eq. 33, or the
+    /// fixed step.
+    fn max_time_step(&self) -> f64 {
+        match self.params.time_step {
+            TimeStep::Fixed(dt) => dt,
+            TimeStep::Adaptive => self.params.limits.cfl * self.params.h / self.params.eos.c0,
+        }
+    }
+
+    /// Step 2: the neighbour list for the coming step. Rebuilt when forced, with
+    /// `rebuild_every_step`, when no step has measured it since the last rebuild from
+    /// outside, or when a particle could leave its cell's box by more than half the margin
+    /// within the step: largest excess + 2 δt_max (|u|_max + δt_max |f|_max) > margin / 2,
+    /// with the excess and |u|_max (all particles) of the last step's watch, δt_max the
+    /// longest possible step and |f|_max the last evaluation's (the factor 2 for the speed's
+    /// growth within the step). Otherwise the list of an earlier step is kept: its cells
+    /// still hold every pair within the support ([`CellGrid::excess`]), and the sums run in
+    /// its (older) order. Particles moved other than by `advance` need
+    /// [`Simulation::rebuild_neighbours`] before the next step.
+    fn ensure_neighbours(&mut self) {
+        let keep = match self.list_state {
+            Some(ls) if !(self.force_rebuild || self.rebuild_every_step) => {
+                let dt = self.max_time_step();
+                let travel = 2.0 * dt * (ls.speed + dt * self.last_fmax);
+                ls.excess + travel <= 0.5 * self.grid_margin()
+            }
+            _ => false,
+        };
+        if !keep {
+            self.rebuild_neighbours_nd();
+        }
+    }
+
+    /// After the particles moved (the integrator, then the shifting), given their largest
+    /// excess outside their cells (m): if one is more than half the margin outside (the
+    /// step's speeds outgrew the bound of [`Simulation::ensure_neighbours`]), the list is
+    /// rebuilt before it is used again (the shifting pass, the probes, the next step), and
+    /// ν_T and S, which the probes and frames read, are carried along into the new order.
+    /// Returns whether it rebuilt.
+    fn repair_neighbours(&mut self, excess: f64) -> bool {
+        if self.rebuild_every_step || excess <= 0.5 * self.grid_margin() {
+            return false;
+        }
+        let t0 = Instant::now();
+        self.rebuild_neighbours_nd();
+        self.rebuild_count.1 += 1;
+        let perm = self.grid.last_permutation();
+        self.particles.permute_outputs(perm);
+        self.phases.add(Phase::Neighbours, t0);
+        true
     }
 
     /// Evaluates the right-hand sides at the current state: pressure, eddy viscosity,
@@ -662,12 +758,13 @@ impl<const D: usize> Simulation<D> {
     pub fn advance_nd(&mut self) -> Result<StepInfo, SimError> {
         let t0 = Instant::now();
         self.move_walls(self.time);
-        self.rebuild_neighbours_nd();
+        self.ensure_neighbours();
         self.phases.add(Phase::Neighbours, t0);
         let (fmax, nu_max) = match self.params.integrator {
             Integrator::Euler => self.evaluate_momentum(),
             Integrator::Symplectic | Integrator::Verlet => self.evaluate_nd(),
         };
+        self.last_fmax = fmax;
         let (t2, timed) = (Instant::now(), self.phases.total());
         let (dt, lim) = self.choose_dt(fmax, nu_max);
         if !(dt.is_finite() && dt >= self.params.min_time_step) {
@@ -689,8 +786,20 @@ impl<const D: usize> Simulation<D> {
         self.step += 1;
         self.move_walls(self.time);
         self.wrap_periodic();
-        self.shift_particles(dt);
-        let info = self.watch(dt, lim);
+        if self.shifting.on {
+            // The shifting pass reads the list at the integrated positions.
+            if !self.rebuild_every_step {
+                self.repair_neighbours(self.list_excess());
+            }
+            self.shift_particles(dt);
+        }
+        let info = self.watch(dt, lim).map(|(info, mut ls)| {
+            if self.repair_neighbours(ls.excess) {
+                ls.excess = 0.0;
+            }
+            self.list_state = Some(ls);
+            info
+        });
         // Integration: everything since the evaluation, less the evaluations nested in it.
         let nested = self.phases.total() - timed;
         self.phases.seconds[Phase::Integration as usize] += (t2.elapsed().as_secs_f64() - nested).max(0.0);

@@ -99,6 +99,16 @@ impl WatchLimits<2> {
     }
 }
 
+/// The neighbour list as the last step left it, measured by the watch's pass.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct ListState {
+    /// Largest distance (m) of a particle outside the box of the cell it was sorted into
+    /// (`CellGrid::excess`; ≤ 0 when every particle is inside its cell).
+    pub excess: f64,
+    /// Largest speed (m/s) of any particle, walls included.
+    pub speed: f64,
+}
+
 impl<const D: usize> Simulation<D> {
     /// True if particle `i` is a fluid particle outside `[domain] bounds`.
     #[inline(always)]
@@ -116,10 +126,14 @@ impl<const D: usize> Simulation<D> {
     /// particles outrunning the neighbour-list margin, fluid outside the bounds. With
     /// `remove_outside`, the particles outside are counted in `removed` (the caller removes
     /// them with [`Simulation::remove_outside`]) instead of stopping the run.
-    pub(crate) fn watch(&self, dt: f64, limiter: Limiter) -> Result<StepInfo, SimError> {
+    ///
+    /// The same pass measures the neighbour list for the next step ([`ListState`]): the
+    /// largest excess of a particle outside its cell and the largest speed of any particle.
+    pub(crate) fn watch(&self, dt: f64, limiter: Limiter) -> Result<(StepInfo, ListState), SimError> {
         let p = &self.particles;
+        let grid = &self.grid;
         let rho0 = self.params.eos.rho0 as Real;
-        let (bad, vmax, dmax, outside) = (0..p.len())
+        let (bad, vmax, dmax, outside, excess, v2_all) = (0..p.len())
             .into_par_iter()
             .with_min_len(1024)
             .map(|i| {
@@ -136,12 +150,26 @@ impl<const D: usize> Simulation<D> {
                     0.0
                 };
                 let v = if fluid { v2.sqrt() } else { 0.0 };
-                (!ok as usize, v, dev, self.outside(i) as usize)
+                let e = grid.excess(std::array::from_fn(|d| p.pos[d][i]), p.cell[i] as usize);
+                (!ok as usize, v, dev, self.outside(i) as usize, e, v2)
             })
             .reduce(
-                || (0, 0.0, 0.0, 0),
-                |a, b| (a.0 + b.0, a.1.max(b.1), a.2.max(b.2), a.3 + b.3),
+                || (0, 0.0, 0.0, 0, 0.0, 0.0),
+                |a, b| {
+                    (
+                        a.0 + b.0,
+                        a.1.max(b.1),
+                        a.2.max(b.2),
+                        a.3 + b.3,
+                        a.4.max(b.4),
+                        a.5.max(b.5),
+                    )
+                },
             );
+        let list = ListState {
+            excess,
+            speed: v2_all.sqrt(),
+        };
         if bad > 0 || !vmax.is_finite() || !dmax.is_finite() {
             return Err(self.unstable(
                 Check::NonFinite,
@@ -186,13 +214,16 @@ impl<const D: usize> Simulation<D> {
                 format!("{outside} fluid particle(s) left the domain bounds {lo:?} .. {hi:?} m (domain.bounds)"),
             ));
         }
-        Ok(StepInfo {
-            dt,
-            limiter: Some(limiter),
-            max_speed: vmax,
-            max_density_deviation: dmax,
-            removed: outside,
-        })
+        Ok((
+            StepInfo {
+                dt,
+                limiter: Some(limiter),
+                max_speed: vmax,
+                max_density_deviation: dmax,
+                removed: outside,
+            },
+            list,
+        ))
     }
 
     /// Removes the fluid particles outside `[domain] bounds` (outflow) and rebuilds the

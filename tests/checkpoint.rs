@@ -102,6 +102,8 @@ fn round_trip_keeps_every_persistent_field_and_the_run_state() {
 fn restart_continues_bit_identically() {
     let (c, mut sim) = advanced(30);
     let bytes = checkpoint::encode(&sim, &state(&c, &sim), checkpoint::case_hash(&c));
+    // As `plunge run` does after a checkpoint: the resumed run starts with a rebuild.
+    sim.invalidate_neighbours();
     for _ in 0..30 {
         sim.advance().unwrap();
     }
@@ -157,6 +159,7 @@ fn verlet_restart_continues_bit_identically() {
         "verlet keeps an n-1 state"
     );
     let bytes = checkpoint::encode(&sim, &state(&c, &sim), checkpoint::case_hash(&c));
+    sim.invalidate_neighbours();
     for _ in 0..53 {
         sim.advance().unwrap();
     }

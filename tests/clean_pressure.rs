@@ -78,7 +78,8 @@ fn state_hash(sim: &Simulation<2>) -> u64 {
     h
 }
 
-/// The golden dam break (symplectic, 300 fixed steps), in double precision.
+/// The golden dam break (symplectic, 300 fixed steps), in double precision, the neighbour
+/// list rebuilt at every step (as it was when the hashes below were minted).
 const GOLDEN_CASE: &str = r#"
 [case]
 name = "golden"
@@ -94,6 +95,7 @@ time_step = 2e-4
 density_diffusion = { kind = "none", delta = 0.1 }
 shifting = { kind = "none" }
 pair_precision = "double"
+rebuild_every_step = true
 [turbulence]
 model = "constant"
 eddy_viscosity = 1e-4
@@ -135,6 +137,25 @@ fn golden_single_precision_pairs() {
     println!("golden single hash {h:#018x}");
     assert_eq!(h, GOLDEN_SINGLE, "the single-precision pair lanes changed: {h:#018x}");
 }
+
+/// The same dam break with the defaults of session 9: single-precision pairs and the
+/// neighbour list kept between steps (rebuilt only when a particle may leave its cell's
+/// margin, `Simulation::advance`): pins the rebuild decisions and the order of the sums that
+/// follows from them. Minted when the list was first kept, after `neighbour_reuse::` (every
+/// pair found at every step; the state equal to the every-step list's to round-off) and the
+/// suite passed.
+#[test]
+fn golden_kept_neighbour_list() {
+    let text = GOLDEN_CASE
+        .replace("pair_precision = \"double\"", "pair_precision = \"single\"")
+        .replace("rebuild_every_step = true", "rebuild_every_step = false");
+    let h = golden_hash(&text);
+    println!("golden kept-list hash {h:#018x}");
+    assert_eq!(h, GOLDEN_KEPT, "the kept neighbour list changed: {h:#018x}");
+}
+
+/// The hash of `golden_kept_neighbour_list`.
+const GOLDEN_KEPT: u64 = 0xa8b2_8cea_b39c_70b6;
 
 /// The hash of `golden_single_precision_pairs`.
 const GOLDEN_SINGLE: u64 = 0x4575_d8b7_73ec_4ef5;

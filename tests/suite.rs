@@ -22,6 +22,8 @@ mod instability;
 mod io_plot;
 #[path = "io_writers.rs"]
 mod io_writers;
+#[path = "neighbour_reuse.rs"]
+mod neighbour_reuse;
 #[path = "physics_operators.rs"]
 mod physics_operators;
 #[path = "resources.rs"]

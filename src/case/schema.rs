@@ -127,6 +127,9 @@ pub struct Numerics {
     pub wall_density_floor: bool,
     /// Arithmetic of the fluid–fluid pair terms of continuity and momentum. Default single.
     pub pair_precision: PairPrecision,
+    /// Rebuild the neighbour list at every step. Default false: it is rebuilt only when a
+    /// particle could otherwise leave its cell by more than half the list's margin.
+    pub rebuild_every_step: bool,
 }
 
 impl Numerics {

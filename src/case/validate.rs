@@ -46,6 +46,7 @@ const NUMERICS_KEYS: &[&str] = &[
     "shifting",
     "wall_density_floor",
     "pair_precision",
+    "rebuild_every_step",
 ];
 const TURBULENCE_KEYS: &[&str] = &[
     "model",
@@ -450,6 +451,11 @@ fn numerics(t: &Tbl) -> Result<Numerics, CaseError> {
         &[("single", PairPrecision::Single), ("double", PairPrecision::Double)],
         "pair precision",
     )?;
+    let rebuild_every_step = t.bool_or(
+        "rebuild_every_step",
+        false,
+        "rebuild the neighbour list at every step (true) or only when a particle may leave its cell's margin (false)",
+    )?;
     Ok(Numerics {
         dx,
         h,
@@ -465,6 +471,7 @@ fn numerics(t: &Tbl) -> Result<Numerics, CaseError> {
         shifting,
         wall_density_floor,
         pair_precision,
+        rebuild_every_step,
     })
 }
 
