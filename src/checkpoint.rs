@@ -16,8 +16,10 @@
 //! CRC32 (IEEE) u32 of every byte before it
 //! ```
 //!
-//! The particle order is the order after the last neighbour rebuild: the next rebuild is a
-//! stable sort of it, so keeping it keeps every neighbour sum's order, hence bit-identity.
+//! The particle order is the run's memory order, and `plunge run` takes a checkpoint only
+//! before a step that rebuilds the neighbour list (`Simulation::next_step_rebuilds`): that
+//! rebuild is a stable sort of this order, which the resumed run, rebuilding first, repeats,
+//! so every neighbour sum keeps its order, hence bit-identity.
 //! Derived fields (pressure, rates, ν_T, cell indices) are not stored: every step recomputes
 //! them before use.
 //!

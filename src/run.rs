@@ -597,7 +597,7 @@ fn write_due_outputs(
 /// Makes the streamed outputs durable, then writes a checkpoint (so a checkpoint never
 /// refers to samples that are not on disk).
 fn write_checkpoint(
-    sim: &mut Simulation<2>,
+    sim: &Simulation<2>,
     state: &RunState,
     o: &mut Outputs,
     out: &Path,
@@ -608,11 +608,7 @@ fn write_checkpoint(
     let mut st = state.clone();
     st.stats.wall_seconds_before = wall_seconds;
     let dir = out.join(CHECKPOINT_DIR);
-    let path = checkpoint::save(&dir, sim, &st, hash).map_err(ioe(&dir))?;
-    // A run resumed from it starts with a neighbour rebuild: this one rebuilds at the same
-    // step, so that the two go on bit for bit.
-    sim.invalidate_neighbours();
-    Ok(path)
+    checkpoint::save(&dir, sim, &st, hash).map_err(ioe(&dir))
 }
 
 /// The time loop proper: outputs, checkpoints and steps until the end time, a stop request
@@ -637,26 +633,31 @@ fn time_loop(
     let mut failure = None;
     let mut interrupted = None;
     let mut checkpoint_path = None;
+    let mut stop: Option<i32> = None;
     loop {
         write_due_outputs(case, sim, out, &mut o, &mut state.cursors, obs)?;
         if sim.time >= case.end_time - 1e-12 {
             break;
         }
-        let stop = obs.stop_requested();
+        stop = stop.or(obs.stop_requested());
         let due_time = next_time < times.len() && sim.time >= times[next_time] - 1e-12;
         let due_clock = case.checkpoint_every > 0.0 && last_checkpoint.elapsed().as_secs_f64() >= case.checkpoint_every;
-        if due_time || due_clock || stop.is_some() {
+        // A due checkpoint (and a stop, which writes one) waits for the next step that
+        // rebuilds the neighbour list (at most `MAX_STEPS_BETWEEN_REBUILDS` steps): a resumed
+        // run starts with a rebuild, so it then takes the very steps of the uninterrupted
+        // run, whatever the moments of the checkpoints.
+        if (due_time || due_clock || stop.is_some()) && sim.next_step_rebuilds() {
             while next_time < times.len() && times[next_time] <= sim.time + 1e-12 {
                 next_time += 1;
             }
             let wall = state.stats.wall_seconds_before + start.elapsed().as_secs_f64();
             checkpoint_path = Some(write_checkpoint(sim, &state, &mut o, out, hash, wall)?);
             last_checkpoint = Instant::now();
-        }
-        if let Some(sig) = stop {
-            status = format!("interrupted by signal {sig} at t = {:.6} s", sim.time);
-            interrupted = Some(sig);
-            break;
+            if let Some(sig) = stop {
+                status = format!("interrupted by signal {sig} at t = {:.6} s", sim.time);
+                interrupted = Some(sig);
+                break;
+            }
         }
         match sim.advance() {
             Ok(info) => {

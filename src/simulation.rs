@@ -117,6 +117,11 @@ pub struct StepInfo {
     pub removed: usize,
 }
 
+/// The neighbour list is rebuilt at least at every step whose count is a multiple of this
+/// (a still tank would otherwise keep its first list for ever, and a due checkpoint, which
+/// waits for a rebuild, would wait as long).
+pub const MAX_STEPS_BETWEEN_REBUILDS: u64 = 64;
+
 /// State copied at the start of a symplectic step.
 #[derive(Clone, Debug)]
 struct Backup<const D: usize> {
@@ -183,10 +188,6 @@ pub struct Simulation<const D: usize> {
     /// default), only when a particle could otherwise leave its cell by more than half the
     /// margin during the coming step ([`Simulation::advance`]).
     pub rebuild_every_step: bool,
-    /// The list must be rebuilt before its next use (at construction, and after a checkpoint
-    /// is taken, so that a run resumed from it, which starts with a rebuild, takes the same
-    /// steps bit for bit).
-    force_rebuild: bool,
     /// Neighbour-list rebuilds so far (every `rebuild_neighbours`), and those of them made
     /// after a step because a particle had left its cell's margin (statistics, `plunge bench`).
     pub rebuild_count: (u64, u64),
@@ -302,7 +303,6 @@ impl<const D: usize> Simulation<D> {
             wall_density_floor: false,
             pair_precision: PairPrecision::Single,
             rebuild_every_step: false,
-            force_rebuild: true,
             rebuild_count: (0, 0),
             last_fmax: 0.0,
             list_state: None,
@@ -359,16 +359,8 @@ impl<const D: usize> Simulation<D> {
     /// [`Simulation::rebuild_neighbours`]).
     pub fn rebuild_neighbours_nd(&mut self) {
         self.grid.rebuild(&mut self.particles);
-        self.force_rebuild = false;
         self.rebuild_count.0 += 1;
         self.list_state = None;
-    }
-
-    /// Marks the neighbour list for a rebuild at the start of the next step. Called when a
-    /// checkpoint is taken: the resumed run rebuilds first, so the uninterrupted run must
-    /// too for the two to sum their neighbours in the same order.
-    pub fn invalidate_neighbours(&mut self) {
-        self.force_rebuild = true;
     }
 
     /// The largest excess of a particle outside its cell's box (m, [`CellGrid::excess`]); one
@@ -392,7 +384,7 @@ impl<const D: usize> Simulation<D> {
         }
     }
 
-    /// Step 2: the neighbour list for the coming step. Rebuilt when forced, with
+    /// Step 2: the neighbour list for the coming step. Rebuilt with
     /// `rebuild_every_step`, when no step has measured it since the last rebuild from
     /// outside, or when a particle could leave its cell's box by more than half the margin
     /// within the step: largest excess + 2 δt_max (|u|_max + δt_max |f|_max) > margin / 2,
@@ -403,16 +395,28 @@ impl<const D: usize> Simulation<D> {
     /// its (older) order. Particles moved other than by `advance` need
     /// [`Simulation::rebuild_neighbours`] before the next step.
     fn ensure_neighbours(&mut self) {
-        let keep = match self.list_state {
-            Some(ls) if !(self.force_rebuild || self.rebuild_every_step) => {
+        if self.next_step_rebuilds() {
+            self.rebuild_neighbours_nd();
+        }
+    }
+
+    /// Whether the next step starts with a neighbour rebuild ([`Simulation::advance`]'s
+    /// rule, and at least every [`MAX_STEPS_BETWEEN_REBUILDS`] steps by the step count).
+    /// `plunge run` writes its checkpoints only where this is true: a resumed run starts
+    /// with a rebuild (from the stored order, which is the one the uninterrupted run sorts),
+    /// so the two go on bit for bit whenever the checkpoints were asked for. The rule
+    /// depends on the state and the step count only, both restored by a checkpoint.
+    pub fn next_step_rebuilds(&self) -> bool {
+        match self.list_state {
+            _ if self.step % MAX_STEPS_BETWEEN_REBUILDS == 0 => true,
+            Some(ls) if !self.rebuild_every_step => {
                 let dt = self.max_time_step();
                 let travel = 2.0 * dt * (ls.speed + dt * self.last_fmax);
-                ls.excess + travel <= 0.5 * self.grid_margin()
+                // (NaN, from a particle gone non-finite, rebuilds: the watch stops the run.)
+                let fits = ls.excess + travel <= 0.5 * self.grid_margin();
+                !fits
             }
-            _ => false,
-        };
-        if !keep {
-            self.rebuild_neighbours_nd();
+            _ => true,
         }
     }
 

@@ -97,13 +97,18 @@ fn round_trip_keeps_every_persistent_field_and_the_run_state() {
     assert_eq!(bits(&fresh), bits(&sim));
 }
 
-/// Restart at step 30, run to 60 == run to 60 without stopping, bit for bit.
+/// Restart at the first step from 30 on that rebuilds the neighbour list (where `plunge run`
+/// takes its checkpoints), run 30 more == 30 more without stopping, bit for bit.
 #[test]
 fn restart_continues_bit_identically() {
     let (c, mut sim) = advanced(30);
+    let mut waited = 0;
+    while !sim.next_step_rebuilds() {
+        sim.advance().unwrap();
+        waited += 1;
+    }
+    assert!(waited as u64 <= plunge::simulation::MAX_STEPS_BETWEEN_REBUILDS);
     let bytes = checkpoint::encode(&sim, &state(&c, &sim), checkpoint::case_hash(&c));
-    // As `plunge run` does after a checkpoint: the resumed run starts with a rebuild.
-    sim.invalidate_neighbours();
     for _ in 0..30 {
         sim.advance().unwrap();
     }
@@ -135,7 +140,10 @@ fn bits_with_prev(sim: &Simulation<2>) -> Vec<u64> {
 
 fn verlet_case() -> case::Case {
     case::parse(
-        &CASE.replace("integrator = \"symplectic\"", "integrator = \"verlet\""),
+        &CASE.replace(
+            "integrator = \"symplectic\"",
+            "integrator = \"verlet\"\nrebuild_every_step = true",
+        ),
         Path::new("verlet.toml"),
     )
     .unwrap()
@@ -143,7 +151,8 @@ fn verlet_case() -> case::Case {
 
 /// The `verlet` integrator keeps state between steps (u and ρ at n−1, the steps since its
 /// periodic Euler step): format 2 stores it, so a restart at step 37 (three steps before the
-/// Euler step of step 40) then 53 steps == 90 steps without stopping, bit for bit.
+/// Euler step of step 40) then 53 steps == 90 steps without stopping, bit for bit. (The
+/// neighbour list is rebuilt at every step here, so that step 37 may be the checkpoint's.)
 #[test]
 fn verlet_restart_continues_bit_identically() {
     let c = verlet_case();
@@ -159,7 +168,6 @@ fn verlet_restart_continues_bit_identically() {
         "verlet keeps an n-1 state"
     );
     let bytes = checkpoint::encode(&sim, &state(&c, &sim), checkpoint::case_hash(&c));
-    sim.invalidate_neighbours();
     for _ in 0..53 {
         sim.advance().unwrap();
     }

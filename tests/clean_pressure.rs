@@ -143,7 +143,8 @@ fn golden_single_precision_pairs() {
 /// margin, `Simulation::advance`): pins the rebuild decisions and the order of the sums that
 /// follows from them. Minted when the list was first kept, after `neighbour_reuse::` (every
 /// pair found at every step; the state equal to the every-step list's to round-off) and the
-/// suite passed.
+/// suite passed; re-minted the same session when the rebuild at least every
+/// `MAX_STEPS_BETWEEN_REBUILDS` steps was added (the hash before was 0xa8b2_8cea_b39c_70b6).
 #[test]
 fn golden_kept_neighbour_list() {
     let text = GOLDEN_CASE
@@ -155,7 +156,7 @@ fn golden_kept_neighbour_list() {
 }
 
 /// The hash of `golden_kept_neighbour_list`.
-const GOLDEN_KEPT: u64 = 0xa8b2_8cea_b39c_70b6;
+const GOLDEN_KEPT: u64 = 0x21f0_70d6_7264_7825;
 
 /// The hash of `golden_single_precision_pairs`.
 const GOLDEN_SINGLE: u64 = 0x4575_d8b7_73ec_4ef5;

@@ -323,8 +323,12 @@ fn u_star_exact() -> f64 {
 struct ChannelStats {
     /// Bed shear from the momentum balance (Pa): −(Σ m du/dt − Σ m g_x)/L.
     tau: f64,
-    /// Mean u per layer of one spacing (m/s), layer j centred at (j + ½) dx.
+    /// Mean u per layer of one spacing (m/s), layer j = the particles with j dx ≤ y < (j+1) dx.
     u: Vec<f64>,
+    /// Mean height y of the particles of each layer (m): the exact profile is compared at
+    /// it, not at the layer's centre (rows that drift off the centres, e.g. the compression
+    /// of the column, would otherwise show as alternating errors of ± du/dy dx/2).
+    y: Vec<f64>,
     /// Mean k per layer (m²/s²).
     k: Vec<f64>,
     /// Mean strain rate S per layer (1/s).
@@ -411,6 +415,7 @@ fn run_channel(text: &str, spin_up: f64, average: f64) -> ChannelStats {
     let n = CH_LAYERS;
     let mut st = ChannelStats {
         u: vec![0.0; n + 2],
+        y: vec![0.0; n + 2],
         k: vec![0.0; n + 2],
         s: vec![0.0; n + 2],
         nu_t: vec![0.0; n + 2],
@@ -473,6 +478,7 @@ fn run_channel(text: &str, spin_up: f64, average: f64) -> ChannelStats {
                     mg += p.mass[i] * gx;
                     let j = ((p.pos[1][i] / dx).floor().max(0.0) as usize).min(n + 1);
                     st.u[j] += p.vel[0][i];
+                    st.y[j] += p.pos[1][i];
                     st.k[j] += p.k[i] as f64;
                     st.s[j] += p.strain[i] as f64;
                     st.nu_t[j] += p.nu_t[i] as f64;
@@ -509,6 +515,7 @@ fn run_channel(text: &str, spin_up: f64, average: f64) -> ChannelStats {
     for j in 0..n + 2 {
         if counts[j] > 0 {
             st.u[j] /= counts[j] as f64;
+            st.y[j] /= counts[j] as f64;
             st.k[j] /= counts[j] as f64;
             st.s[j] /= counts[j] as f64;
             st.nu_t[j] /= counts[j] as f64;
@@ -520,11 +527,20 @@ fn run_channel(text: &str, spin_up: f64, average: f64) -> ChannelStats {
 }
 
 /// Largest |u/u_exact − 1| over the layers with a < y/h < b.
+/// Height (m) at which layer `j` is compared: the mean height of its particles, or its centre
+/// when it had none (and in the t = 0 balance, which does not fill `y`).
+fn layer_y(st: &ChannelStats, j: usize) -> f64 {
+    let centre = (j as f64 + 0.5) * CH_DEPTH / CH_LAYERS as f64;
+    match st.y.get(j) {
+        Some(&y) if y > 0.0 => y,
+        _ => centre,
+    }
+}
+
 fn profile_error(st: &ChannelStats, exact: &dyn Fn(f64) -> f64, a: f64, b: f64) -> f64 {
-    let dx = CH_DEPTH / CH_LAYERS as f64;
     let mut e: f64 = 0.0;
     for j in 0..CH_LAYERS {
-        let y = (j as f64 + 0.5) * dx;
+        let y = layer_y(st, j);
         if y / CH_DEPTH > a && y / CH_DEPTH < b {
             e = e.max((st.u[j] / exact(y) - 1.0).abs());
         }
@@ -535,16 +551,16 @@ fn profile_error(st: &ChannelStats, exact: &dyn Fn(f64) -> f64, a: f64, b: f64) 
 fn print_profile(st: &ChannelStats, exact: &dyn Fn(f64) -> f64) {
     let dx = CH_DEPTH / CH_LAYERS as f64;
     for j in 0..CH_LAYERS {
-        let y = (j as f64 + 0.5) * dx;
+        let y = layer_y(st, j);
         // du/dy of the mean profile (central differences, one-sided at the ends)
         let (a, b) = (j.saturating_sub(1), (j + 1).min(CH_LAYERS - 1));
-        let dudy = (st.u[b] - st.u[a]) / ((b - a) as f64 * dx);
+        let dudy = (st.u[b] - st.u[a]) / (layer_y(st, b) - layer_y(st, a));
         // Shear stress per ρ: the closure's ν_T d⟨u⟩/dy and the particles' Reynolds stress
         // −⟨u'w'⟩, against the momentum balance g S (h − y) (steady state).
         let tau = 9.81 * CH_SLOPE * (CH_DEPTH - y);
         let rs = -(st.uw[j] - st.u[j] * st.w[j]);
         println!(
-            "  y/h = {:.3}: u = {:.4} m/s, exact {:.4} ({:+.1} %), k = {:.3e}, S = {:.2} 1/s ({:.2} d<u>/dy), ν_T = {:.3e}; ν_T d<u>/dy = {:.2}, −<u'w'> = {:.2} of gS(h − y)",
+            "  y/h = {:.3} (mean of the layer): u = {:.4} m/s, exact {:.4} ({:+.1} %), k = {:.3e}, S = {:.2} 1/s ({:.2} d<u>/dy), ν_T = {:.3e}; ν_T d<u>/dy = {:.2}, −<u'w'> = {:.2} of gS(h − y)",
             y / CH_DEPTH,
             st.u[j],
             exact(y),
