@@ -688,8 +688,10 @@ fn time_loop(
     let gauges_png = out.join("pictures").join("probes.png");
     o.history.render(&gauges_png, case).map_err(plot_err(&gauges_png))?;
     let wall = state.stats.wall_seconds_before + start.elapsed().as_secs_f64();
-    if failure.is_none() && interrupted.is_none() && checkpoints_on {
-        // The end state, from which a run with a later end_time can go on.
+    if failure.is_none() && interrupted.is_none() && checkpoints_on && sim.step > step0 {
+        // The end state, from which a run with a later end_time can go on. (Not rewritten by
+        // a resume that took no step: its state is the stored one, but re-sorted by the
+        // resume's neighbour rebuild, so the rewrite would differ from the run's own.)
         checkpoint_path = Some(write_checkpoint(sim, &state, &mut o, out, hash, wall)?);
     }
     let n = sim.particles.len();

@@ -431,12 +431,19 @@ impl<const D: usize> Simulation<D> {
             return false;
         }
         let t0 = Instant::now();
-        self.rebuild_neighbours_nd();
+        self.rebuild_between_steps();
         self.rebuild_count.1 += 1;
-        let perm = self.grid.last_permutation();
-        self.particles.permute_outputs(perm);
         self.phases.add(Phase::Neighbours, t0);
         true
+    }
+
+    /// A rebuild after the integration, before the probes and frames read the step: ν_T and
+    /// S, which they read and [`Particles::permute`] leaves, are carried into the new order
+    /// (after a repair, and after particles were removed).
+    pub(crate) fn rebuild_between_steps(&mut self) {
+        self.rebuild_neighbours_nd();
+        let perm = self.grid.last_permutation();
+        self.particles.permute_outputs(perm);
     }
 
     /// Evaluates the right-hand sides at the current state: pressure, eddy viscosity,

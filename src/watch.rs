@@ -233,7 +233,7 @@ impl<const D: usize> Simulation<D> {
         let keep: Vec<bool> = (0..self.particles.len()).map(|i| !self.outside(i)).collect();
         let removed = keep.iter().filter(|&&k| !k).count();
         self.particles.retain(&keep);
-        self.rebuild_neighbours_nd();
+        self.rebuild_between_steps();
         removed
     }
 
