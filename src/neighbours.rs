@@ -431,6 +431,59 @@ impl<const D: usize> CellGrid<D> {
         simd: bool,
     ) {
         let count = self.ranges(cell, &mut list.ranges);
+        self.compact_ranges(pos, x, count, radius2, skip, list, simd);
+    }
+
+    /// The forward half of [`CellGrid::gather_neighbours`] for the pair-once sums (2D, no
+    /// periodic dimension): the particles `b > skip` within the support, with `skip` the
+    /// particle at `x` in cell `cell`. Those are the rest of its own row of cells from
+    /// `skip + 1` to the end of the next cell, and the row above (the row below and the cell
+    /// before come first in the sorted order). Every pair of the full search is found by
+    /// exactly one of its two particles. Same order and arithmetic as the full search.
+    pub fn gather_forward(
+        &self,
+        pos: &[Vec<f64>; D],
+        x: [f64; D],
+        cell: usize,
+        radius2: f64,
+        skip: usize,
+        list: &mut NeighbourList<D>,
+    ) {
+        assert!(
+            D == 2 && self.periodic.iter().all(Option::is_none),
+            "gather_forward: 2D without periodicity"
+        );
+        let (nx, nz) = (self.dims[0], self.dims[1]);
+        let (cx, cz) = (cell % nx, cell / nx);
+        let hi = (cx + 1).min(nx - 1);
+        let mut count = 0;
+        list.ranges[count] = ((skip + 1) as u32, self.cell_start[cz * nx + hi + 1]);
+        count += 1;
+        if cz + 1 < nz {
+            let base = (cz + 1) * nx;
+            list.ranges[count] = (
+                self.cell_start[base + cx.saturating_sub(1)],
+                self.cell_start[base + hi + 1],
+            );
+            count += 1;
+        }
+        self.compact_ranges(pos, x, count, radius2, skip, list, simd_rows());
+    }
+
+    /// The compaction of [`CellGrid::gather_neighbours`] over the first `count` ranges of
+    /// `list.ranges`.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn compact_ranges(
+        &self,
+        pos: &[Vec<f64>; D],
+        x: [f64; D],
+        count: usize,
+        radius2: f64,
+        skip: usize,
+        list: &mut NeighbourList<D>,
+        simd: bool,
+    ) {
         let total: usize = list.ranges[..count].iter().map(|&(s, e)| (e - s) as usize).sum();
         list.len = 0;
         list.reserve(total);

@@ -345,6 +345,7 @@ pub fn build(case: &Case) -> Result<(Simulation<2>, SetupReport), SetupError> {
     sim.wall_density_floor = case.numerics.wall_density_floor;
     sim.pair_precision = case.numerics.pair_precision;
     sim.rebuild_every_step = case.numerics.rebuild_every_step;
+    sim.pair_once = case.numerics.pair_once;
     let sh = &case.numerics.shifting;
     sim.shifting = Shifting::new(sh.kind, sh.coefficient, sh.surface_threshold, sh.anti_clumping, dx);
     if case.turbulence.model != TurbulenceModel::None {

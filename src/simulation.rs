@@ -23,7 +23,7 @@ use crate::physics::density_diffusion::{density_gradient, DensityDiffusion};
 use crate::physics::equation_of_state::Tait;
 use crate::physics::momentum::{momentum_coefficient, pressure_over_rho2, viscous_pi};
 use crate::physics::motion::WallMotion;
-use crate::physics::pair_lanes::{fluid_pairs, PairConstants, PairFields, Transport};
+use crate::physics::pair_lanes::{fluid_pairs, fluid_pairs_both, PairConstants, PairFields, Transport};
 use crate::physics::shifting::Shifting;
 use crate::physics::time_step::{Limiter, StepLimits};
 use crate::physics::turbulence::{self, TurbulenceParams, TurbulenceState};
@@ -184,6 +184,12 @@ pub struct Simulation<const D: usize> {
     /// Arithmetic of the fluid–fluid pair terms (`numerics.pair_precision`; default single,
     /// `crate::physics::pair_lanes`).
     pub pair_precision: PairPrecision,
+    /// Evaluate each pair once for both of its particles (the default, where it applies:
+    /// single-precision fluid pairs, 2D, no periodic dimension, no density diffusion, no k or
+    /// ε transport, continuity and momentum in one pass; `Simulation::fluid_pairs_once`).
+    /// `false`: each particle sums its own pairs (each pair twice). The two differ in
+    /// round-off only.
+    pub pair_once: bool,
     /// Rebuild the neighbour list at every step (`numerics.rebuild_every_step`); off (the
     /// default), only when a particle could otherwise leave its cell by more than half the
     /// margin during the coming step ([`Simulation::advance`]).
@@ -265,7 +271,30 @@ impl<T> Out<T> {
     unsafe fn set(self, i: usize, v: T) {
         *self.0.add(i) = v;
     }
+    /// # Safety
+    /// `i` is in bounds and no other task writes index `i` concurrently.
+    #[inline(always)]
+    unsafe fn get(self, i: usize) -> T
+    where
+        T: Copy,
+    {
+        *self.0.add(i)
+    }
+    /// # Safety
+    /// `i` is in bounds and no other task reads or writes index `i` concurrently.
+    #[inline(always)]
+    unsafe fn add(self, i: usize, v: T)
+    where
+        T: std::ops::AddAssign,
+    {
+        *self.0.add(i) += v;
+    }
 }
+
+/// Rows of cells per block of the pair-once pass (`Simulation::fluid_pairs_once`): a fixed
+/// number, so that the blocks, and with them every sum's order, do not depend on the thread
+/// count.
+const ROWS_PER_BLOCK: usize = 2;
 
 impl<const D: usize> Simulation<D> {
     /// Assembles a simulation from its particles (walls first: ids `0..n_wall`).
@@ -302,6 +331,7 @@ impl<const D: usize> Simulation<D> {
             watch_limits: WatchLimits::default(),
             wall_density_floor: false,
             pair_precision: PairPrecision::Single,
+            pair_once: true,
             rebuild_every_step: false,
             rebuild_count: (0, 0),
             last_fmax: 0.0,
@@ -518,6 +548,18 @@ impl<const D: usize> Simulation<D> {
     /// per pair. The terms and their order are those of a plain double loop over neighbours
     /// in cell order, so the sums are the same bit for bit.
     fn interactions<K: SphKernel, const MOMENTUM: bool, const CONTINUITY: bool>(&mut self) -> (f64, f64) {
+        let once = MOMENTUM
+            && CONTINUITY
+            && self.pair_once
+            && D == 2
+            && self.pair_precision == PairPrecision::Single
+            && !self.diffusion.is_on()
+            && !self.params.turbulence.transports_k()
+            && self.grid.periodic.iter().all(Option::is_none);
+        if once {
+            pressure_terms(&self.params.eos, &self.particles.rho, &mut self.pressure_term);
+            self.fluid_pairs_once::<K>();
+        }
         let kern = Kernel::<K>::new(self.params.h, D);
         let p = &mut self.particles;
         let n = p.len();
@@ -531,7 +573,7 @@ impl<const D: usize> Simulation<D> {
         let (walls, no_slip) = (&self.walls, self.params.turbulence.wall_functions.is_none());
         let half_dx = 0.5 * self.params.dx;
         let shear = &self.turb.wall_shear;
-        if MOMENTUM {
+        if MOMENTUM && !once {
             pressure_terms(&self.params.eos, &p.rho, &mut self.pressure_term);
         }
         let pr2 = &self.pressure_term;
@@ -585,6 +627,21 @@ impl<const D: usize> Simulation<D> {
                 let ua: [Real; D] = std::array::from_fn(|d| vel[d][a]);
                 let rho_a = rho[a];
                 let fluid_a = kind[a] == Kind::Fluid;
+                if once {
+                    // Every pair was summed by `fluid_pairs_once`: gravity, and no force on
+                    // the walls.
+                    let mut f2 = 0.0;
+                    // SAFETY: index `a` is read and written only by this task.
+                    unsafe {
+                        dk_out.set(a, 0.0);
+                        for d in 0..D {
+                            let v = if fluid_a { acc_out[d].get(a) + g[d] as Real } else { 0.0 };
+                            acc_out[d].set(a, v);
+                            f2 += (v as f64).powi(2);
+                        }
+                    }
+                    return f2;
+                }
                 grid.gather_neighbours(pos, xa, cell[a] as usize, support2, a, list);
                 let nl = list.len;
                 let idx = &list.idx[..nl];
@@ -737,6 +794,179 @@ impl<const D: usize> Simulation<D> {
             .sqrt();
         let nu_t_max = p.nu_t.par_iter().map(|&v| v as f64).reduce(|| 0.0, f64::max);
         (fmax, nu_t_max)
+    }
+
+    /// Every pair of continuity (eq. 20) and momentum (eq. 21–23) evaluated once for both of
+    /// its particles, into `dρ/dt` and `du/dt` (then [`Simulation::interactions`] adds
+    /// gravity and zeroes the walls' du/dt). Each particle takes its forward neighbours
+    /// (`CellGrid::gather_forward`: the rest of its row of cells and the row above) and hands
+    /// them their share of each pair:
+    /// - fluid–fluid pairs: the single-precision lanes of `pair_lanes::fluid_pairs_both`,
+    ///   the same pair values as `pair_lanes::fluid_pairs`, with `m_a` for `m_b` and the
+    ///   force turned for `b` (eq. 21 is antisymmetric, eq. 20 symmetric in `a`, `b`);
+    /// - fluid–wall pairs: in double precision, always seen from the fluid particle (the
+    ///   terms of the per-particle path, no-slip factor or wall-function shear included); the
+    ///   wall particle gets the continuity term with the fluid's mass (walls sum continuity
+    ///   over fluid neighbours only, and feel no force);
+    /// - wall–wall pairs: nothing.
+    ///
+    /// Threads: the grid's rows of cells are cut into blocks of [`ROWS_PER_BLOCK`] rows; a
+    /// block's particles hand terms only to its own particles and to the first row of the
+    /// next block. The even blocks run in parallel, then the odd ones; within a block the
+    /// particles go in order. So every sum is added in one order, whatever the thread count.
+    fn fluid_pairs_once<K: SphKernel>(&mut self) {
+        let kern = Kernel::<K>::new(self.params.h, D);
+        let p = &mut self.particles;
+        let grid = &self.grid;
+        p.drho.par_iter_mut().with_min_len(4096).for_each(|v| *v = 0.0);
+        for d in 0..D {
+            p.acc[d].par_iter_mut().with_min_len(4096).for_each(|v| *v = 0.0);
+        }
+        let (nx, nz) = (grid.dims[0], grid.dims[1]);
+        let blocks = nz.div_ceil(ROWS_PER_BLOCK);
+        let nu_mol = self.params.viscosity as Real;
+        let eta2 = self.params.eta2() as f32;
+        let support2 = kern.support2;
+        let lane_h = kern.lane_constants();
+        let pr2 = &self.pressure_term;
+        let (pos, vel, rho, mass, kind, nu_t, cell) = (&p.pos, &p.vel, &p.rho, &p.mass, &p.kind, &p.nu_t, &p.cell);
+        let fields = PairFields {
+            pos,
+            vel,
+            mass,
+            rho,
+            pr2,
+            nu_t,
+            k: &p.k,
+            eps: &p.eps,
+        };
+        let drho_out = Out::new(&mut p.drho);
+        let acc_out: [Out<Real>; D] = {
+            let mut it = p.acc.iter_mut();
+            std::array::from_fn(|_| Out::new(it.next().unwrap()))
+        };
+        let (walls, no_slip) = (&self.walls, self.params.turbulence.wall_functions.is_none());
+        let (id, shear) = (&p.id, &self.turb.wall_shear);
+        let half_dx = 0.5 * self.params.dx;
+        let eta2_real = self.params.eta2() as Real;
+        // The pair of fluid particle `f` and wall particle `w` in double precision, seen from
+        // `f` whichever of the two finds it (the terms of `Simulation::interactions`' wall
+        // pairs): `(dρ_f/dt, du_f/dt, dρ_w/dt)`. `u_fw · r_fw` is symmetric, so the wall's
+        // continuity term (eq. 20, over fluid neighbours only) is the fluid's with `m_f`.
+        let wall_pair = |f: usize, w: usize| -> (Real, [Real; D], Real) {
+            let xf: [f64; D] = std::array::from_fn(|d| pos[d][f]);
+            let (r, r2) = grid.separation(pos, xf, w, false);
+            let fw = kern.grad_factor(r2.sqrt()) as Real;
+            let mut u_dot_r: Real = 0.0;
+            for d in 0..D {
+                u_dot_r += (vel[d][f] - vel[d][w]) * r[d] as Real;
+            }
+            // continuity (eq. 20)
+            let (drho_f, drho_w) = (
+                continuity_term(mass[w], u_dot_r, fw),
+                continuity_term(mass[f], u_dot_r, fw),
+            );
+            // momentum (eq. 21-23)
+            let mut acc = [0.0 as Real; D];
+            let pi = if no_slip {
+                // no-slip walls: the wall particle's velocity extrapolated (Morris et al. 1997)
+                let u_dot_r_visc = no_slip_factor(walls, id[w] as usize, &r, half_dx) as Real * u_dot_r;
+                let nu_f = nu_t[f] as Real + nu_mol;
+                viscous_pi(
+                    D,
+                    nu_f + nu_t[w] as Real + nu_mol,
+                    rho[f] + rho[w],
+                    u_dot_r_visc,
+                    r2 as Real,
+                    eta2_real,
+                )
+            } else {
+                // wall functions: the wall's shear ρ u*², spread over the edge particles'
+                // fluid neighbours, not the viscous term
+                if kind[w] == Kind::Edge {
+                    let wk = kern.w(r2.sqrt()) / rho[f] as f64;
+                    for d in 0..D {
+                        acc[d] -= (shear[id[w] as usize][d] * wk) as Real;
+                    }
+                }
+                0.0
+            };
+            let c = momentum_coefficient(mass[w], pr2[f] as Real, pr2[w] as Real, pi, fw);
+            for d in 0..D {
+                acc[d] -= c * r[d] as Real;
+            }
+            (drho_f, acc, drho_w)
+        };
+        for parity in 0..2 {
+            (0..blocks.saturating_sub(parity).div_ceil(2))
+                .into_par_iter()
+                .with_min_len(1)
+                .for_each_init(<(NeighbourList<D>, (Vec<u32>, Vec<u32>))>::default, |(list, buf), i| {
+                    let k = 2 * i + parity;
+                    let z0 = k * ROWS_PER_BLOCK;
+                    let z1 = (z0 + ROWS_PER_BLOCK).min(nz);
+                    let (s, e) = (grid.cell_start[z0 * nx] as usize, grid.cell_start[z1 * nx] as usize);
+                    for a in s..e {
+                        let xa: [f64; D] = std::array::from_fn(|d| pos[d][a]);
+                        grid.gather_forward(pos, xa, cell[a] as usize, support2, a, list);
+                        let (fl, wl) = split_by_kind(&list.idx[..list.len], kind, &mut buf.0, &mut buf.1);
+                        // SAFETY (every `add` below): the particles written, `a` and its
+                        // forward neighbours, are in this block or in the first row of the
+                        // next one, which no block running at the same time writes.
+                        if kind[a] == Kind::Fluid {
+                            let consts = PairConstants {
+                                rho_a: rho[a],
+                                pa_rho2: pr2[a],
+                                nu_a: (nu_t[a] as Real + nu_mol + nu_mol) as f32,
+                                eta2,
+                                ..PairConstants::at(a, xa, std::array::from_fn(|d| vel[d][a]), lane_h)
+                            };
+                            let sums = fluid_pairs_both::<K, D>(
+                                &fields,
+                                &consts,
+                                grid,
+                                mass[a] as f32,
+                                fl,
+                                |b, db, ab| unsafe {
+                                    drho_out.add(b, db as Real);
+                                    for d in 0..D {
+                                        acc_out[d].add(b, ab[d] as Real);
+                                    }
+                                },
+                            );
+                            unsafe {
+                                drho_out.add(a, sums.drho as Real);
+                                for d in 0..D {
+                                    acc_out[d].add(a, sums.acc[d] as Real);
+                                }
+                            }
+                            for &w in wl {
+                                let (df, af, dw) = wall_pair(a, w as usize);
+                                unsafe {
+                                    drho_out.add(a, df);
+                                    for d in 0..D {
+                                        acc_out[d].add(a, af[d]);
+                                    }
+                                    drho_out.add(w as usize, dw);
+                                }
+                            }
+                        } else {
+                            // A wall particle: its pairs with fluid particles (the wall pairs
+                            // among themselves enter nothing).
+                            for &f in fl {
+                                let (df, af, dw) = wall_pair(f as usize, a);
+                                unsafe {
+                                    drho_out.add(f as usize, df);
+                                    for d in 0..D {
+                                        acc_out[d].add(f as usize, af[d]);
+                                    }
+                                    drho_out.add(a, dw);
+                                }
+                            }
+                        }
+                    }
+                });
+        }
     }
 
     /// The time step for the current right-hand sides (`nu_t_max`: the largest ν_T).

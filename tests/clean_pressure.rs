@@ -96,6 +96,7 @@ density_diffusion = { kind = "none", delta = 0.1 }
 shifting = { kind = "none" }
 pair_precision = "double"
 rebuild_every_step = true
+pair_once = false
 [turbulence]
 model = "constant"
 eddy_viscosity = 1e-4
@@ -154,6 +155,26 @@ fn golden_kept_neighbour_list() {
     println!("golden kept-list hash {h:#018x}");
     assert_eq!(h, GOLDEN_KEPT, "the kept neighbour list changed: {h:#018x}");
 }
+
+/// The same dam break with the defaults of session 10: single-precision pairs, the kept
+/// neighbour list, and each fluid pair evaluated once for both particles
+/// (`numerics.pair_once`, `Simulation::fluid_pairs_once`): pins the pair-once pass's
+/// blocks, the order of its sums and its shares. Minted when the pass was introduced, after
+/// `pair_once::` (the rates equal the per-particle ones within the single precision's own
+/// round-off; the same bits with 1, 2 and 3 threads) and the suite passed.
+#[test]
+fn golden_pair_once() {
+    let text = GOLDEN_CASE
+        .replace("pair_precision = \"double\"", "pair_precision = \"single\"")
+        .replace("rebuild_every_step = true", "rebuild_every_step = false")
+        .replace("pair_once = false", "pair_once = true");
+    let h = golden_hash(&text);
+    println!("golden pair-once hash {h:#018x}");
+    assert_eq!(h, GOLDEN_ONCE, "the pair-once pass changed: {h:#018x}");
+}
+
+/// The hash of `golden_pair_once`.
+const GOLDEN_ONCE: u64 = 0x5d85_3a6a_99c8_8939;
 
 /// The hash of `golden_kept_neighbour_list`.
 const GOLDEN_KEPT: u64 = 0x21f0_70d6_7264_7825;

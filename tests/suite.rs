@@ -24,6 +24,8 @@ mod io_plot;
 mod io_writers;
 #[path = "neighbour_reuse.rs"]
 mod neighbour_reuse;
+#[path = "pair_once.rs"]
+mod pair_once;
 #[path = "physics_operators.rs"]
 mod physics_operators;
 #[path = "resources.rs"]

@@ -130,6 +130,9 @@ pub struct Numerics {
     /// Rebuild the neighbour list at every step. Default false: it is rebuilt only when a
     /// particle could otherwise leave its cell by more than half the list's margin.
     pub rebuild_every_step: bool,
+    /// Evaluate each fluid–fluid pair once for both of its particles where the pass allows it
+    /// (`Simulation::pair_once`). Default true.
+    pub pair_once: bool,
 }
 
 impl Numerics {

@@ -47,6 +47,7 @@ const NUMERICS_KEYS: &[&str] = &[
     "wall_density_floor",
     "pair_precision",
     "rebuild_every_step",
+    "pair_once",
 ];
 const TURBULENCE_KEYS: &[&str] = &[
     "model",
@@ -456,6 +457,11 @@ fn numerics(t: &Tbl) -> Result<Numerics, CaseError> {
         false,
         "rebuild the neighbour list at every step (true) or only when a particle may leave its cell's margin (false)",
     )?;
+    let pair_once = t.bool_or(
+        "pair_once",
+        true,
+        "evaluate each fluid pair once for both particles (true) or once per particle (false)",
+    )?;
     Ok(Numerics {
         dx,
         h,
@@ -472,6 +478,7 @@ fn numerics(t: &Tbl) -> Result<Numerics, CaseError> {
         wall_density_floor,
         pair_precision,
         rebuild_every_step,
+        pair_once,
     })
 }
 

@@ -22,7 +22,9 @@
 //! any x86-64 and to plain `f32` elsewhere, with the same bits.
 //!
 //! The velocity-gradient pass of the closures (eq. 26, `Simulation::strain_pass`) uses the
-//! same lanes ([`gradient_pairs`]).
+//! same lanes ([`gradient_pairs`]), and so does the pass that evaluates each pair once for
+//! both particles (`Simulation::fluid_pairs_once`, [`fluid_pairs_both`]: the same pair
+//! values, handed to the neighbour with `m_a` for `m_b` and the force turned).
 //!
 //! The diffusion of k and ε (eq. 28) between fluid particles rides in the same lanes:
 //! `(m_b/ρ_b) (ν_T,a + ν_T,b)/σ φ_ab F r²/(r² + η²)`, one division shared by k and ε.
@@ -374,6 +376,82 @@ pub fn fluid_pairs<K: SphKernel, const D: usize, const MOMENTUM: bool, const CON
         let idx: [u32; LANES] = std::array::from_fn(|j| rest.get(j).copied().unwrap_or(c.a));
         let l = load::<D, MOMENTUM>(f, c, grid, periodic, &idx);
         terms::<K, D, MOMENTUM, CONTINUITY>(&l, c, &mut s);
+    }
+    s.total()
+}
+
+/// The terms of one batch of pairs evaluated once for both particles (no transport): adds
+/// particle `a`'s terms to `s` like [`terms`], and returns the terms of the lanes' particles
+/// `b`, `(m_a (u_ab · r_ab) F, m_a (p_a/ρ_a² + p_b/ρ_b² + Π_ab) F r_ab)`: the same pair
+/// values, with `m_a` for `m_b` and the force's sign turned (`r_ba = −r_ab`, Π and `u·r`
+/// symmetric).
+#[inline(always)]
+fn terms_both<K: SphKernel, const D: usize>(
+    l: &Lanes<D>,
+    c: &PairConstants<D>,
+    m_a: f32x8,
+    s: &mut LaneSums<D>,
+) -> (f32x8, [f32x8; D]) {
+    let r: [f32x8; D] = std::array::from_fn(|d| f32x8::from(l.r[d]));
+    let u: [f32x8; D] = std::array::from_fn(|d| f32x8::from(l.u[d]));
+    let mut r2 = f32x8::ZERO;
+    let mut u_dot_r = f32x8::ZERO;
+    for d in 0..D {
+        r2 += r[d] * r[d];
+        u_dot_r += u[d] * r[d];
+    }
+    let fw = K::shape_deriv_over_q_x8(r2.sqrt() * f32x8::splat(c.inv_h)) * f32x8::splat(c.grad_norm);
+    let m = f32x8::from(l.m);
+    // continuity (eq. 20)
+    let cont = u_dot_r * fw;
+    s.drho += m * cont;
+    // momentum (eq. 21-23), Π_ab with one division
+    let visc = f32x8::splat(-2.0 * (D as f32 + 2.0));
+    let pi = visc * f32x8::from(l.nu) * u_dot_r / (f32x8::from(l.rho_sum) * (r2 + f32x8::splat(c.eta2)));
+    let coef = (f32x8::splat(c.pa_rho2) + f32x8::from(l.pr2) + pi) * fw;
+    let (ca, cb) = (m * coef, m_a * coef);
+    for d in 0..D {
+        s.acc[d] -= ca * r[d];
+    }
+    (m_a * cont, std::array::from_fn(|d| cb * r[d]))
+}
+
+/// The fluid pairs of particle `c.a` with its forward fluid neighbours `fluid`
+/// (`CellGrid::gather_forward`), each pair evaluated once (continuity and momentum, no
+/// transport of k and ε; single precision as in [`fluid_pairs`]): returns `a`'s sums and
+/// hands each neighbour's terms `(b, dρ_b/dt, du_b/dt)` to `to_b`, in list order.
+#[inline(always)]
+pub fn fluid_pairs_both<K: SphKernel, const D: usize>(
+    f: &PairFields<D>,
+    c: &PairConstants<D>,
+    grid: &CellGrid<D>,
+    m_a: f32,
+    fluid: &[u32],
+    mut to_b: impl FnMut(usize, f32, [f32; D]),
+) -> PairSums<D> {
+    let periodic = grid.periodic.iter().any(Option::is_some);
+    let n = f.mass.len();
+    assert!(
+        f.rho.len() == n && f.nu_t.len() == n && f.pr2.len() == n,
+        "pair_lanes: the per-particle arrays differ in length"
+    );
+    for d in 0..D {
+        assert!(
+            f.pos[d].len() == n && f.vel[d].len() == n,
+            "pair_lanes: the per-particle arrays differ in length"
+        );
+    }
+    let mut s = LaneSums::<D>::new();
+    let m_a = f32x8::splat(m_a);
+    for chunk in fluid.chunks(LANES) {
+        // The last batch padded with `a` itself (terms exactly zero, not handed out).
+        let idx: [u32; LANES] = std::array::from_fn(|j| chunk.get(j).copied().unwrap_or(c.a));
+        let l = load::<D, true>(f, c, grid, periodic, &idx);
+        let (db, ab) = terms_both::<K, D>(&l, c, m_a, &mut s);
+        let (db, ab) = (db.to_array(), ab.map(|v| v.to_array()));
+        for (j, &b) in chunk.iter().enumerate() {
+            to_b(b as usize, db[j], std::array::from_fn(|d| ab[d][j]));
+        }
     }
     s.total()
 }

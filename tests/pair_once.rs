@@ -1,0 +1,183 @@
+//! Each fluid–fluid pair evaluated once for both of its particles (`numerics.pair_once`, the
+//! default; `Simulation::fluid_pairs_once`) against each particle summing its own pairs
+//! (`pair_once = false`): the same rates to round-off, and the same bits whatever the thread
+//! count.
+
+use plunge::case;
+use plunge::setup;
+use plunge::simulation::{PairPrecision, Simulation};
+use std::path::Path;
+
+/// A dam break in a closed tank, walls on three sides; `CLOSURE` is replaced by a
+/// `[turbulence]` table.
+const CASE: &str = r#"
+[case]
+name = "once"
+end_time = 1.0
+[physics]
+sound_speed = 25.0
+viscosity = 1e-6
+[numerics]
+dx = 0.02
+h = 1.3
+kernel = "KERNEL"
+pair_once = false
+CLOSURE
+[[fluid]]
+box = { min = [0.0, 0.0], max = [0.3, 0.6] }
+[[wall]]
+polyline = [[0.0, 0.9], [0.0, 0.0], [0.8, 0.0], [0.8, 0.9]]
+"#;
+
+fn text(kernel: &str, closure: &str) -> String {
+    CASE.replace("KERNEL", kernel).replace("CLOSURE", closure)
+}
+
+fn build(text: &str) -> Simulation<2> {
+    let c = case::parse(text, Path::new("test.toml")).expect("case parses");
+    setup::build(&c).expect("case builds").0
+}
+
+/// The largest difference of dρ/dt and of du/dt between two simulations over the particles.
+fn differences(a: &Simulation<2>, b: &Simulation<2>) -> (f64, f64) {
+    let (p, q) = (&a.particles, &b.particles);
+    assert_eq!(p.id, q.id, "same particles in the same order");
+    let mut dr: f64 = 0.0;
+    let mut da: f64 = 0.0;
+    for i in 0..p.len() {
+        dr = dr.max((p.drho[i] - q.drho[i]).abs());
+        for d in 0..2 {
+            da = da.max((p.acc[d][i] - q.acc[d][i]).abs());
+        }
+    }
+    (dr, da)
+}
+
+/// From the same moving state (80 steps of the dam break, each particle summing its own
+/// pairs), one evaluation with each pair once gives every particle's dρ/dt and du/dt within
+/// twice the difference that single precision itself makes against double precision, and
+/// within 1e-5 of the largest |dρ/dt| and |du/dt|, with the masses made unequal first. A wrong sign, factor or mass in the share
+/// handed to the neighbour would be of the order of the rates themselves. Quartic kernel with
+/// a constant ν_T, and Wendland C2 with the mixing-length closure (a ν_T that differs from
+/// particle to particle, `ν_a + ν_b`).
+#[test]
+fn pair_once_gives_the_per_particle_rates_to_round_off() {
+    for (kernel, closure) in [
+        ("quartic", "[turbulence]\nmodel = \"constant\"\neddy_viscosity = 1e-4"),
+        ("wendland2", "[turbulence]\nmodel = \"mixing_length\""),
+    ] {
+        let t = text(kernel, closure);
+        let (mut list, mut once, mut double) = (build(&t), build(&t), build(&t));
+        for _ in 0..80 {
+            for s in [&mut list, &mut once, &mut double] {
+                s.advance().unwrap();
+            }
+        }
+        assert_eq!(differences(&list, &once), (0.0, 0.0), "{kernel}: the same state before");
+        once.pair_once = true;
+        double.pair_precision = PairPrecision::Double;
+        // Unequal masses (by up to 20 %, the same in the three), so that a share handed out
+        // with m_b for m_a would show.
+        for s in [&mut list, &mut once, &mut double] {
+            let p = &mut s.particles;
+            for i in 0..p.len() {
+                p.mass[i] *= 1.0 + 0.2 * ((p.id[i] as u64 * 7919) % 13) as f64 / 13.0;
+            }
+        }
+        for s in [&mut list, &mut once, &mut double] {
+            s.evaluate();
+        }
+        let p = &list.particles;
+        let drho_max = p.drho.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let acc_max = (0..p.len()).fold(0.0f64, |m, i| m.max(p.acc[0][i].hypot(p.acc[1][i])));
+        let (dr, da) = differences(&list, &once);
+        let (dr_single, da_single) = differences(&list, &double);
+        println!(
+            "{kernel}: pair once vs per particle: dρ/dt {dr:.3e} (single vs double {dr_single:.3e}, largest {drho_max:.3e}), \
+             du/dt {da:.3e} (single vs double {da_single:.3e}, largest {acc_max:.3e})"
+        );
+        assert!(drho_max > 1.0 && acc_max > 5.0, "{kernel}: a moving state");
+        assert!(dr > 0.0, "{kernel}: the pair-once pass ran (it sums in another order)");
+        assert!(
+            dr <= 2.0 * dr_single && dr <= 1e-5 * drho_max,
+            "{kernel}: dρ/dt differs by {dr:e}"
+        );
+        assert!(
+            da <= 2.0 * da_single && da <= 1e-5 * acc_max,
+            "{kernel}: du/dt differs by {da:e}"
+        );
+    }
+}
+
+/// Without walls and gravity Σ_a m_a du_a/dt is zero in exact arithmetic (eq. 21 is
+/// antisymmetric). Each pair's share is the same `f32` value for both particles (with m_a for
+/// m_b), but a particle's own shares are summed in `f32` lanes, so the net force is the round-off
+/// of those sums: within 1e-8 of Σ|m du/dt|, the bound of the single-precision path in
+/// `physics_operators::pair_forces_conserve_momentum_to_round_off`. Two blocks that collide.
+#[test]
+fn pair_once_fluid_pairs_cancel_in_the_net_force() {
+    let t = text("quartic", "[turbulence]\nmodel = \"constant\"\neddy_viscosity = 1e-4")
+        .replace("[physics]\n", "[physics]\ngravity = [0.0, 0.0]\n")
+        .replace("[[wall]]\npolyline = [[0.0, 0.9], [0.0, 0.0], [0.8, 0.0], [0.8, 0.9]]\n", "")
+        .replace(
+            "box = { min = [0.0, 0.0], max = [0.3, 0.6] }",
+            "box = { min = [0.0, 0.0], max = [0.3, 0.6] }\nvelocity = [1.0, 0.2]\n[[fluid]]\nbox = { min = [0.3, 0.0], max = [0.6, 0.6] }\nvelocity = [-1.0, 0.0]",
+        );
+    assert!(!t.contains("[[wall]]"));
+    for once in [false, true] {
+        let mut sim = build(&t);
+        sim.pair_once = once;
+        for _ in 0..60 {
+            sim.advance().unwrap();
+        }
+        sim.evaluate();
+        let p = &sim.particles;
+        let mut net = [0.0f64; 2];
+        let mut scale = 0.0f64;
+        for i in 0..p.len() {
+            for d in 0..2 {
+                net[d] += p.mass[i] * p.acc[d][i];
+                scale += (p.mass[i] * p.acc[d][i]).abs();
+            }
+        }
+        println!("pair once {once}: net force {net:?} of Σ|m du/dt| {scale:e}");
+        assert!(scale > 1e3, "the blocks collide");
+        assert!(
+            net[0].abs() < 1e-8 * scale && net[1].abs() < 1e-8 * scale,
+            "pair once {once}: net {net:?} of {scale:e}"
+        );
+    }
+}
+
+/// 150 steps of the dam break with each pair once give the same bits with 1, 2 and 3
+/// threads (the blocks of rows are fixed by the grid, not by the threads).
+#[test]
+fn pair_once_is_the_same_whatever_the_thread_count() {
+    let t = text("wendland2", "[turbulence]\nmodel = \"constant\"\neddy_viscosity = 1e-4")
+        .replace("pair_once = false", "pair_once = true");
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| {
+            let mut sim = build(&t);
+            assert!(sim.pair_once);
+            for _ in 0..150 {
+                sim.advance().unwrap();
+            }
+            let p = &sim.particles;
+            (0..p.len())
+                .flat_map(|i| {
+                    [
+                        p.id[i] as u64,
+                        p.pos[0][i].to_bits(),
+                        p.pos[1][i].to_bits(),
+                        p.vel[0][i].to_bits(),
+                        p.rho[i].to_bits(),
+                    ]
+                })
+                .collect::<Vec<u64>>()
+        })
+    };
+    let one = run(1);
+    assert_eq!(one, run(2), "1 and 2 threads differ");
+    assert_eq!(one, run(3), "1 and 3 threads differ");
+}
