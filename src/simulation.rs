@@ -185,8 +185,8 @@ pub struct Simulation<const D: usize> {
     /// `crate::physics::pair_lanes`).
     pub pair_precision: PairPrecision,
     /// Evaluate each pair once for both of its particles (the default, where it applies:
-    /// single-precision fluid pairs, 2D, no periodic dimension, no density diffusion,
-    /// continuity and momentum in one pass; `Simulation::fluid_pairs_once`).
+    /// single-precision fluid pairs, 2D, no periodic dimension, no density diffusion, no k or
+    /// ε transport, continuity and momentum in one pass; `Simulation::fluid_pairs_once`).
     /// `false`: each particle sums its own pairs (each pair twice). The two differ in
     /// round-off only.
     pub pair_once: bool,
@@ -554,6 +554,7 @@ impl<const D: usize> Simulation<D> {
             && D == 2
             && self.pair_precision == PairPrecision::Single
             && !self.diffusion.is_on()
+            && !self.params.turbulence.transports_k()
             && self.grid.periodic.iter().all(Option::is_none);
         if once {
             pressure_terms(&self.params.eos, &self.particles.rho, &mut self.pressure_term);
@@ -632,6 +633,7 @@ impl<const D: usize> Simulation<D> {
                     let mut f2 = 0.0;
                     // SAFETY: index `a` is read and written only by this task.
                     unsafe {
+                        dk_out.set(a, 0.0);
                         for d in 0..D {
                             let v = if fluid_a { acc_out[d].get(a) + g[d] as Real } else { 0.0 };
                             acc_out[d].set(a, v);
@@ -806,9 +808,6 @@ impl<const D: usize> Simulation<D> {
     ///   terms of the per-particle path, no-slip factor or wall-function shear included); the
     ///   wall particle gets the continuity term with the fluid's mass (walls sum continuity
     ///   over fluid neighbours only, and feel no force);
-    /// - the diffusion of k and ε (eq. 28) with the transported closures: in the fluid
-    ///   lanes (the two weights `m_b/ρ_b`, `m_a/ρ_a` share one division), and from the
-    ///   walls' Dirichlet values in `f64` for the fluid particle;
     /// - wall–wall pairs: nothing.
     ///
     /// Threads: the grid's rows of cells are cut into blocks of [`ROWS_PER_BLOCK`] rows; a
@@ -818,26 +817,11 @@ impl<const D: usize> Simulation<D> {
     fn fluid_pairs_once<K: SphKernel>(&mut self) {
         let kern = Kernel::<K>::new(self.params.h, D);
         let p = &mut self.particles;
-        let n = p.len();
         let grid = &self.grid;
-        let tp = &self.params.turbulence;
-        let (transport, keps) = (tp.transports_k(), tp.transports_eps());
-        let lane_transport = match (transport, keps) {
-            (false, _) => Transport::None,
-            (true, false) => Transport::K,
-            (true, true) => Transport::KEpsilon,
-        };
-        if keps && p.deps.len() != n {
-            p.deps.resize(n, 0.0);
-        }
         p.drho.par_iter_mut().with_min_len(4096).for_each(|v| *v = 0.0);
         for d in 0..D {
             p.acc[d].par_iter_mut().with_min_len(4096).for_each(|v| *v = 0.0);
         }
-        // dk/dt (and dε/dt): summed below with transport, zero without (as the per-particle
-        // pass writes them).
-        p.dk.par_iter_mut().with_min_len(4096).for_each(|v| *v = 0.0);
-        p.deps.par_iter_mut().with_min_len(4096).for_each(|v| *v = 0.0);
         let (nx, nz) = (grid.dims[0], grid.dims[1]);
         let blocks = nz.div_ceil(ROWS_PER_BLOCK);
         let nu_mol = self.params.viscosity as Real;
@@ -856,17 +840,7 @@ impl<const D: usize> Simulation<D> {
             k: &p.k,
             eps: &p.eps,
         };
-        let (k_all, eps_all) = (&p.k, &p.eps);
-        let tv = turbulence::TransportView {
-            k: &p.k,
-            eps: &p.eps,
-            nu_t: &p.nu_t,
-            mass: &p.mass,
-            rho: &p.rho,
-            kind: &p.kind,
-        };
         let drho_out = Out::new(&mut p.drho);
-        let (dk_out, deps_out) = (Out::new(&mut p.dk), Out::new(&mut p.deps));
         let acc_out: [Out<Real>; D] = {
             let mut it = p.acc.iter_mut();
             std::array::from_fn(|_| Out::new(it.next().unwrap()))
@@ -945,12 +919,6 @@ impl<const D: usize> Simulation<D> {
                                 pa_rho2: pr2[a],
                                 nu_a: (nu_t[a] as Real + nu_mol + nu_mol) as f32,
                                 eta2,
-                                transport: lane_transport,
-                                nu_t_a: nu_t[a] as f32,
-                                k_a: k_all.get(a).map_or(0.0, |&k| k as f32),
-                                eps_a: eps_all.get(a).map_or(0.0, |&e| e as f32),
-                                inv_sigma_k: (1.0 / tp.sigma_k) as f32,
-                                inv_sigma_eps: (1.0 / tp.sigma_eps) as f32,
                                 ..PairConstants::at(a, xa, std::array::from_fn(|d| vel[d][a]), lane_h)
                             };
                             let sums = fluid_pairs_both::<K, D>(
@@ -959,30 +927,21 @@ impl<const D: usize> Simulation<D> {
                                 grid,
                                 mass[a] as f32,
                                 fl,
-                                |b, (db, ab, kb, eb)| unsafe {
+                                |b, db, ab| unsafe {
                                     drho_out.add(b, db as Real);
                                     for d in 0..D {
                                         acc_out[d].add(b, ab[d] as Real);
                                     }
-                                    if transport {
-                                        dk_out.add(b, kb as TurbReal);
-                                        if keps {
-                                            deps_out.add(b, eb as TurbReal);
-                                        }
-                                    }
                                 },
                             );
-                            // The wall pairs in f64, then the lanes' sums, as the per-particle
-                            // pass adds them.
-                            let mut dke: (Real, Real) = (0.0, 0.0);
+                            unsafe {
+                                drho_out.add(a, sums.drho as Real);
+                                for d in 0..D {
+                                    acc_out[d].add(a, sums.acc[d] as Real);
+                                }
+                            }
                             for &w in wl {
                                 let (df, af, dw) = wall_pair(a, w as usize);
-                                if transport {
-                                    // transport of k and ε (eq. 28) from the wall's Dirichlet values
-                                    let (_, r2) = grid.separation(pos, xa, w as usize, false);
-                                    let fw = kern.grad_factor(r2.sqrt()) as Real;
-                                    turbulence::k_eps_transport(tp, &tv, a, w as usize, r2, fw, eta2_real, &mut dke);
-                                }
                                 unsafe {
                                     drho_out.add(a, df);
                                     for d in 0..D {
@@ -991,45 +950,17 @@ impl<const D: usize> Simulation<D> {
                                     drho_out.add(w as usize, dw);
                                 }
                             }
-                            unsafe {
-                                drho_out.add(a, sums.drho as Real);
-                                for d in 0..D {
-                                    acc_out[d].add(a, sums.acc[d] as Real);
-                                }
-                                if transport {
-                                    dk_out.add(a, (dke.0 + sums.dk as Real) as TurbReal);
-                                    if keps {
-                                        deps_out.add(a, (dke.1 + sums.deps as Real) as TurbReal);
-                                    }
-                                }
-                            }
                         } else {
                             // A wall particle: its pairs with fluid particles (the wall pairs
                             // among themselves enter nothing).
                             for &f in fl {
-                                let f = f as usize;
-                                let (df, af, dw) = wall_pair(f, a);
-                                let mut dke: (Real, Real) = (0.0, 0.0);
-                                if transport {
-                                    // transport of k and ε (eq. 28) from the wall's Dirichlet
-                                    // values, seen from the fluid particle
-                                    let xf: [f64; D] = std::array::from_fn(|d| pos[d][f]);
-                                    let (_, r2) = grid.separation(pos, xf, a, false);
-                                    let fw = kern.grad_factor(r2.sqrt()) as Real;
-                                    turbulence::k_eps_transport(tp, &tv, f, a, r2, fw, eta2_real, &mut dke);
-                                }
+                                let (df, af, dw) = wall_pair(f as usize, a);
                                 unsafe {
-                                    drho_out.add(f, df);
+                                    drho_out.add(f as usize, df);
                                     for d in 0..D {
-                                        acc_out[d].add(f, af[d]);
+                                        acc_out[d].add(f as usize, af[d]);
                                     }
                                     drho_out.add(a, dw);
-                                    if transport {
-                                        dk_out.add(f, dke.0 as TurbReal);
-                                        if keps {
-                                            deps_out.add(f, dke.1 as TurbReal);
-                                        }
-                                    }
                                 }
                             }
                         }

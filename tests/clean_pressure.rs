@@ -174,7 +174,7 @@ fn golden_pair_once() {
 }
 
 /// The hash of `golden_pair_once`.
-const GOLDEN_ONCE: u64 = 0x77ad_b7de_11f7_a216;
+const GOLDEN_ONCE: u64 = 0x5d85_3a6a_99c8_8939;
 
 /// The hash of `golden_kept_neighbour_list`.
 const GOLDEN_KEPT: u64 = 0x21f0_70d6_7264_7825;

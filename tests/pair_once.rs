@@ -1,7 +1,7 @@
 //! Each fluid–fluid pair evaluated once for both of its particles (`numerics.pair_once`, the
 //! default; `Simulation::fluid_pairs_once`) against each particle summing its own pairs
-//! (`pair_once = false`): the same rates to round-off (dρ/dt, du/dt, and dk/dt, dε/dt for the
-//! transported closures), and the same bits whatever the thread count.
+//! (`pair_once = false`): the same rates to round-off, and the same bits whatever the thread
+//! count.
 
 use plunge::case;
 use plunge::setup;
@@ -38,15 +38,6 @@ fn build(text: &str) -> Simulation<2> {
     setup::build(&c).expect("case builds").0
 }
 
-/// The largest difference of dk/dt and of dε/dt (zero where not transported).
-fn transport_differences(a: &Simulation<2>, b: &Simulation<2>) -> (f64, f64) {
-    let (p, q) = (&a.particles, &b.particles);
-    let dk = (0..p.dk.len()).fold(0.0f64, |m, i| m.max((p.dk[i] as f64 - q.dk[i] as f64).abs()));
-    let n = p.deps.len().min(q.deps.len());
-    let de = (0..n).fold(0.0f64, |m, i| m.max((p.deps[i] as f64 - q.deps[i] as f64).abs()));
-    (dk, de)
-}
-
 /// The largest difference of dρ/dt and of du/dt between two simulations over the particles.
 fn differences(a: &Simulation<2>, b: &Simulation<2>) -> (f64, f64) {
     let (p, q) = (&a.particles, &b.particles);
@@ -68,15 +59,12 @@ fn differences(a: &Simulation<2>, b: &Simulation<2>) -> (f64, f64) {
 /// within 1e-5 of the largest |dρ/dt| and |du/dt|, with the masses made unequal first. A wrong sign, factor or mass in the share
 /// handed to the neighbour would be of the order of the rates themselves. Quartic kernel with
 /// a constant ν_T, and Wendland C2 with the mixing-length closure (a ν_T that differs from
-/// particle to particle, `ν_a + ν_b`); the k and k-ε closures also compare dk/dt and dε/dt
-/// (eq. 28, with the wall functions' Dirichlet values at the walls).
+/// particle to particle, `ν_a + ν_b`).
 #[test]
 fn pair_once_gives_the_per_particle_rates_to_round_off() {
     for (kernel, closure) in [
         ("quartic", "[turbulence]\nmodel = \"constant\"\neddy_viscosity = 1e-4"),
         ("wendland2", "[turbulence]\nmodel = \"mixing_length\""),
-        ("quartic", "[turbulence]\nmodel = \"k\"\ninitial_k = 1e-3"),
-        ("wendland2", "[turbulence]\nmodel = \"k_epsilon\"\ninitial_k = 1e-3"),
     ] {
         let t = text(kernel, closure);
         let (mut list, mut once, mut double) = (build(&t), build(&t), build(&t));
@@ -118,31 +106,6 @@ fn pair_once_gives_the_per_particle_rates_to_round_off() {
             da <= 2.0 * da_single && da <= 1e-5 * acc_max,
             "{kernel}: du/dt differs by {da:e}"
         );
-        // The diffusion of k and ε (eq. 28), for the transported closures: within 3 × the
-        // single precision's own error (the shares are added into the `f32` dk/dt, dε/dt).
-        let (dk, de) = transport_differences(&list, &once);
-        let (dk_single, de_single) = transport_differences(&list, &double);
-        let dk_max = p.dk.iter().fold(0.0f64, |m, &v| m.max((v as f64).abs()));
-        let de_max = p.deps.iter().fold(0.0f64, |m, &v| m.max((v as f64).abs()));
-        println!(
-            "{kernel}: dk/dt {dk:.3e} (single vs double {dk_single:.3e}, largest {dk_max:.3e}), dε/dt {de:.3e} (single vs double {de_single:.3e}, largest {de_max:.3e})"
-        );
-        if closure.contains("model = \"k") {
-            assert!(dk_max > 0.0, "{kernel}: k diffuses");
-            assert!(
-                dk <= 3.0 * dk_single && dk <= 1e-4 * dk_max,
-                "{kernel}: dk/dt differs by {dk:e}"
-            );
-        } else {
-            assert_eq!((dk, dk_max), (0.0, 0.0), "{kernel}: no k transport");
-        }
-        if closure.contains("k_epsilon") {
-            assert!(de_max > 0.0, "{kernel}: ε diffuses");
-            assert!(
-                de <= 3.0 * de_single && de <= 1e-4 * de_max,
-                "{kernel}: dε/dt differs by {de:e}"
-            );
-        }
     }
 }
 

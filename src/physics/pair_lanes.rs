@@ -380,21 +380,18 @@ pub fn fluid_pairs<K: SphKernel, const D: usize, const MOMENTUM: bool, const CON
     s.total()
 }
 
-/// The terms of one batch of pairs evaluated once for both particles: adds particle `a`'s
-/// terms to `s` like [`terms`], and returns the lanes' particles' terms `(dρ_b/dt, du_b/dt,
-/// dk_b/dt, dε_b/dt)`: continuity `m_a (u_ab · r_ab) F` and momentum `m_a (p_a/ρ_a² +
-/// p_b/ρ_b² + Π_ab) F r_ab` (the same pair values with `m_a` for `m_b` and the force's sign
-/// turned: `r_ba = −r_ab`, Π and `u·r` symmetric), and the k and ε diffusion (eq. 28) with
-/// `m_a/ρ_a` for `m_b/ρ_b` and the difference turned. For the diffusion the two weights
-/// `m_b/ρ_b` and `m_a/ρ_a` share one division, `1/(ρ_a ρ_b (r² + η²))`.
+/// The terms of one batch of pairs evaluated once for both particles (no transport): adds
+/// particle `a`'s terms to `s` like [`terms`], and returns the terms of the lanes' particles
+/// `b`, `(m_a (u_ab · r_ab) F, m_a (p_a/ρ_a² + p_b/ρ_b² + Π_ab) F r_ab)`: the same pair
+/// values, with `m_a` for `m_b` and the force's sign turned (`r_ba = −r_ab`, Π and `u·r`
+/// symmetric).
 #[inline(always)]
-#[allow(clippy::type_complexity)]
 fn terms_both<K: SphKernel, const D: usize>(
     l: &Lanes<D>,
     c: &PairConstants<D>,
     m_a: f32x8,
     s: &mut LaneSums<D>,
-) -> (f32x8, [f32x8; D], f32x8, f32x8) {
+) -> (f32x8, [f32x8; D]) {
     let r: [f32x8; D] = std::array::from_fn(|d| f32x8::from(l.r[d]));
     let u: [f32x8; D] = std::array::from_fn(|d| f32x8::from(l.u[d]));
     let mut r2 = f32x8::ZERO;
@@ -416,34 +413,13 @@ fn terms_both<K: SphKernel, const D: usize>(
     for d in 0..D {
         s.acc[d] -= ca * r[d];
     }
-    let (mut dk_b, mut deps_b) = (f32x8::ZERO, f32x8::ZERO);
-    if c.transport != Transport::None {
-        // transport of k and ε (eq. 28): (m_b/ρ_b) (ν_T,a + ν_T,b)/σ φ_ab F r²/(r² + η²)
-        let (rho_a, rho_b) = (f32x8::splat(c.rho_a as f32), f32x8::from(l.rho));
-        let base =
-            fw * r2 * (f32x8::splat(c.nu_t_a) + f32x8::from(l.nu_t)) / (rho_a * rho_b * (r2 + f32x8::splat(c.eta2)));
-        let (wa, wb) = (m * rho_a * base, m_a * rho_b * base);
-        let dk = f32x8::splat(c.k_a) - f32x8::from(l.k);
-        s.dk += wa * f32x8::splat(c.inv_sigma_k) * dk;
-        dk_b = -(wb * f32x8::splat(c.inv_sigma_k) * dk);
-        if c.transport == Transport::KEpsilon {
-            let de = f32x8::splat(c.eps_a) - f32x8::from(l.eps);
-            s.deps += wa * f32x8::splat(c.inv_sigma_eps) * de;
-            deps_b = -(wb * f32x8::splat(c.inv_sigma_eps) * de);
-        }
-    }
-    (m_a * cont, std::array::from_fn(|d| cb * r[d]), dk_b, deps_b)
+    (m_a * cont, std::array::from_fn(|d| cb * r[d]))
 }
 
-/// The terms handed to one neighbour by [`fluid_pairs_both`]: `dρ/dt`, `du/dt`, `dk/dt`,
-/// `dε/dt` (the last two zero without transport).
-pub type Share<const D: usize> = (f32, [f32; D], f32, f32);
-
 /// The fluid pairs of particle `c.a` with its forward fluid neighbours `fluid`
-/// (`CellGrid::gather_forward`), each pair evaluated once (continuity, momentum and the
-/// transport of k and ε that `c.transport` asks for; single precision as in
-/// [`fluid_pairs`]): returns `a`'s sums and hands each neighbour `b` its [`Share`] through
-/// `to_b`, in list order.
+/// (`CellGrid::gather_forward`), each pair evaluated once (continuity and momentum, no
+/// transport of k and ε; single precision as in [`fluid_pairs`]): returns `a`'s sums and
+/// hands each neighbour's terms `(b, dρ_b/dt, du_b/dt)` to `to_b`, in list order.
 #[inline(always)]
 pub fn fluid_pairs_both<K: SphKernel, const D: usize>(
     f: &PairFields<D>,
@@ -451,16 +427,12 @@ pub fn fluid_pairs_both<K: SphKernel, const D: usize>(
     grid: &CellGrid<D>,
     m_a: f32,
     fluid: &[u32],
-    mut to_b: impl FnMut(usize, Share<D>),
+    mut to_b: impl FnMut(usize, f32, [f32; D]),
 ) -> PairSums<D> {
     let periodic = grid.periodic.iter().any(Option::is_some);
     let n = f.mass.len();
     assert!(
-        f.rho.len() == n
-            && f.nu_t.len() == n
-            && f.pr2.len() == n
-            && (c.transport == Transport::None || f.k.len() == n)
-            && (c.transport != Transport::KEpsilon || f.eps.len() == n),
+        f.rho.len() == n && f.nu_t.len() == n && f.pr2.len() == n,
         "pair_lanes: the per-particle arrays differ in length"
     );
     for d in 0..D {
@@ -475,10 +447,10 @@ pub fn fluid_pairs_both<K: SphKernel, const D: usize>(
         // The last batch padded with `a` itself (terms exactly zero, not handed out).
         let idx: [u32; LANES] = std::array::from_fn(|j| chunk.get(j).copied().unwrap_or(c.a));
         let l = load::<D, true>(f, c, grid, periodic, &idx);
-        let (db, ab, kb, eb) = terms_both::<K, D>(&l, c, m_a, &mut s);
-        let (db, ab, kb, eb) = (db.to_array(), ab.map(|v| v.to_array()), kb.to_array(), eb.to_array());
+        let (db, ab) = terms_both::<K, D>(&l, c, m_a, &mut s);
+        let (db, ab) = (db.to_array(), ab.map(|v| v.to_array()));
         for (j, &b) in chunk.iter().enumerate() {
-            to_b(b as usize, (db[j], std::array::from_fn(|d| ab[d][j]), kb[j], eb[j]));
+            to_b(b as usize, db[j], std::array::from_fn(|d| ab[d][j]));
         }
     }
     s.total()
