@@ -209,13 +209,10 @@ impl<const D: usize> LaneSums<D> {
     }
 }
 
-/// The pair terms of one batch, added to `s` (`wide::f32x8`: SSE on any x86-64).
+/// `(r_ab, r², u_ab · r_ab, F = w'(r)/r)` of one batch, shared by [`terms`] and
+/// [`terms_both`].
 #[inline(always)]
-fn terms<K: SphKernel, const D: usize, const MOMENTUM: bool, const CONTINUITY: bool>(
-    l: &Lanes<D>,
-    c: &PairConstants<D>,
-    s: &mut LaneSums<D>,
-) {
+fn geometry<K: SphKernel, const D: usize>(l: &Lanes<D>, c: &PairConstants<D>) -> ([f32x8; D], f32x8, f32x8, f32x8) {
     let r: [f32x8; D] = std::array::from_fn(|d| f32x8::from(l.r[d]));
     let u: [f32x8; D] = std::array::from_fn(|d| f32x8::from(l.u[d]));
     let mut r2 = f32x8::ZERO;
@@ -225,6 +222,17 @@ fn terms<K: SphKernel, const D: usize, const MOMENTUM: bool, const CONTINUITY: b
         u_dot_r += u[d] * r[d];
     }
     let fw = K::shape_deriv_over_q_x8(r2.sqrt() * f32x8::splat(c.inv_h)) * f32x8::splat(c.grad_norm);
+    (r, r2, u_dot_r, fw)
+}
+
+/// The pair terms of one batch, added to `s` (`wide::f32x8`: SSE on any x86-64).
+#[inline(always)]
+fn terms<K: SphKernel, const D: usize, const MOMENTUM: bool, const CONTINUITY: bool>(
+    l: &Lanes<D>,
+    c: &PairConstants<D>,
+    s: &mut LaneSums<D>,
+) {
+    let (r, r2, u_dot_r, fw) = geometry::<K, D>(l, c);
     let m = f32x8::from(l.m);
     if CONTINUITY {
         // continuity (eq. 20)
@@ -392,15 +400,7 @@ fn terms_both<K: SphKernel, const D: usize>(
     m_a: f32x8,
     s: &mut LaneSums<D>,
 ) -> (f32x8, [f32x8; D]) {
-    let r: [f32x8; D] = std::array::from_fn(|d| f32x8::from(l.r[d]));
-    let u: [f32x8; D] = std::array::from_fn(|d| f32x8::from(l.u[d]));
-    let mut r2 = f32x8::ZERO;
-    let mut u_dot_r = f32x8::ZERO;
-    for d in 0..D {
-        r2 += r[d] * r[d];
-        u_dot_r += u[d] * r[d];
-    }
-    let fw = K::shape_deriv_over_q_x8(r2.sqrt() * f32x8::splat(c.inv_h)) * f32x8::splat(c.grad_norm);
+    let (r, r2, u_dot_r, fw) = geometry::<K, D>(l, c);
     let m = f32x8::from(l.m);
     // continuity (eq. 20)
     let cont = u_dot_r * fw;
