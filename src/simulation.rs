@@ -293,8 +293,11 @@ impl<T> Out<T> {
 
 /// Rows of cells per block of the pair-once pass (`Simulation::fluid_pairs_once`): a fixed
 /// number, so that the blocks, and with them every sum's order, do not depend on the thread
-/// count.
-const ROWS_PER_BLOCK: usize = 2;
+/// count. One row is enough: a block writes only its own row and the row above, and the
+/// blocks running at the same time are every other one. (With 1 row instead of 2 the two
+/// threads' busy time over the pass's wall time rose from 1.77–1.78 to 1.82 on the dam
+/// break: the phases end more evenly.)
+const ROWS_PER_BLOCK: usize = 1;
 
 impl<const D: usize> Simulation<D> {
     /// Assembles a simulation from its particles (walls first: ids `0..n_wall`).
