@@ -16,6 +16,7 @@ pub mod io;
 pub mod kernel;
 pub mod neighbours;
 pub mod particles;
+pub mod partition;
 pub mod phases;
 pub mod physics;
 pub mod pictures;

@@ -17,6 +17,7 @@
 use crate::kernel::{Kernel, SphKernel};
 use crate::neighbours::{CellGrid, NeighbourList};
 use crate::particles::{Kind, Particles, PressureReal, Real, TurbReal, WallTable};
+use crate::partition::RowPartition;
 use crate::phases::{Phase, PhaseTimes, TurbulencePart};
 use crate::physics::continuity::continuity_term;
 use crate::physics::density_diffusion::{density_gradient, DensityDiffusion};
@@ -31,6 +32,7 @@ use crate::physics::wall_functions::no_slip_factor;
 use crate::watch::{Check, ListState, WatchLimits};
 use crate::with_kernel;
 use rayon::prelude::*;
+use std::sync::Mutex;
 use std::time::Instant;
 
 pub use crate::case::schema::{Integrator, KernelKind, PairPrecision, TimeStep, TurbulenceModel};
@@ -204,6 +206,11 @@ pub struct Simulation<const D: usize> {
     /// since the last rebuild from outside `advance`).
     list_state: Option<ListState>,
     backup: Backup<D>,
+    /// One contiguous range of rows of cells per worker thread (`crate::partition`),
+    /// refreshed at every step.
+    partition: RowPartition,
+    /// Each worker's neighbour-list buffers for the pair-once pass (kept between steps).
+    pair_scratch: WorkerScratch<D>,
     /// Displacement and velocity of each `[[wall]]` at the current time (reused buffer).
     wall_kinematics: Vec<(f64, f64)>,
     /// Steps taken by the `verlet` integrator since its last Euler step (checkpointed).
@@ -256,6 +263,25 @@ fn split_by_kind<'a>(
     (&fluid[..nf], &wall[..nw])
 }
 
+/// An [`Out`] for each component of a per-dimension array.
+fn outs<T, const D: usize>(v: &mut [Vec<T>; D]) -> [Out<T>; D] {
+    let mut it = v.iter_mut();
+    std::array::from_fn(|_| Out::new(it.next().unwrap()))
+}
+
+/// A worker's buffers for one particle's neighbours: the list, and its fluid and wall parts.
+type PairScratch<const D: usize> = (NeighbourList<D>, (Vec<u32>, Vec<u32>));
+
+/// One [`PairScratch`] per worker (buffers only: a clone starts empty).
+#[derive(Debug, Default)]
+struct WorkerScratch<const D: usize>(Vec<Mutex<PairScratch<D>>>);
+
+impl<const D: usize> Clone for WorkerScratch<D> {
+    fn clone(&self) -> Self {
+        WorkerScratch(Vec::new())
+    }
+}
+
 /// Raw pointer for disjoint parallel writes: every index is written by exactly one task.
 #[derive(Clone, Copy)]
 struct Out<T>(*mut T);
@@ -291,14 +317,6 @@ impl<T> Out<T> {
     }
 }
 
-/// Rows of cells per block of the pair-once pass (`Simulation::fluid_pairs_once`): a fixed
-/// number, so that the blocks, and with them every sum's order, do not depend on the thread
-/// count. One row is enough: a block writes only its own row and the row above, and the
-/// blocks running at the same time are every other one. (With 1 row instead of 2 the two
-/// threads' busy time over the pass's wall time rose from 1.77–1.78 to 1.82 on the dam
-/// break: the phases end more evenly.)
-const ROWS_PER_BLOCK: usize = 1;
-
 impl<const D: usize> Simulation<D> {
     /// Assembles a simulation from its particles (walls first: ids `0..n_wall`).
     pub fn new(params: Params<D>, particles: Particles<D>, walls: WallTable<D>, motions: Vec<WallMotion>) -> Self {
@@ -329,6 +347,8 @@ impl<const D: usize> Simulation<D> {
             pressure_term: Vec::new(),
             shifting: Shifting::default(),
             backup: Backup::default(),
+            partition: RowPartition::default(),
+            pair_scratch: WorkerScratch::default(),
             wall_kinematics: Vec::new(),
             verlet_count: 0,
             watch_limits: WatchLimits::default(),
@@ -406,6 +426,24 @@ impl<const D: usize> Simulation<D> {
             .with_min_len(4096)
             .map(|i| grid.excess(std::array::from_fn(|d| p.pos[d][i]), p.cell[i] as usize))
             .reduce(|| 0.0, f64::max)
+    }
+
+    /// Cuts the particles into one range of rows of cells per worker of the current pool
+    /// (`crate::partition`; a few binary searches).
+    /// Without a cell list for the current particles (a state set up by hand), one range.
+    fn refresh_partition(&mut self) {
+        let cells_per_row = self.grid.dims[..D - 1].iter().product();
+        self.partition
+            .update(&self.grid.cell_start, cells_per_row, rayon::current_num_threads());
+        let n = self.particles.len();
+        if !self.partition.covers(n) {
+            self.partition.whole(n);
+        }
+    }
+
+    /// The per-thread ranges of particles of the current step (`crate::partition`).
+    pub(crate) fn partition(&self) -> &RowPartition {
+        &self.partition
     }
 
     /// The longest step the time-step control can take (s): the CFL bound of eq. 33, or the
@@ -560,8 +598,36 @@ impl<const D: usize> Simulation<D> {
             && !self.params.turbulence.transports_k()
             && self.grid.periodic.iter().all(Option::is_none);
         if once {
-            pressure_terms(&self.params.eos, &self.particles.rho, &mut self.pressure_term);
             self.fluid_pairs_once::<K>();
+            // gravity, and no force on the walls; the largest |du/dt| and ν_T
+            let (p, part, g) = (&mut self.particles, &self.partition, self.params.gravity);
+            let acc_out: [Out<Real>; D] = outs(&mut p.acc);
+            let dk_out = Out::new(&mut p.dk);
+            let (kind, nu_t) = (&p.kind, &p.nu_t);
+            let (f2, nu) = part.fold_chunks(
+                (0.0f64, 0.0f64),
+                |range| {
+                    let (mut f2max, mut nu_max) = (0.0f64, 0.0f64);
+                    for a in range {
+                        let fluid_a = kind[a] == Kind::Fluid;
+                        let mut f2 = 0.0;
+                        // SAFETY: the ranges are disjoint and within the arrays.
+                        unsafe {
+                            dk_out.set(a, 0.0);
+                            for d in 0..D {
+                                let v = if fluid_a { acc_out[d].get(a) + g[d] as Real } else { 0.0 };
+                                acc_out[d].set(a, v);
+                                f2 += (v as f64).powi(2);
+                            }
+                        }
+                        f2max = f2max.max(f2);
+                        nu_max = nu_max.max(nu_t[a] as f64);
+                    }
+                    (f2max, nu_max)
+                },
+                |m, v| (m.0.max(v.0), m.1.max(v.1)),
+            );
+            return (f2.sqrt(), nu);
         }
         let kern = Kernel::<K>::new(self.params.h, D);
         let p = &mut self.particles;
@@ -590,10 +656,7 @@ impl<const D: usize> Simulation<D> {
         }
         let (dk_out, deps_out) = (Out::new(&mut p.dk), Out::new(&mut p.deps));
         let drho_out = Out::new(&mut p.drho);
-        let acc_out: [Out<Real>; D] = {
-            let mut it = p.acc.iter_mut();
-            std::array::from_fn(|_| Out::new(it.next().unwrap()))
-        };
+        let acc_out: [Out<Real>; D] = outs(&mut p.acc);
         let tv = turbulence::TransportView {
             k: &p.k,
             eps: &p.eps,
@@ -813,20 +876,43 @@ impl<const D: usize> Simulation<D> {
     ///   over fluid neighbours only, and feel no force);
     /// - wall–wall pairs: nothing.
     ///
-    /// Threads: the grid's rows of cells are cut into blocks of [`ROWS_PER_BLOCK`] rows; a
-    /// block's particles hand terms only to its own particles and to the first row of the
-    /// next block. The even blocks run in parallel, then the odd ones; within a block the
-    /// particles go in order. So every sum is added in one order, whatever the thread count.
+    /// Threads: a particle hands terms only to its own row of cells and the row above. The
+    /// even rows run in parallel, then the odd ones, so no two rows running at the same
+    /// time write the same particle; within a row the particles go in order. So every sum
+    /// is added in one order, whatever the thread count. Each worker takes the rows of its
+    /// own range first (`crate::partition`: a particle's data stays in one core's cache from
+    /// pass to pass), then rows other workers have not started.
     fn fluid_pairs_once<K: SphKernel>(&mut self) {
+        self.refresh_partition();
         let kern = Kernel::<K>::new(self.params.h, D);
         let p = &mut self.particles;
         let grid = &self.grid;
-        p.drho.par_iter_mut().with_min_len(4096).for_each(|v| *v = 0.0);
-        for d in 0..D {
-            p.acc[d].par_iter_mut().with_min_len(4096).for_each(|v| *v = 0.0);
+        let part = &self.partition;
+        let eos = &self.params.eos;
+        self.pressure_term.resize(p.len(), 0.0);
+        {
+            // p/ρ² (`equation_of_state`), and the sums cleared, each thread on its own range
+            let (pr2_out, drho_out) = (Out::new(&mut self.pressure_term), Out::new(&mut p.drho));
+            let acc_out: [Out<Real>; D] = outs(&mut p.acc);
+            let rho = &p.rho;
+            assert!(
+                grid.cell_start.last().map(|&c| c as usize) == Some(rho.len()),
+                "pair-once: the cell list is not of the current particles"
+            );
+            part.for_each_chunk(|range, _| {
+                for i in range {
+                    // SAFETY: the chunks are disjoint and within the arrays.
+                    unsafe {
+                        pr2_out.set(i, pressure_over_rho2(eos.pressure(rho[i]), rho[i]) as PressureReal);
+                        drho_out.set(i, 0.0);
+                        for a in &acc_out {
+                            a.set(i, 0.0);
+                        }
+                    }
+                }
+            });
         }
-        let (nx, nz) = (grid.dims[0], grid.dims[1]);
-        let blocks = nz.div_ceil(ROWS_PER_BLOCK);
+        let nx = grid.dims[0];
         let nu_mol = self.params.viscosity as Real;
         let eta2 = self.params.eta2() as f32;
         let support2 = kern.support2;
@@ -844,10 +930,7 @@ impl<const D: usize> Simulation<D> {
             eps: &p.eps,
         };
         let drho_out = Out::new(&mut p.drho);
-        let acc_out: [Out<Real>; D] = {
-            let mut it = p.acc.iter_mut();
-            std::array::from_fn(|_| Out::new(it.next().unwrap()))
-        };
+        let acc_out: [Out<Real>; D] = outs(&mut p.acc);
         let (walls, no_slip) = (&self.walls, self.params.turbulence.wall_functions.is_none());
         let (id, shear) = (&p.id, &self.turb.wall_shear);
         let half_dx = 0.5 * self.params.dx;
@@ -900,14 +983,14 @@ impl<const D: usize> Simulation<D> {
             }
             (drho_f, acc, drho_w)
         };
+        let mut scratch = std::mem::take(&mut self.pair_scratch.0);
+        scratch.resize_with(part.len(), || Mutex::new(Default::default()));
         for parity in 0..2 {
-            (0..blocks.saturating_sub(parity).div_ceil(2))
-                .into_par_iter()
-                .with_min_len(1)
-                .for_each_init(<(NeighbourList<D>, (Vec<u32>, Vec<u32>))>::default, |(list, buf), i| {
-                    let k = 2 * i + parity;
-                    let z0 = k * ROWS_PER_BLOCK;
-                    let z1 = (z0 + ROWS_PER_BLOCK).min(nz);
+            part.for_each_row_of_parity(parity, |z0, w| {
+                let mut guard = scratch[w].lock().unwrap_or_else(|e| e.into_inner());
+                let (list, buf) = &mut *guard;
+                {
+                    let z1 = z0 + 1;
                     let (s, e) = (grid.cell_start[z0 * nx] as usize, grid.cell_start[z1 * nx] as usize);
                     for a in s..e {
                         let xa: [f64; D] = std::array::from_fn(|d| pos[d][a]);
@@ -968,8 +1051,10 @@ impl<const D: usize> Simulation<D> {
                             }
                         }
                     }
-                });
+                }
+            });
         }
+        self.pair_scratch.0 = scratch;
     }
 
     /// The time step for the current right-hand sides (`nu_t_max`: the largest ν_T).
@@ -1003,6 +1088,7 @@ impl<const D: usize> Simulation<D> {
         let t0 = Instant::now();
         self.move_walls(self.time);
         self.ensure_neighbours();
+        self.refresh_partition();
         self.phases.add(Phase::Neighbours, t0);
         let (fmax, nu_max) = match self.params.integrator {
             Integrator::Euler => self.evaluate_momentum(),
@@ -1117,6 +1203,9 @@ impl<const D: usize> Simulation<D> {
     /// `ρ^{n+1} = ρ^n + δt (dρ/dt)^n` (same position update) instead. Walls keep their
     /// prescribed kinematics; their density follows the same scheme.
     fn verlet(&mut self, dt: f64) {
+        if !self.partition.covers(self.particles.len()) {
+            self.refresh_partition();
+        }
         let p = &mut self.particles;
         let n = p.len();
         let euler = self.verlet_count == 0 || p.rho_prev.len() != n;
@@ -1130,32 +1219,30 @@ impl<const D: usize> Simulation<D> {
         // Euler: advance from level n by δt; Verlet: from level n−1 by 2δt.
         let step = (if euler { dt } else { 2.0 * dt }) as Real;
         let half_dt2 = 0.5 * dt * dt;
-        let kind = &p.kind;
-        for d in 0..D {
-            let (pos, vel, prev, acc) = (&mut p.pos[d], &mut p.vel[d], &mut p.vel_prev[d], &p.acc[d]);
-            pos.par_iter_mut()
-                .zip(vel.par_iter_mut())
-                .zip(prev.par_iter_mut())
-                .enumerate()
-                .for_each(|(i, ((x, u), um))| {
-                    let un = *u;
-                    if kind[i] == Kind::Fluid {
-                        let base = if euler { un } else { *um };
-                        *x += dt * un as f64 + half_dt2 * acc[i] as f64;
-                        *u = base + step * acc[i];
+        let (kind, acc, drho) = (&p.kind, &p.acc, &p.drho);
+        let (pos, vel, prev) = (outs(&mut p.pos), outs(&mut p.vel), outs(&mut p.vel_prev));
+        let (rho, rho_prev) = (Out::new(&mut p.rho), Out::new(&mut p.rho_prev));
+        let part = &self.partition;
+        part.for_each_chunk(|range, _| {
+            for i in range {
+                // SAFETY: the chunks are disjoint and within the arrays.
+                unsafe {
+                    let fluid = kind[i] == Kind::Fluid;
+                    for d in 0..D {
+                        let un = vel[d].get(i);
+                        if fluid {
+                            let base = if euler { un } else { prev[d].get(i) };
+                            pos[d].add(i, dt * un as f64 + half_dt2 * acc[d][i] as f64);
+                            vel[d].set(i, base + step * acc[d][i]);
+                        }
+                        prev[d].set(i, un);
                     }
-                    *um = un;
-                });
-        }
-        p.rho
-            .par_iter_mut()
-            .zip(p.rho_prev.par_iter_mut())
-            .zip(p.drho.par_iter())
-            .for_each(|((r, rm), &dr)| {
-                let rn = *r;
-                *r = if euler { rn } else { *rm } + step * dr;
-                *rm = rn;
-            });
+                    let rn = rho.get(i);
+                    rho.set(i, if euler { rn } else { rho_prev.get(i) } + step * drho[i]);
+                    rho_prev.set(i, rn);
+                }
+            }
+        });
         self.floor_wall_density();
     }
 
@@ -1168,42 +1255,48 @@ impl<const D: usize> Simulation<D> {
     /// (δt/2) u^n`, to round-off), so `x^n` is not kept: 16 bytes per particle less in 2D.
     fn symplectic(&mut self, dt: f64) {
         let half = 0.5 * dt;
-        // Backup of state n.
+        if !self.partition.covers(self.particles.len()) {
+            self.refresh_partition();
+        }
+        // Backup of state n, and the predictor: state n+½ (each worker on its own chunks).
         {
-            let p = &self.particles;
+            let n = self.particles.len();
             let b = &mut self.backup;
             for d in 0..D {
-                b.vel[d].clone_from(&p.vel[d]);
+                b.vel[d].resize(n, 0.0);
             }
-            b.rho.clone_from(&p.rho);
+            b.rho.resize(n, 0.0);
             if self.params.turbulence.transports_k() {
-                b.k.clone_from(&p.k);
+                b.k.clone_from(&self.particles.k);
             }
             if self.params.turbulence.transports_eps() {
-                b.eps.clone_from(&p.eps);
+                b.eps.clone_from(&self.particles.eps);
             }
-        }
-        // Predictor: state n+½.
-        {
             let p = &mut self.particles;
             let h = half as Real;
-            let kind = &p.kind;
-            for d in 0..D {
-                let (pos, vel, acc) = (&mut p.pos[d], &mut p.vel[d], &p.acc[d]);
-                pos.par_iter_mut()
-                    .zip(vel.par_iter_mut())
-                    .enumerate()
-                    .for_each(|(i, (x, u))| {
-                        if kind[i] == Kind::Fluid {
-                            *x += half * *u as f64;
-                            *u += h * acc[i];
+            let (kind, acc, drho) = (&p.kind, &p.acc, &p.drho);
+            let (pos, vel, rho) = (outs(&mut p.pos), outs(&mut p.vel), Out::new(&mut p.rho));
+            let (vel0, rho0) = (outs(&mut b.vel), Out::new(&mut b.rho));
+            let part = &self.partition;
+            part.for_each_chunk(|range, _| {
+                for i in range {
+                    // SAFETY: the chunks are disjoint and within the arrays.
+                    unsafe {
+                        let fluid = kind[i] == Kind::Fluid;
+                        for d in 0..D {
+                            let u = vel[d].get(i);
+                            vel0[d].set(i, u);
+                            if fluid {
+                                pos[d].add(i, half * u as f64);
+                                vel[d].set(i, u + h * acc[d][i]);
+                            }
                         }
-                    });
-            }
-            p.rho
-                .par_iter_mut()
-                .zip(p.drho.par_iter())
-                .for_each(|(r, &dr)| *r += h * dr);
+                        let r = rho.get(i);
+                        rho0.set(i, r);
+                        rho.set(i, r + h * drho[i]);
+                    }
+                }
+            });
             turbulence::integrate_k_eps(&self.params.turbulence, p, None, half);
         }
         self.floor_wall_density();
@@ -1211,33 +1304,33 @@ impl<const D: usize> Simulation<D> {
         self.wrap_periodic();
         self.evaluate_nd();
         // Corrector.
+        if !self.partition.covers(self.particles.len()) {
+            self.refresh_partition();
+        }
         let p = &mut self.particles;
         let b = &self.backup;
         let dtr = dt as Real;
-        let kind = &p.kind;
-        for d in 0..D {
-            let (pos, vel, acc) = (&mut p.pos[d], &mut p.vel[d], &p.acc[d]);
-            let u0 = &b.vel[d];
-            pos.par_iter_mut()
-                .zip(vel.par_iter_mut())
-                .enumerate()
-                .for_each(|(i, (x, u))| {
+        let (kind, acc, drho) = (&p.kind, &p.acc, &p.drho);
+        let (pos, vel, rho) = (outs(&mut p.pos), outs(&mut p.vel), Out::new(&mut p.rho));
+        let (vel0, rho0) = (&b.vel, &b.rho);
+        let part = &self.partition;
+        part.for_each_chunk(|range, _| {
+            for i in range {
+                // SAFETY: the chunks are disjoint and within the arrays.
+                unsafe {
                     if kind[i] == Kind::Fluid {
-                        let un = u0[i] + dtr * acc[i];
-                        *x += half * un as f64;
-                        *u = un;
+                        for d in 0..D {
+                            let un = vel0[d][i] + dtr * acc[d][i];
+                            pos[d].add(i, half * un as f64);
+                            vel[d].set(i, un);
+                        }
                     }
-                });
-        }
-        let rho0 = &b.rho;
-        p.rho
-            .par_iter_mut()
-            .zip(p.drho.par_iter())
-            .enumerate()
-            .for_each(|(i, (r, &dr))| {
-                let eps = -dr * dtr / *r;
-                *r = rho0[i] * (2.0 - eps) / (2.0 + eps);
-            });
+                    let r = rho.get(i);
+                    let eps = -drho[i] * dtr / r;
+                    rho.set(i, rho0[i] * (2.0 - eps) / (2.0 + eps));
+                }
+            }
+        });
         turbulence::integrate_k_eps(&self.params.turbulence, p, Some((&b.k, &b.eps)), dt);
         self.floor_wall_density();
     }

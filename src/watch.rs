@@ -133,39 +133,47 @@ impl<const D: usize> Simulation<D> {
         let p = &self.particles;
         let grid = &self.grid;
         let rho0 = self.params.eos.rho0 as Real;
-        let (bad, vmax, dmax, outside, excess, v2_all) = (0..p.len())
-            .into_par_iter()
-            .with_min_len(1024)
-            .map(|i| {
-                let mut v2: f64 = 0.0;
-                let mut ok = p.rho[i].is_finite();
-                for d in 0..D {
-                    ok &= p.pos[d][i].is_finite() && p.vel[d][i].is_finite();
-                    v2 += (p.vel[d][i] as f64).powi(2);
-                }
-                let fluid = p.kind[i] == Kind::Fluid;
-                let dev = if fluid {
-                    ((p.rho[i] - rho0) / rho0).abs() as f64
-                } else {
-                    0.0
-                };
-                let v = if fluid { v2.sqrt() } else { 0.0 };
-                let e = grid.excess(std::array::from_fn(|d| p.pos[d][i]), p.cell[i] as usize);
-                (!ok as usize, v, dev, self.outside(i) as usize, e, v2)
-            })
-            .reduce(
-                || (0, 0.0, 0.0, 0, 0.0, 0.0),
-                |a, b| {
-                    (
-                        a.0 + b.0,
-                        a.1.max(b.1),
-                        a.2.max(b.2),
-                        a.3 + b.3,
-                        a.4.max(b.4),
-                        a.5.max(b.5),
-                    )
-                },
-            );
+        let one = |i: usize| {
+            let mut v2: f64 = 0.0;
+            let mut ok = p.rho[i].is_finite();
+            for d in 0..D {
+                ok &= p.pos[d][i].is_finite() && p.vel[d][i].is_finite();
+                v2 += (p.vel[d][i] as f64).powi(2);
+            }
+            let fluid = p.kind[i] == Kind::Fluid;
+            let dev = if fluid {
+                ((p.rho[i] - rho0) / rho0).abs() as f64
+            } else {
+                0.0
+            };
+            let v = if fluid { v2.sqrt() } else { 0.0 };
+            let e = grid.excess(std::array::from_fn(|d| p.pos[d][i]), p.cell[i] as usize);
+            (!ok as usize, v, dev, self.outside(i) as usize, e, v2)
+        };
+        type Tally = (usize, f64, f64, usize, f64, f64);
+        let merge = |a: Tally, b: Tally| -> Tally {
+            (
+                a.0 + b.0,
+                a.1.max(b.1),
+                a.2.max(b.2),
+                a.3 + b.3,
+                a.4.max(b.4),
+                a.5.max(b.5),
+            )
+        };
+        let zero: Tally = (0, 0.0, 0.0, 0, 0.0, 0.0);
+        // Each thread on its own particles (`crate::partition`): counts and maxima, the same
+        // whatever the thread count.
+        let part = self.partition();
+        let (bad, vmax, dmax, outside, excess, v2_all) = if part.covers(p.len()) {
+            part.fold_chunks(zero, |r| r.map(one).fold(zero, merge), merge)
+        } else {
+            (0..p.len())
+                .into_par_iter()
+                .with_min_len(1024)
+                .map(one)
+                .reduce(|| zero, merge)
+        };
         let list = ListState {
             excess,
             speed: v2_all.sqrt(),

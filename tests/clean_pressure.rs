@@ -174,7 +174,7 @@ fn golden_pair_once() {
 }
 
 /// The hash of `golden_pair_once`. Re-minted in session 11 when the blocks went from 2 rows
-/// of cells to 1 (`ROWS_PER_BLOCK`): the sums into the rows at block boundaries take another
+/// of cells to 1 (each row its own block): the sums into the rows at block boundaries take another
 /// order (was 0x5d85_3a6a_99c8_8939); `pair_once::` passed with 1 row.
 const GOLDEN_ONCE: u64 = 0xec53_4af8_0be7_af52;
 
