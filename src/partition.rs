@@ -200,18 +200,19 @@ impl RowPartition {
         );
     }
 
-    /// `merge` of `f(range)` over the chunks of [`RowPartition::for_each_chunk`], starting
-    /// from `zero`. The chunks merge in whatever order they finish, so `merge` must not
-    /// depend on the order (counts, maxima: not floating-point sums).
-    pub fn fold_chunks<T: Send + Copy, F: Fn(Range<usize>) -> T + Sync, M: Fn(T, T) -> T + Sync>(
+    /// `merge` of `f(range, w)` (`w` the worker) over the chunks of
+    /// [`RowPartition::for_each_chunk`], starting from `zero`. The chunks merge in whatever
+    /// order they finish, so `merge` must not depend on the order (counts, maxima: not
+    /// floating-point sums).
+    pub fn fold_chunks<T: Send + Copy, F: Fn(Range<usize>, usize) -> T + Sync, M: Fn(T, T) -> T + Sync>(
         &self,
         zero: T,
         f: F,
         merge: M,
     ) -> T {
         let acc = std::sync::Mutex::new(zero);
-        self.for_each_chunk(|r, _| {
-            let v = f(r);
+        self.for_each_chunk(|r, w| {
+            let v = f(r, w);
             let mut a = acc.lock().unwrap_or_else(|e| e.into_inner());
             *a = merge(*a, v);
         });

@@ -589,6 +589,7 @@ impl<const D: usize> Simulation<D> {
     /// per pair. The terms and their order are those of a plain double loop over neighbours
     /// in cell order, so the sums are the same bit for bit.
     fn interactions<K: SphKernel, const MOMENTUM: bool, const CONTINUITY: bool>(&mut self) -> (f64, f64) {
+        self.refresh_partition();
         let once = MOMENTUM
             && CONTINUITY
             && self.pair_once
@@ -606,7 +607,7 @@ impl<const D: usize> Simulation<D> {
             let (kind, nu_t) = (&p.kind, &p.nu_t);
             let (f2, nu) = part.fold_chunks(
                 (0.0f64, 0.0f64),
-                |range| {
+                |range, _| {
                     let (mut f2max, mut nu_max) = (0.0f64, 0.0f64);
                     for a in range {
                         let fluid_a = kind[a] == Kind::Fluid;
@@ -685,179 +686,179 @@ impl<const D: usize> Simulation<D> {
             eps: &p.eps,
         };
         let any_periodic = grid.periodic.iter().any(Option::is_some);
-        let fmax = (0..n)
-            .into_par_iter()
-            .with_min_len(512)
-            .map_init(<(NeighbourList<D>, (Vec<u32>, Vec<u32>))>::default, |(list, buf), a| {
-                let xa: [f64; D] = std::array::from_fn(|d| pos[d][a]);
-                let ua: [Real; D] = std::array::from_fn(|d| vel[d][a]);
-                let rho_a = rho[a];
-                let fluid_a = kind[a] == Kind::Fluid;
-                if once {
-                    // Every pair was summed by `fluid_pairs_once`: gravity, and no force on
-                    // the walls.
-                    let mut f2 = 0.0;
-                    // SAFETY: index `a` is read and written only by this task.
-                    unsafe {
-                        dk_out.set(a, 0.0);
-                        for d in 0..D {
-                            let v = if fluid_a { acc_out[d].get(a) + g[d] as Real } else { 0.0 };
-                            acc_out[d].set(a, v);
-                            f2 += (v as f64).powi(2);
-                        }
-                    }
-                    return f2;
+        // One particle's sums; returns |du/dt|².
+        let one = |(list, buf): &mut PairScratch<D>, a: usize| -> f64 {
+            let xa: [f64; D] = std::array::from_fn(|d| pos[d][a]);
+            let ua: [Real; D] = std::array::from_fn(|d| vel[d][a]);
+            let rho_a = rho[a];
+            let fluid_a = kind[a] == Kind::Fluid;
+            grid.gather_neighbours(pos, xa, cell[a] as usize, support2, a, list);
+            let nl = list.len;
+            let idx = &list.idx[..nl];
+            let mut drho: Real = 0.0;
+            let mut acc = [0.0 as Real; D];
+            let mut dke: (Real, Real) = (0.0, 0.0);
+            let pa = if MOMENTUM && fluid_a { pr2[a] as Real } else { 0.0 };
+            let nu_a = nu_t[a] as Real + nu_mol;
+            // u_ab · r_ab and m_b of pair `k`.
+            let u_dot_r = |r: &[f64; D], b: usize| {
+                let mut s: Real = 0.0;
+                for d in 0..D {
+                    s += (ua[d] - vel[d][b]) * r[d] as Real;
                 }
-                grid.gather_neighbours(pos, xa, cell[a] as usize, support2, a, list);
-                let nl = list.len;
-                let idx = &list.idx[..nl];
-                let mut drho: Real = 0.0;
-                let mut acc = [0.0 as Real; D];
-                let mut dke: (Real, Real) = (0.0, 0.0);
-                let pa = if MOMENTUM && fluid_a { pr2[a] as Real } else { 0.0 };
-                let nu_a = nu_t[a] as Real + nu_mol;
-                // u_ab · r_ab and m_b of pair `k`.
-                let u_dot_r = |r: &[f64; D], b: usize| {
-                    let mut s: Real = 0.0;
-                    for d in 0..D {
-                        s += (ua[d] - vel[d][b]) * r[d] as Real;
+                s
+            };
+            // The pair terms of one neighbour in double precision (every pair of the
+            // double path; the wall pairs of the single path).
+            let pair = |b: usize, drho: &mut Real, acc: &mut [Real; D], dke: &mut (Real, Real)| {
+                let (r, r2) = grid.separation(pos, xa, b, any_periodic);
+                let fluid_b = kind[b] == Kind::Fluid;
+                let fw = kern.grad_factor(r2.sqrt()) as Real;
+                let u_dot_r = u_dot_r(&r, b);
+                let m_b = mass[b];
+                // continuity (eq. 20)
+                if CONTINUITY {
+                    *drho += continuity_term(m_b, u_dot_r, fw);
+                    if diffuses && fluid_b {
+                        *drho += diffusion.term(true, fluid_b, rho_a, rho[b], m_b, &r, fw, &grad[a], &grad[b]);
                     }
-                    s
-                };
-                // The pair terms of one neighbour in double precision (every pair of the
-                // double path; the wall pairs of the single path).
-                let pair = |b: usize, drho: &mut Real, acc: &mut [Real; D], dke: &mut (Real, Real)| {
-                    let (r, r2) = grid.separation(pos, xa, b, any_periodic);
-                    let fluid_b = kind[b] == Kind::Fluid;
-                    let fw = kern.grad_factor(r2.sqrt()) as Real;
-                    let u_dot_r = u_dot_r(&r, b);
-                    let m_b = mass[b];
-                    // continuity (eq. 20)
-                    if CONTINUITY {
-                        *drho += continuity_term(m_b, u_dot_r, fw);
-                        if diffuses && fluid_b {
-                            *drho += diffusion.term(true, fluid_b, rho_a, rho[b], m_b, &r, fw, &grad[a], &grad[b]);
-                        }
-                    }
-                    if MOMENTUM {
-                        // momentum (eq. 21-23)
-                        // no-slip walls: the wall particle's velocity extrapolated (Morris et al. 1997)
-                        let u_dot_r_visc = if no_slip && !fluid_b {
-                            no_slip_factor(walls, id[b] as usize, &r, half_dx) as Real * u_dot_r
-                        } else {
-                            u_dot_r
-                        };
-                        // wall functions: the wall's shear is the log law's ρ u*², spread
-                        // over the edge particles' fluid neighbours, not the viscous term
-                        let pi = if !no_slip && !fluid_b {
-                            if kind[b] == Kind::Edge {
-                                let w = kern.w(r2.sqrt()) / rho_a as f64;
-                                for d in 0..D {
-                                    acc[d] -= (shear[id[b] as usize][d] * w) as Real;
-                                }
-                            }
-                            0.0
-                        } else {
-                            viscous_pi(
-                                dim,
-                                nu_a + nu_t[b] as Real + nu_mol,
-                                rho_a + rho[b],
-                                u_dot_r_visc,
-                                r2 as Real,
-                                eta2,
-                            )
-                        };
-                        let c = momentum_coefficient(m_b, pa, pr2[b] as Real, pi, fw);
-                        for d in 0..D {
-                            acc[d] -= c * r[d] as Real;
-                        }
-                        // transport of k and ε (eq. 28)
-                        if transport {
-                            turbulence::k_eps_transport(tp, &tv, a, b, r2, fw, eta2, dke);
-                        }
-                    }
-                };
-                if lanes {
-                    // Fluid pairs eight at a time in single precision (`physics::pair_lanes`),
-                    // wall pairs in double precision.
-                    let (fl, wl) = split_by_kind(idx, kind, &mut buf.0, &mut buf.1);
-                    let consts = PairConstants {
-                        rho_a: rho_a as f64,
-                        pa_rho2: pa as f32,
-                        nu_a: (nu_a + nu_mol) as f32,
-                        eta2: eta2 as f32,
-                        transport: lane_transport,
-                        nu_t_a: nu_t[a] as f32,
-                        k_a: p.k.get(a).map_or(0.0, |&k| k as f32),
-                        eps_a: p.eps.get(a).map_or(0.0, |&e| e as f32),
-                        inv_sigma_k: (1.0 / tp.sigma_k) as f32,
-                        inv_sigma_eps: (1.0 / tp.sigma_eps) as f32,
-                        ..PairConstants::at(a, xa, std::array::from_fn(|d| ua[d] as f64), lane_h)
-                    };
-                    let sums = if fluid_a {
-                        for &b in wl.iter() {
-                            pair(b as usize, &mut drho, &mut acc, &mut dke);
-                        }
-                        Some(fluid_pairs::<K, D, MOMENTUM, CONTINUITY>(&fields, &consts, grid, fl))
-                    } else if CONTINUITY {
-                        // A wall particle: continuity over its fluid neighbours only.
-                        Some(fluid_pairs::<K, D, false, true>(&fields, &consts, grid, fl))
+                }
+                if MOMENTUM {
+                    // momentum (eq. 21-23)
+                    // no-slip walls: the wall particle's velocity extrapolated (Morris et al. 1997)
+                    let u_dot_r_visc = if no_slip && !fluid_b {
+                        no_slip_factor(walls, id[b] as usize, &r, half_dx) as Real * u_dot_r
                     } else {
-                        None
+                        u_dot_r
                     };
-                    if let Some(sums) = sums {
-                        drho += sums.drho as Real;
-                        for d in 0..D {
-                            acc[d] += sums.acc[d] as Real;
+                    // wall functions: the wall's shear is the log law's ρ u*², spread
+                    // over the edge particles' fluid neighbours, not the viscous term
+                    let pi = if !no_slip && !fluid_b {
+                        if kind[b] == Kind::Edge {
+                            let w = kern.w(r2.sqrt()) / rho_a as f64;
+                            for d in 0..D {
+                                acc[d] -= (shear[id[b] as usize][d] * w) as Real;
+                            }
                         }
-                        dke.0 += sums.dk as Real;
-                        dke.1 += sums.deps as Real;
+                        0.0
+                    } else {
+                        viscous_pi(
+                            dim,
+                            nu_a + nu_t[b] as Real + nu_mol,
+                            rho_a + rho[b],
+                            u_dot_r_visc,
+                            r2 as Real,
+                            eta2,
+                        )
+                    };
+                    let c = momentum_coefficient(m_b, pa, pr2[b] as Real, pi, fw);
+                    for d in 0..D {
+                        acc[d] -= c * r[d] as Real;
                     }
-                } else if fluid_a {
-                    for k in 0..nl {
-                        pair(idx[k] as usize, &mut drho, &mut acc, &mut dke);
+                    // transport of k and ε (eq. 28)
+                    if transport {
+                        turbulence::k_eps_transport(tp, &tv, a, b, r2, fw, eta2, dke);
                     }
+                }
+            };
+            if lanes {
+                // Fluid pairs eight at a time in single precision (`physics::pair_lanes`),
+                // wall pairs in double precision.
+                let (fl, wl) = split_by_kind(idx, kind, &mut buf.0, &mut buf.1);
+                let consts = PairConstants {
+                    rho_a: rho_a as f64,
+                    pa_rho2: pa as f32,
+                    nu_a: (nu_a + nu_mol) as f32,
+                    eta2: eta2 as f32,
+                    transport: lane_transport,
+                    nu_t_a: nu_t[a] as f32,
+                    k_a: p.k.get(a).map_or(0.0, |&k| k as f32),
+                    eps_a: p.eps.get(a).map_or(0.0, |&e| e as f32),
+                    inv_sigma_k: (1.0 / tp.sigma_k) as f32,
+                    inv_sigma_eps: (1.0 / tp.sigma_eps) as f32,
+                    ..PairConstants::at(a, xa, std::array::from_fn(|d| ua[d] as f64), lane_h)
+                };
+                let sums = if fluid_a {
+                    for &b in wl.iter() {
+                        pair(b as usize, &mut drho, &mut acc, &mut dke);
+                    }
+                    Some(fluid_pairs::<K, D, MOMENTUM, CONTINUITY>(&fields, &consts, grid, fl))
                 } else if CONTINUITY {
                     // A wall particle: continuity over its fluid neighbours only.
-                    for k in 0..nl {
-                        let b = idx[k] as usize;
-                        if kind[b] != Kind::Fluid {
-                            continue;
-                        }
-                        let (r, r2) = grid.separation(pos, xa, b, any_periodic);
-                        let fw = kern.grad_factor(r2.sqrt()) as Real;
-                        drho += continuity_term(mass[b], u_dot_r(&r, b), fw);
-                        // (no density diffusion between wall and fluid: `DensityDiffusion::applies`)
-                    }
-                }
-                let mut f2 = 0.0;
-                if fluid_a {
-                    for d in 0..D {
-                        acc[d] += g[d] as Real;
-                        f2 += (acc[d] as f64).powi(2);
-                    }
+                    Some(fluid_pairs::<K, D, false, true>(&fields, &consts, grid, fl))
                 } else {
-                    acc = [0.0; D];
-                }
-                // SAFETY: index `a` is written only by this task.
-                unsafe {
-                    if CONTINUITY {
-                        drho_out.set(a, drho);
+                    None
+                };
+                if let Some(sums) = sums {
+                    drho += sums.drho as Real;
+                    for d in 0..D {
+                        acc[d] += sums.acc[d] as Real;
                     }
-                    if MOMENTUM {
-                        dk_out.set(a, dke.0 as TurbReal);
-                        if keps {
-                            deps_out.set(a, dke.1 as TurbReal);
-                        }
-                        for d in 0..D {
-                            acc_out[d].set(a, acc[d]);
-                        }
+                    dke.0 += sums.dk as Real;
+                    dke.1 += sums.deps as Real;
+                }
+            } else if fluid_a {
+                for k in 0..nl {
+                    pair(idx[k] as usize, &mut drho, &mut acc, &mut dke);
+                }
+            } else if CONTINUITY {
+                // A wall particle: continuity over its fluid neighbours only.
+                for k in 0..nl {
+                    let b = idx[k] as usize;
+                    if kind[b] != Kind::Fluid {
+                        continue;
+                    }
+                    let (r, r2) = grid.separation(pos, xa, b, any_periodic);
+                    let fw = kern.grad_factor(r2.sqrt()) as Real;
+                    drho += continuity_term(mass[b], u_dot_r(&r, b), fw);
+                    // (no density diffusion between wall and fluid: `DensityDiffusion::applies`)
+                }
+            }
+            let mut f2 = 0.0;
+            if fluid_a {
+                for d in 0..D {
+                    acc[d] += g[d] as Real;
+                    f2 += (acc[d] as f64).powi(2);
+                }
+            } else {
+                acc = [0.0; D];
+            }
+            // SAFETY: index `a` is written only by this task.
+            unsafe {
+                if CONTINUITY {
+                    drho_out.set(a, drho);
+                }
+                if MOMENTUM {
+                    dk_out.set(a, dke.0 as TurbReal);
+                    if keps {
+                        deps_out.set(a, dke.1 as TurbReal);
+                    }
+                    for d in 0..D {
+                        acc_out[d].set(a, acc[d]);
                     }
                 }
-                f2
-            })
-            .reduce(|| 0.0, f64::max)
+            }
+            f2
+        };
+        // Each worker on the particles of its own rows first (`crate::partition`).
+        let part = &self.partition;
+        assert!(
+            part.covers(n),
+            "interactions: the thread ranges were cut for another particle count"
+        );
+        let mut scratch = std::mem::take(&mut self.pair_scratch.0);
+        scratch.resize_with(part.len(), || Mutex::new(Default::default()));
+        let fmax = part
+            .fold_chunks(
+                0.0f64,
+                |range, w| {
+                    let mut guard = scratch[w].lock().unwrap_or_else(|e| e.into_inner());
+                    range.map(|a| one(&mut guard, a)).fold(0.0, f64::max)
+                },
+                f64::max,
+            )
             .sqrt();
+        self.pair_scratch.0 = scratch;
         let nu_t_max = p.nu_t.par_iter().map(|&v| v as f64).reduce(|| 0.0, f64::max);
         (fmax, nu_t_max)
     }

@@ -166,7 +166,7 @@ impl<const D: usize> Simulation<D> {
         // whatever the thread count.
         let part = self.partition();
         let (bad, vmax, dmax, outside, excess, v2_all) = if part.covers(p.len()) {
-            part.fold_chunks(zero, |r| r.map(one).fold(zero, merge), merge)
+            part.fold_chunks(zero, |r, _| r.map(one).fold(zero, merge), merge)
         } else {
             (0..p.len())
                 .into_par_iter()
