@@ -263,4 +263,48 @@ mod tests {
         let got = p.run(|t| p.particles(t).len());
         assert_eq!(got, vec![12, 12]);
     }
+
+    /// Every chunk and every row of a parity runs exactly once, on 1 to 4 workers, and the
+    /// chunks cover the particles without a gap; with several workers each may take the
+    /// others' items (a worker that sleeps through its queue leaves it to the others).
+    #[test]
+    fn every_item_runs_once_whatever_the_workers() {
+        use std::sync::atomic::{AtomicUsize, Ordering::SeqCst};
+        // 40 rows of 2 cells, 0 to 130 particles per cell
+        let mut cs = vec![0u32];
+        for c in 0..80u32 {
+            cs.push(cs.last().unwrap() + (c * 37 % 131));
+        }
+        let n = *cs.last().unwrap() as usize;
+        for threads in 1..=4 {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            pool.install(|| {
+                let mut p = RowPartition::default();
+                p.update(&cs, 2, threads);
+                assert!(p.covers(n));
+                let hits: Vec<AtomicUsize> = (0..n).map(|_| AtomicUsize::new(0)).collect();
+                p.for_each_chunk(|r, w| {
+                    assert!(w < threads && r.len() <= CHUNK);
+                    if w == 0 {
+                        std::thread::sleep(std::time::Duration::from_micros(200));
+                    }
+                    for i in r {
+                        hits[i].fetch_add(1, SeqCst);
+                    }
+                });
+                assert!(hits.iter().all(|h| h.load(SeqCst) == 1), "{threads} workers: a particle missed or run twice");
+                for parity in 0..2 {
+                    let rows: Vec<AtomicUsize> = (0..40).map(|_| AtomicUsize::new(0)).collect();
+                    p.for_each_row_of_parity(parity, |r, _| {
+                        rows[r].fetch_add(1, SeqCst);
+                    });
+                    for (r, h) in rows.iter().enumerate() {
+                        assert_eq!(h.load(SeqCst), (r % 2 == parity) as usize, "row {r}, parity {parity}");
+                    }
+                }
+                let most = p.fold_chunks(0usize, |r, _| r.end, usize::max);
+                assert_eq!(most, n);
+            });
+        }
+    }
 }

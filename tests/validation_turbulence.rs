@@ -270,8 +270,8 @@ fluid_side = "left"
 layers = {layers}
 roughness = {xi}
 "#,
-        gx = 9.81 * CH_SLOPE,
-        c0 = CH_C0,
+        gx = 9.81 * ch_slope(),
+        c0 = ch_c0(),
         xi = CH_XI,
         wl = len + 0.1
     )
@@ -279,9 +279,29 @@ roughness = {xi}
 
 const CH_DEPTH: f64 = 0.05;
 const CH_LAYERS: usize = 16;
-const CH_SLOPE: f64 = 1e-3;
 const CH_XI: f64 = 1e-3;
-const CH_C0: f64 = 4.0;
+
+/// The bed slope S: `PLUNGE_CHANNEL_SLOPE`, default 1e-3 (the quick tests keep the default).
+fn ch_slope() -> f64 {
+    env_f64("PLUNGE_CHANNEL_SLOPE", 1e-3)
+}
+
+/// The sound speed (m/s): `PLUNGE_CHANNEL_C0`, default 4 (about 10 × the mean speed at
+/// S = 1e-3; scale it with √S for another slope).
+fn ch_c0() -> f64 {
+    env_f64("PLUNGE_CHANNEL_C0", 4.0)
+}
+
+/// A positive number from the environment variable `key`, or `default` when it is unset.
+fn env_f64(key: &str, default: f64) -> f64 {
+    match std::env::var(key) {
+        Ok(v) => match v.parse::<f64>() {
+            Ok(x) if x > 0.0 && x.is_finite() => x,
+            _ => panic!("{key} = {v:?}: expected a positive number"),
+        },
+        Err(_) => default,
+    }
+}
 const KAPPA: f64 = 0.41;
 
 /// The closures' strain and wall options of the turbulent channel cases, lines for
@@ -315,7 +335,7 @@ fn turbulent_lines(model_lines: &str) -> String {
 }
 
 fn u_star_exact() -> f64 {
-    (9.81 * CH_DEPTH * CH_SLOPE).sqrt()
+    (9.81 * CH_DEPTH * ch_slope()).sqrt()
 }
 
 /// Time-averaged measurements of a channel run.
@@ -557,7 +577,7 @@ fn print_profile(st: &ChannelStats, exact: &dyn Fn(f64) -> f64) {
         let dudy = (st.u[b] - st.u[a]) / (layer_y(st, b) - layer_y(st, a));
         // Shear stress per ρ: the closure's ν_T d⟨u⟩/dy and the particles' Reynolds stress
         // −⟨u'w'⟩, against the momentum balance g S (h − y) (steady state).
-        let tau = 9.81 * CH_SLOPE * (CH_DEPTH - y);
+        let tau = 9.81 * ch_slope() * (CH_DEPTH - y);
         let rs = -(st.uw[j] - st.u[j] * st.w[j]);
         println!(
             "  y/h = {:.3} (mean of the layer): u = {:.4} m/s, exact {:.4} ({:+.1} %), k = {:.3e}, S = {:.2} 1/s ({:.2} d<u>/dy), ν_T = {:.3e}; ν_T d<u>/dy = {:.2}, −<u'w'> = {:.2} of gS(h − y)",
@@ -574,7 +594,7 @@ fn print_profile(st: &ChannelStats, exact: &dyn Fn(f64) -> f64) {
         );
     }
     for j in 1..CH_LAYERS {
-        let tau = 1000.0 * 9.81 * CH_SLOPE * (CH_DEPTH - j as f64 * dx);
+        let tau = 1000.0 * 9.81 * ch_slope() * (CH_DEPTH - j as f64 * dx);
         if let (Some(tp), Some(tv)) = (st.tau_pressure.get(j), st.tau_viscous.get(j)) {
             println!(
                 "  plane y/h = {:.3}: pair stress, pressure {:.3}, viscous {:.3}, sum {:.3} of ρgS(h − y)",
@@ -626,7 +646,7 @@ fn channel_constant_eddy_viscosity() {
     let (_, exact, cases) = constant_channel_cases();
     for (kernel, hr, text) in cases {
         let st = run_channel(&text, 3.0, 2.0);
-        let tau0 = 1000.0 * 9.81 * CH_DEPTH * CH_SLOPE;
+        let tau0 = 1000.0 * 9.81 * CH_DEPTH * ch_slope();
         println!(
             "constant {kernel} h = {hr} dx: bed shear {:.4} Pa vs ρghS = {tau0:.4} ({:+.2} %), profile max error (0.1 < y/h < 0.8) {:.2} %, (0 < y/h < 1) {:.2} %",
             st.tau,
@@ -679,7 +699,7 @@ fn channel_k_model() {
 
 fn report_turbulent(name: &str, st: &ChannelStats, exact: &dyn Fn(f64) -> f64) {
     let us = u_star_exact();
-    let tau0 = 1000.0 * 9.81 * CH_DEPTH * CH_SLOPE;
+    let tau0 = 1000.0 * 9.81 * CH_DEPTH * ch_slope();
     let dx = CH_DEPTH / CH_LAYERS as f64;
     let y1 = 0.5 * dx;
     let k1 = us * us * (1.0 - y1 / CH_DEPTH) / 0.09f64.sqrt();
