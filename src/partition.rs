@@ -292,7 +292,10 @@ mod tests {
                         hits[i].fetch_add(1, SeqCst);
                     }
                 });
-                assert!(hits.iter().all(|h| h.load(SeqCst) == 1), "{threads} workers: a particle missed or run twice");
+                assert!(
+                    hits.iter().all(|h| h.load(SeqCst) == 1),
+                    "{threads} workers: a particle missed or run twice"
+                );
                 for parity in 0..2 {
                     let rows: Vec<AtomicUsize> = (0..40).map(|_| AtomicUsize::new(0)).collect();
                     p.for_each_row_of_parity(parity, |r, _| {
