@@ -1,14 +1,14 @@
-//! The particles cut into one contiguous range per worker thread, each range always run by
-//! the same worker (`rayon::broadcast`), so that a particle's data stays in one core's cache
-//! from one pass of the step to the next.
+//! The particles cut into one contiguous range per worker thread, each range run first by
+//! its own worker (`rayon::broadcast`, then the others take what it has not started), so
+//! that a particle's data stays in one core's cache from one pass of the step to the next.
 //!
 //! Rayon's work-stealing hands a pass's pieces to whichever worker is free, so consecutive
 //! passes over the same arrays touch a particle from different cores, and its cache lines
 //! travel between them. On the 2-core benchmark machine two threads of one process ran the
 //! pair pass with 18–23 % more CPU time than one thread, where two independent processes
 //! lost 0–6 % each (docs/performance.md, "Session 11"). The ranges follow the rows of
-//! cells (the last dimension's slabs of the grid) so the pair-once pass can keep its blocks
-//! of rows, and they balance the particle count.
+//! cells (the last dimension's slabs of the grid), so the pair-once pass can hand out rows,
+//! and they balance the particle count.
 //!
 //! Nothing physical depends on the ranges: every sum's order is fixed by the cells and the
 //! blocks, never by which thread runs them.
@@ -124,17 +124,6 @@ impl RowPartition {
     /// Whether the passes run on the pool's workers, one range each.
     fn parallel(&self) -> bool {
         self.len() > 1 && rayon::current_num_threads() == self.len()
-    }
-
-    /// Runs `f(t)` for every range `t`, each on worker `t` of the current rayon pool when the
-    /// pool has as many workers as there are ranges (otherwise one after the other, in order,
-    /// on the calling thread). Returns the results in range order.
-    pub fn run<R: Send, F: Fn(usize) -> R + Sync>(&self, f: F) -> Vec<R> {
-        if self.parallel() {
-            rayon::broadcast(|ctx| f(ctx.index()))
-        } else {
-            (0..self.len()).map(f).collect()
-        }
     }
 
     /// Runs `f(item, w)` for every item of `0..bound(T)`, thread `t` owning the items
@@ -260,8 +249,6 @@ mod tests {
         // 24 particles: the cut at 12 is the start of row 3 (rows 0, 1: 12 particles).
         assert_eq!((p.rows(0), p.particles(0)), (0..2, 0..12));
         assert_eq!((p.rows(1), p.particles(1)), (2..5, 12..24));
-        let got = p.run(|t| p.particles(t).len());
-        assert_eq!(got, vec![12, 12]);
     }
 
     /// Every chunk and every row of a parity runs exactly once, on 1 to 4 workers, and the
