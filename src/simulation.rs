@@ -207,7 +207,7 @@ pub struct Simulation<const D: usize> {
     list_state: Option<ListState>,
     backup: Backup<D>,
     /// One contiguous range of rows of cells per worker thread (`crate::partition`),
-    /// refreshed at every step.
+    /// refreshed at every evaluation (`interactions`); the integrators and the watch reuse it.
     partition: RowPartition,
     /// Each worker's neighbour-list buffers for the pair-once pass (kept between steps).
     pair_scratch: WorkerScratch<D>,
@@ -227,7 +227,13 @@ fn pressure_terms(eos: &Tait, rho: &[Real], out: &mut Vec<PressureReal>) {
     out.par_iter_mut()
         .zip(rho.par_iter())
         .with_min_len(4096)
-        .for_each(|(o, &r)| *o = pressure_over_rho2(eos.pressure(r), r) as PressureReal);
+        .for_each(|(o, &r)| *o = pressure_term(eos, r));
+}
+
+/// `p/ρ²` of one particle of density `rho` (eq. 24 in eq. 21), as stored.
+#[inline(always)]
+fn pressure_term(eos: &Tait, rho: Real) -> PressureReal {
+    pressure_over_rho2(eos.pressure(rho), rho) as PressureReal
 }
 
 /// Splits a neighbour list into its fluid and its wall particles, each in list order, into
@@ -884,7 +890,6 @@ impl<const D: usize> Simulation<D> {
     /// own range first (`crate::partition`: a particle's data stays in one core's cache from
     /// pass to pass), then rows other workers have not started.
     fn fluid_pairs_once<K: SphKernel>(&mut self) {
-        self.refresh_partition();
         let kern = Kernel::<K>::new(self.params.h, D);
         let p = &mut self.particles;
         let grid = &self.grid;
@@ -904,7 +909,7 @@ impl<const D: usize> Simulation<D> {
                 for i in range {
                     // SAFETY: the chunks are disjoint and within the arrays.
                     unsafe {
-                        pr2_out.set(i, pressure_over_rho2(eos.pressure(rho[i]), rho[i]) as PressureReal);
+                        pr2_out.set(i, pressure_term(eos, rho[i]));
                         drho_out.set(i, 0.0);
                         for a in &acc_out {
                             a.set(i, 0.0);
@@ -1089,7 +1094,6 @@ impl<const D: usize> Simulation<D> {
         let t0 = Instant::now();
         self.move_walls(self.time);
         self.ensure_neighbours();
-        self.refresh_partition();
         self.phases.add(Phase::Neighbours, t0);
         let (fmax, nu_max) = match self.params.integrator {
             Integrator::Euler => self.evaluate_momentum(),

@@ -60,6 +60,24 @@ pub struct PairFields<'a, const D: usize> {
     pub eps: &'a [TurbReal],
 }
 
+impl<const D: usize> PairFields<'_, D> {
+    /// Panics unless every array the pairs read has the particle count (`pr2` only when
+    /// `pressure`): the lanes' loads rely on it.
+    fn assert_lengths(&self, pressure: bool) {
+        let n = self.mass.len();
+        assert!(
+            self.rho.len() == n && self.nu_t.len() == n && (!pressure || self.pr2.len() == n),
+            "pair_lanes: the per-particle arrays differ in length"
+        );
+        for d in 0..D {
+            assert!(
+                self.pos[d].len() == n && self.vel[d].len() == n,
+                "pair_lanes: the per-particle arrays differ in length"
+            );
+        }
+    }
+}
+
 /// Which turbulence quantities the pairs diffuse (eq. 28).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Transport {
@@ -360,17 +378,7 @@ pub fn fluid_pairs<K: SphKernel, const D: usize, const MOMENTUM: bool, const CON
     fluid: &[u32],
 ) -> PairSums<D> {
     let periodic = grid.periodic.iter().any(Option::is_some);
-    let n = f.mass.len();
-    assert!(
-        f.rho.len() == n && f.nu_t.len() == n && (!MOMENTUM || f.pr2.len() == n),
-        "pair_lanes: the per-particle arrays differ in length"
-    );
-    for d in 0..D {
-        assert!(
-            f.pos[d].len() == n && f.vel[d].len() == n,
-            "pair_lanes: the per-particle arrays differ in length"
-        );
-    }
+    f.assert_lengths(MOMENTUM);
     let mut s = LaneSums::<D>::new();
     let mut chunks = fluid.chunks_exact(LANES);
     for chunk in &mut chunks {
@@ -430,17 +438,7 @@ pub fn fluid_pairs_both<K: SphKernel, const D: usize>(
     mut to_b: impl FnMut(usize, f32, [f32; D]),
 ) -> PairSums<D> {
     let periodic = grid.periodic.iter().any(Option::is_some);
-    let n = f.mass.len();
-    assert!(
-        f.rho.len() == n && f.nu_t.len() == n && f.pr2.len() == n,
-        "pair_lanes: the per-particle arrays differ in length"
-    );
-    for d in 0..D {
-        assert!(
-            f.pos[d].len() == n && f.vel[d].len() == n,
-            "pair_lanes: the per-particle arrays differ in length"
-        );
-    }
+    f.assert_lengths(true);
     let mut s = LaneSums::<D>::new();
     let m_a = f32x8::splat(m_a);
     for chunk in fluid.chunks(LANES) {
