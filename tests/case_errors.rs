@@ -598,7 +598,7 @@ times = [1.0]
         );
         assert_has(
             &msg_with("[[wall]]\npolyline = [[0, 0], [1, 0]]\nlayers = 2.5"),
-            &["wall[0].layers = 2.5", "whole number ≥ 1", "found a float"],
+            &["wall[0].layers = 2.5", "whole number ≥ 3", "found a float"],
         );
     }
 
@@ -1222,7 +1222,7 @@ times = [1.0]
         );
         assert_has(
             &msg_with("[[wall]]\npolyline = [[0, 0], [1, 0]]\nlayers = 0"),
-            &["wall[0].layers = 0", "≥ 1"],
+            &["wall[0].layers = 0", "≥ 3"],
         );
         assert_has(
             &msg_with("[[wall]]\npolyline = [[0, 0], [1, 0]]\nroughness = 0"),
@@ -1252,6 +1252,36 @@ times = [1.0]
 
     // ---------------------------------------------------------------------------------------------
     // Overrides
+
+    /// Regression: a quintic kernel at h = 2 dx beside the default 3 dummy layers reached
+    /// 5.5 dx past the edge, and the near-wall fluid lost the rest of its support silently.
+    /// The default is now the layers the support needs, and fewer are refused.
+    #[test]
+    fn wall_layers_must_fill_the_kernel_support() {
+        let wide = edit(MINIMAL, "dx = 0.01", "dx = 0.01\nh = 2.0\nkernel = \"quintic\"");
+        let wall = "[[wall]]\npolyline = [[0, 0], [1, 0]]";
+        assert_has(
+            &parse_err(&format!("{wide}\n{wall}\nlayers = 4")).to_string(),
+            &[
+                "wall[0].layers = 4",
+                "whole number ≥ 5",
+                "quintic kernel at h = 2 dx reaches 5.50 dx",
+                "omit the key for 5",
+            ],
+        );
+        assert_eq!(parse_ok(&format!("{wide}\n{wall}")).walls[0].layers, 5);
+        assert_eq!(parse_ok(&format!("{wide}\n{wall}\nlayers = 5")).walls[0].layers, 5);
+        // The paper's quartic kernel keeps the paper's 3 layers at h = 1.3 and 1.5 dx.
+        assert_eq!(parse_ok(&format!("{MINIMAL}\n{wall}")).walls[0].layers, 3);
+        let h15 = edit(MINIMAL, "dx = 0.01", "dx = 0.01\nh = 1.5");
+        assert_eq!(parse_ok(&format!("{h15}\n{wall}")).walls[0].layers, 3);
+        assert_eq!(min_wall_layers(KernelKind::Quartic, 1.3), 3);
+        assert_eq!(min_wall_layers(KernelKind::Quartic, 1.5), 3);
+        assert_eq!(min_wall_layers(KernelKind::Quartic, 1.6), 3);
+        assert_eq!(min_wall_layers(KernelKind::Quartic, 1.7), 4);
+        assert_eq!(min_wall_layers(KernelKind::Quintic, 2.0), 5);
+        assert_eq!(min_wall_layers(KernelKind::Wendland2, 1.414), 2);
+    }
 
     #[test]
     fn override_replaces_in_place_and_keeps_line_numbers() {

@@ -334,6 +334,17 @@ fn turbulent_lines(model_lines: &str) -> String {
     format!("{numerics}\n[turbulence]\n{model_lines}\n{filter}\n{law}")
 }
 
+/// The kernel of the turbulent channel runs as `(kernel, h/dx, wall layers)`: the paper's
+/// quartic at h = 1.3 dx (3 dummy layers) by default, or `PLUNGE_CHANNEL_KERNEL=quintic`
+/// for the quintic at h = 2 dx (6 layers: its support is 3 h).
+fn turbulent_kernel() -> (&'static str, f64, usize) {
+    match std::env::var("PLUNGE_CHANNEL_KERNEL").as_deref() {
+        Err(_) | Ok("quartic") => ("quartic", 1.3, 3),
+        Ok("quintic") => ("quintic", 2.0, 6),
+        Ok(other) => panic!("PLUNGE_CHANNEL_KERNEL = {other:?}: expected quartic or quintic"),
+    }
+}
+
 fn u_star_exact() -> f64 {
     (9.81 * CH_DEPTH * ch_slope()).sqrt()
 }
@@ -665,11 +676,12 @@ fn channel_constant_eddy_viscosity() {
 fn channel_mixing_length_log_law() {
     let us = u_star_exact();
     let exact = move |y: f64| us * ((y / CH_XI).ln() / KAPPA + 8.5);
+    let (kernel, hr, layers) = turbulent_kernel();
     let text = channel_case(
         &turbulent_lines("model = \"mixing_length\"\nmixing_length = { kind = \"channel\" }"),
-        "quartic",
-        1.3,
-        3,
+        kernel,
+        hr,
+        layers,
         &exact,
     );
     let st = run_channel(&text, 3.0, 2.0);
@@ -684,13 +696,14 @@ fn channel_k_model() {
     let us = u_star_exact();
     let exact = move |y: f64| us * ((y / CH_XI).ln() / KAPPA + 8.5);
     let k0 = 0.5 * us * us / 0.3;
+    let (kernel, hr, layers) = turbulent_kernel();
     let text = channel_case(
         &turbulent_lines(&format!(
             "model = \"k\"\nmixing_length = {{ kind = \"channel\" }}\ninitial_k = {k0}"
         )),
-        "quartic",
-        1.3,
-        3,
+        kernel,
+        hr,
+        layers,
         &exact,
     );
     let st = run_channel(&text, 3.0, 2.0);

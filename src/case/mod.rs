@@ -31,6 +31,7 @@ use std::path::Path;
 
 pub use error::{CaseError, CaseErrorDetails, CaseErrorKind};
 pub use schema::*;
+pub use validate::min_wall_layers;
 
 /// Reads and parses the case file at `path`.
 ///

@@ -177,7 +177,7 @@ pub(crate) fn build(ctx: &Ctx, root: &SNode, source: &Path) -> Result<Case, Case
     let walls = table_array(ctx, "wall", root.get("wall"))?
         .iter()
         .enumerate()
-        .map(|(i, n)| wall(ctx, i, n, source))
+        .map(|(i, n)| wall(ctx, i, n, source, &numerics))
         .collect::<Result<Vec<_>, _>>()?;
 
     let probes = probes(ctx, &table_array(ctx, "probe", root.get("probe"))?)?;
@@ -835,7 +835,31 @@ fn segments_intersect(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> boo
         || (d4 == 0.0 && on_segment(a, b, d))
 }
 
-fn wall(ctx: &Ctx, i: usize, node: &SNode, source: &Path) -> Result<Wall, CaseError> {
+/// The fewest dummy layers behind a wall's edge that fill the kernel support of a fluid
+/// particle half a spacing from the edge. That support reaches `support·h − dx/2` past the
+/// edge; `L` layers, every dx behind it, stand for the volume down to `(L + ½) dx`. So
+/// `L ≥ support·h/dx − 1`: 3 for the paper's quartic kernel (support 2.5 h) at h = 1.3 and
+/// 1.5 dx, 5 for the quintic (3 h) at h = 2 dx. Fewer would leave the near-wall fluid with
+/// a truncated support: a pressure gradient with a zeroth-order error there, and a density
+/// that the wall does not fully hold.
+pub fn min_wall_layers(kernel: crate::kernel::KernelKind, h_over_dx: f64) -> usize {
+    let need = crate::kernel::support_factor(kernel) * h_over_dx - 1.0;
+    // A tolerance so that a support ending exactly on a layer's volume asks for that layer and
+    // not one more.
+    (need - 1e-9).ceil().max(1.0) as usize
+}
+
+/// The case-file name of a kernel (`numerics.kernel`).
+fn kernel_name(kind: crate::kernel::KernelKind) -> &'static str {
+    match kind {
+        KernelKind::Cubic => "cubic",
+        KernelKind::Quartic => "quartic",
+        KernelKind::Quintic => "quintic",
+        KernelKind::Wendland2 => "wendland2",
+    }
+}
+
+fn wall(ctx: &Ctx, i: usize, node: &SNode, source: &Path, numerics: &Numerics) -> Result<Wall, CaseError> {
     let t = Tbl::open(ctx, format!("wall[{i}]"), Some(node), WALL_KEYS, "a table")?;
     let poly_node = t.req(
         "polyline",
@@ -852,14 +876,23 @@ fn wall(ctx: &Ctx, i: usize, node: &SNode, source: &Path) -> Result<Wall, CaseEr
         ],
         "fluid side (relative to the direction of travel along the polyline)",
     )?;
+    let min_layers = min_wall_layers(numerics.kernel, numerics.h);
     let layers = match t.get("layers") {
-        None => 3,
+        None => min_layers.max(3),
         Some(n) => integer(
             ctx,
             &t.key("layers"),
             n,
-            1,
-            "a whole number ≥ 1 of dummy particle layers behind the wall (usually 3)",
+            min_layers,
+            &format!(
+                "a whole number ≥ {min_layers} of dummy particle layers behind the wall: from a fluid \
+                 particle dx/2 off the edge, the {} kernel at h = {} dx reaches {:.2} dx past it, and \
+                 fewer layers would truncate its support (omit the key for {})",
+                kernel_name(numerics.kernel),
+                numerics.h,
+                crate::kernel::support_factor(numerics.kernel) * numerics.h - 0.5,
+                min_layers.max(3)
+            ),
         )?,
     };
     let roughness = t.num(
