@@ -412,7 +412,7 @@ pub fn check_report(
     let n = sim.particles.len();
     let p = &sim.params;
     let gmag = (p.gravity[0].powi(2) + p.gravity[1].powi(2)).sqrt();
-    let nu = p.viscosity
+    let nu = p.momentum_viscosity()
         + if matches!(p.turbulence.model, case::schema::TurbulenceModel::Constant) {
             p.turbulence.eddy_viscosity
         } else {
@@ -445,6 +445,7 @@ pub fn check_report(
          walls: fluid side {sides}\n\
          dx = {dx} m, h = {h:.5} m, kernel {kernel:?}, support {sup:.5} m\n\
          sound speed: {c0:.3} m/s{cdef}\n\
+         {visc}\
          time step: {dt:.3e} s ({lim}); about {steps} steps to t = {end} s, integrator {integ:?}\n\
          memory: about {mem_mb:.1} MB ({bpp} bytes per particle); available {mem_avail}\n\
          output: {frames} frames, about {out_mb:.1} MB with probes and checkpoints; free disk here {disk_avail}\n\
@@ -464,6 +465,15 @@ pub fn check_report(
             " (default: 10 × the largest speed of the case)"
         } else {
             ""
+        },
+        visc = if p.artificial_viscosity > 0.0 {
+            format!(
+                "artificial viscosity: α = {} → ν_α = α h c0 / 8 = {:.3e} m²/s in the momentum equation\n",
+                p.artificial_viscosity,
+                p.momentum_viscosity() - p.viscosity
+            )
+        } else {
+            String::new()
         },
         end = c.end_time,
         integ = p.integrator,

@@ -308,6 +308,7 @@ pub fn build(case: &Case) -> Result<(Simulation<2>, SetupReport), SetupError> {
         eos,
         gravity: g,
         viscosity: case.physics.viscosity,
+        artificial_viscosity: case.numerics.artificial_viscosity,
         turbulence: turbulence_params(case)?,
         integrator: case.numerics.integrator,
         time_step: case.numerics.time_step,

@@ -52,6 +52,10 @@ pub struct Params<const D: usize> {
     pub gravity: [f64; D],
     /// Molecular kinematic viscosity ν (m²/s).
     pub viscosity: f64,
+    /// Artificial viscosity coefficient α (dimensionless, `numerics.artificial_viscosity`;
+    /// 0: the paper's scheme). It adds ν_α = α h c0 / (2(d + 2)) to the viscosity of the
+    /// momentum equation only ([`Params::momentum_viscosity`]).
+    pub artificial_viscosity: f64,
     /// Turbulence closure and wall functions.
     pub turbulence: TurbulenceParams,
     /// Integrator.
@@ -70,6 +74,14 @@ impl<const D: usize> Params<D> {
     /// `η² = (0.1 h)²` of eq. 23 (m²).
     pub fn eta2(&self) -> f64 {
         (0.1 * self.h).powi(2)
+    }
+    /// The viscosity (m²/s) that the momentum equation adds to every particle's ν_T: the
+    /// molecular ν plus the artificial ν_α of `artificial_viscosity`
+    /// ([`crate::physics::momentum::artificial_viscosity`]). The wall functions' smooth log law
+    /// keeps the molecular ν alone.
+    pub fn momentum_viscosity(&self) -> f64 {
+        self.viscosity
+            + crate::physics::momentum::artificial_viscosity(self.artificial_viscosity, self.h, self.eos.c0, D)
     }
     /// The kernel support radius (m).
     pub fn support(&self) -> f64 {
@@ -641,7 +653,7 @@ impl<const D: usize> Simulation<D> {
         let n = p.len();
         let dim = D;
         let eta2 = self.params.eta2() as Real;
-        let nu_mol = self.params.viscosity as Real;
+        let nu_mol = self.params.momentum_viscosity() as Real;
         let g = self.params.gravity;
         let grid = &self.grid;
         let (diffusion, grad) = (&self.diffusion, &self.density_gradient);
@@ -919,7 +931,7 @@ impl<const D: usize> Simulation<D> {
             });
         }
         let nx = grid.dims[0];
-        let nu_mol = self.params.viscosity as Real;
+        let nu_mol = self.params.momentum_viscosity() as Real;
         let eta2 = self.params.eta2() as f32;
         let support2 = kern.support2;
         let lane_h = kern.lane_constants();
@@ -1072,7 +1084,7 @@ impl<const D: usize> Simulation<D> {
                 p.h,
                 p.eos.c0,
                 fmax,
-                nu_t_max + p.viscosity,
+                nu_t_max + p.momentum_viscosity(),
                 p.turbulence.diffusivity_max(nu_t_max),
             ),
         }
@@ -1469,6 +1481,7 @@ mod verlet_tests {
             eos: Tait::new(1000.0, 20.0, 7.0),
             gravity: [0.0, 0.0],
             viscosity: 0.0,
+            artificial_viscosity: 0.0,
             turbulence: crate::physics::turbulence::TurbulenceParams::none(),
             integrator: Integrator::Verlet,
             time_step: TimeStep::Fixed(1e-3),

@@ -1253,6 +1253,26 @@ times = [1.0]
     // ---------------------------------------------------------------------------------------------
     // Overrides
 
+    /// `numerics.artificial_viscosity`: α from 0 to 1, default 0 (the paper's scheme).
+    #[test]
+    fn artificial_viscosity_is_a_coefficient_from_0_to_1() {
+        assert_eq!(parse_ok(MINIMAL).numerics.artificial_viscosity, 0.0);
+        let with = |v: &str| edit(MINIMAL, "dx = 0.01", &format!("dx = 0.01\nartificial_viscosity = {v}"));
+        assert_eq!(parse_ok(&with("0.01")).numerics.artificial_viscosity, 0.01);
+        for bad in ["-0.01", "1.5"] {
+            assert_has(
+                &parse_err(&with(bad)).to_string(),
+                &[
+                    &format!("numerics.artificial_viscosity = {bad}"),
+                    "from 0 to 1",
+                    "0.01 in DualSPHysics",
+                ],
+            );
+        }
+        let c = parse_ok(&with("0.02"));
+        assert_eq!(parse_ok(&to_toml(&c)).numerics.artificial_viscosity, 0.02);
+    }
+
     /// Regression: a quintic kernel at h = 2 dx beside the default 3 dummy layers reached
     /// 5.5 dx past the edge, and the near-wall fluid lost the rest of its support silently.
     /// The default is now the layers the support needs, and fewer are refused.

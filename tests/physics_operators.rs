@@ -16,6 +16,7 @@ fn params(kernel: KernelKind, nu: f64, gravity: [f64; 2]) -> Params<2> {
         eos: Tait::new(1000.0, 20.0, 7.0),
         gravity,
         viscosity: nu,
+        artificial_viscosity: 0.0,
         turbulence: TurbulenceParams::none(),
         integrator: Integrator::Euler,
         time_step: TimeStep::Adaptive,
@@ -188,6 +189,48 @@ fn viscous_term_gives_nu_laplacian() {
                 "{prec:?} {k:?}: a_x = {got}, expected {expect}"
             );
         }
+    }
+}
+
+/// Monaghan's artificial viscosity through eq. 23: with ν_a + ν_b = 2 ν_α, ν_α = α h c0/(2(d+2)),
+/// Π_ab is −α c0 h (u_ab·r_ab)/(ρ̄ (r² + η²)) exactly, in 2D and 3D; and the option acts on the
+/// momentum equation as a molecular viscosity ν_α would: u = (z², 0) gets ν_α ∇²u.
+#[test]
+fn artificial_viscosity_is_monaghans_pi_and_adds_nu_alpha_to_the_momentum() {
+    use plunge::physics::momentum::{artificial_viscosity, viscous_pi};
+    let (alpha, h, c0) = (0.02, 0.013, 20.0);
+    for dim in [2usize, 3] {
+        let nu = artificial_viscosity(alpha, h, c0, dim);
+        for (udr, r2, ra, rb) in [(-3e-4, 1.2e-4, 1000.0, 1003.0), (2e-4, 0.7e-4, 998.0, 1001.0)] {
+            let eta2 = (0.1 * h) * (0.1 * h);
+            let got = viscous_pi(dim, 2.0 * nu, ra + rb, udr, r2, eta2);
+            let monaghan = -alpha * c0 * h * udr / (0.5 * (ra + rb) * (r2 + eta2));
+            assert!((got / monaghan - 1.0).abs() < 1e-14, "d = {dim}: {got} vs {monaghan}");
+        }
+    }
+    assert_eq!(artificial_viscosity(0.01, 0.075, 36.56, 2), 0.01 * 0.075 * 36.56 / 8.0);
+    // In the solver: α alone gives the acceleration of ν = ν_α alone (the same sums to
+    // round-off), and 0 without either.
+    for k in [KernelKind::Quartic, KernelKind::Wendland2] {
+        let run = |nu: f64, alpha: f64| {
+            let mut p = params(k, nu, [0.0, 0.0]);
+            p.artificial_viscosity = alpha;
+            let s = sim(lattice(31, |_, z| [z * z, 0.0], |_, _| 1000.0), p);
+            let i = centre(&s, 0.15, 0.15);
+            (s.particles.acc[0][i], s.params.momentum_viscosity())
+        };
+        let alpha = 0.05;
+        let nu_alpha = artificial_viscosity(alpha, 1.3 * 0.01, 20.0, 2);
+        let (a_alpha, nu_m) = run(0.0, alpha);
+        let (a_nu, _) = run(nu_alpha, 0.0);
+        let (a_none, _) = run(0.0, 0.0);
+        assert_eq!(nu_m, nu_alpha);
+        assert!((a_alpha / a_nu - 1.0).abs() < 1e-12, "{k:?}: {a_alpha} vs {a_nu}");
+        assert!(
+            (a_alpha / (nu_alpha * moments(k).1) - 1.0).abs() < 1e-8,
+            "{k:?}: {a_alpha}"
+        );
+        assert!(a_none.abs() < 1e-9 * a_alpha.abs(), "{k:?}: {a_none} without viscosity");
     }
 }
 

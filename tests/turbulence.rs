@@ -23,6 +23,7 @@ fn params(kernel: KernelKind, tp: TurbulenceParams) -> Params<2> {
         eos: Tait::new(1000.0, 20.0, 7.0),
         gravity: [0.0, 0.0],
         viscosity: 0.0,
+        artificial_viscosity: 0.0,
         turbulence: tp,
         integrator: Integrator::Euler,
         time_step: TimeStep::Adaptive,

@@ -125,6 +125,11 @@ pub struct Numerics {
     /// fluid, never pulls it), as DualSPHysics does for its boundary particles. Default false
     /// (the paper's scheme: the walls' density follows continuity unbounded).
     pub wall_density_floor: bool,
+    /// Artificial viscosity coefficient α (dimensionless): the momentum equation's viscosity
+    /// gains ν_α = α h c0 / (2(d + 2)), Monaghan's artificial viscosity in the form of eq. 23
+    /// (`physics::momentum::artificial_viscosity`). Default 0 (the paper's scheme);
+    /// DualSPHysics uses 0.01.
+    pub artificial_viscosity: f64,
     /// Arithmetic of the fluid–fluid pair terms of continuity and momentum. Default single.
     pub pair_precision: PairPrecision,
     /// Rebuild the neighbour list at every step. Default false: it is rebuilt only when a

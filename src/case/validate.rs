@@ -45,6 +45,7 @@ const NUMERICS_KEYS: &[&str] = &[
     "density_diffusion",
     "shifting",
     "wall_density_floor",
+    "artificial_viscosity",
     "pair_precision",
     "rebuild_every_step",
     "pair_once",
@@ -446,6 +447,12 @@ fn numerics(t: &Tbl) -> Result<Numerics, CaseError> {
         false,
         "keep the wall particles' density ≥ ρ0 (no suction at walls)",
     )?;
+    let artificial_viscosity = t.num_or(
+        "artificial_viscosity",
+        0.0,
+        Lim::Incl(0.0, 1.0),
+        "Monaghan's artificial viscosity coefficient α, a number from 0 to 1 (0 = none, the paper's scheme; 0.01 in DualSPHysics)",
+    )?;
     let pair_precision = t.choice_or(
         "pair_precision",
         PairPrecision::Single,
@@ -476,6 +483,7 @@ fn numerics(t: &Tbl) -> Result<Numerics, CaseError> {
         density_diffusion,
         shifting,
         wall_density_floor,
+        artificial_viscosity,
         pair_precision,
         rebuild_every_step,
         pair_once,

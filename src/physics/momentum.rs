@@ -25,6 +25,22 @@ pub fn viscous_pi(dim: usize, nu_sum: Real, rho_sum: Real, u_dot_r: Real, r2: Re
     -2.0 * (dim as Real + 2.0) * nu_sum / rho_sum * u_dot_r / (r2 + eta2)
 }
 
+/// The kinematic viscosity (m²/s) that stands for an artificial viscosity of coefficient
+/// `alpha` = α (dimensionless) in the viscous term Π_ab of eq. 23:
+///
+/// ```text
+/// ν_α = α h c0 / (2(d + 2))
+/// ```
+///
+/// With `ν_a + ν_b = 2 ν_α` and `ρ_a + ρ_b = 2 ρ̄`, Π_ab becomes Monaghan's (1992)
+/// `−α c0 h (u_ab · r_ab)/(ρ̄ (r² + η²))`, the artificial viscosity of DualSPHysics
+/// (`Visco`, α = 0.01 by default there) and of δ-SPH (Antuono et al. 2010, which applies it to
+/// approaching and receding pairs alike, as here). `h` (m), `c0` (m/s), `dim` = d.
+#[inline]
+pub fn artificial_viscosity(alpha: f64, h: f64, c0: f64, dim: usize) -> f64 {
+    alpha * h * c0 / (2.0 * (dim as f64 + 2.0))
+}
+
 /// The pair bracket of eq. 21 multiplied by `m_b` and `F(r)`: the acceleration of `a` due to
 /// `b` is `−momentum_coefficient · r_ab`.
 #[inline(always)]
