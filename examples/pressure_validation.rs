@@ -8,7 +8,8 @@
 //! OPTS=none,fourtakas cargo run --release --example pressure_validation -- beach 0.025 30
 //! SET=numerics.wall_density_floor=true cargo run --release --example pressure_validation -- dambreak 0.02 8
 //! ```
-//! `SET=key=value,...` overrides keys of the base case before the options are applied.
+//! `SET=key=value,...` overrides keys of the base case before the options are applied;
+//! `TAG=name` adds `_name` to the figure's file name (the beach).
 //! Each prints a markdown table and writes its figures under docs/figures/. The options are
 //! the plain scheme, the three density diffusion terms, δ⁺ shifting, and Fourtakas + δ⁺.
 
@@ -299,7 +300,7 @@ fn beach(dx: f64, t_end: f64) {
     let limit = 0.01 * (g * d).sqrt();
     let base = std::fs::read_to_string("cases/validation/still_beach.toml").expect("cases/validation/still_beach.toml");
     let base = case::apply_override(&base, &format!("numerics.dx={dx}")).unwrap();
-    let base = case::apply_override(&base, &format!("case.end_time={t_end}")).unwrap();
+    let base = with_set(case::apply_override(&base, &format!("case.end_time={t_end}")).unwrap());
     println!("\n### Still water over the 1:15 beach (still_beach.toml), dx = {dx} m, {t_end} s\n");
     println!("limit 0.01 √(g d) = {limit:.4} m/s\n");
     println!("| option | max \\|u\\| over the run (m/s) | max \\|u\\| per 5 s (m/s) | surface − d at x = 2.5, 5, 8, 10, 11, 12 m (dx) | near the slope: min fluid spacing / dx, max distance to the bed / dx | result |");
@@ -366,7 +367,9 @@ fn beach(dx: f64, t_end: f64) {
             eta.join(", ")
         );
     }
-    let name = format!("docs/figures/pressure_beach_dx{dx}_t{t_end}.png");
+    // `TAG=...` names the figure of a variant (e.g. with `SET` overrides) beside the default's.
+    let tag = std::env::var("TAG").map(|t| format!("_{t}")).unwrap_or_default();
+    let name = format!("docs/figures/pressure_beach_dx{dx}_t{t_end}{tag}.png");
     series_png(
         Path::new(&name),
         &format!("Still water over the 1:15 beach: max |u| / (0.01 √(gd)), dx = {dx} m"),
