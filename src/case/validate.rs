@@ -843,13 +843,15 @@ fn segments_intersect(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> boo
         || (d4 == 0.0 && on_segment(a, b, d))
 }
 
-/// The fewest dummy layers behind a wall's edge that fill the kernel support of a fluid
-/// particle half a spacing from the edge. That support reaches `support·h − dx/2` past the
-/// edge; `L` layers, every dx behind it, stand for the volume down to `(L + ½) dx`. So
-/// `L ≥ support·h/dx − 1`: 3 for the paper's quartic kernel (support 2.5 h) at h = 1.3 and
-/// 1.5 dx, 5 for the quintic (3 h) at h = 2 dx. Fewer would leave the near-wall fluid with
-/// a truncated support: a pressure gradient with a zeroth-order error there, and a density
-/// that the wall does not fully hold.
+/// The fewest dummy layers behind a wall's edge that fill the kernel support of the fluid
+/// next to it. The first fluid row rests dx from the edge row (dx/2 on either side of the
+/// wall line); a fluid particle pressed half a spacing nearer, dx/2 from the edge, has a
+/// support reaching `support·h − dx/2` past the edge, and `L` layers, every dx behind it,
+/// stand for the volume down to `(L + ½) dx`. So `L ≥ support·h/dx − 1`: 3 for the paper's
+/// quartic kernel (support 2.5 h) up to h = 1.6 dx, 5 for the quintic (3 h) at h = 2 dx
+/// (the Poiseuille test's 5 layers). Fewer would leave the near-wall fluid with a truncated
+/// support: a pressure gradient with a zeroth-order error there, and a density that the
+/// wall does not fully hold.
 pub fn min_wall_layers(kernel: crate::kernel::KernelKind, h_over_dx: f64) -> usize {
     let need = crate::kernel::support_factor(kernel) * h_over_dx - 1.0;
     // A tolerance so that a support ending exactly on a layer's volume asks for that layer and
