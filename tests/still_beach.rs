@@ -6,9 +6,49 @@
 use plunge::particles::Kind;
 use std::path::Path;
 
+/// The small beach with `numerics.artificial_viscosity = alpha`, run to `t_end`: the largest
+/// fluid speed over the last second (m/s).
+fn small_beach_last_second(alpha: f64, t_end: f64) -> f64 {
+    let text = SMALL_BEACH
+        .replace("end_time = 0.6", &format!("end_time = {t_end}"))
+        .replace("dx = 0.05", &format!("dx = 0.05\nartificial_viscosity = {alpha}"));
+    let c = plunge::case::parse(&text, Path::new("small_beach.toml")).unwrap();
+    let mut sim = plunge::setup::build(&c).unwrap().0;
+    let mut worst = 0.0f64;
+    while sim.time < t_end {
+        sim.advance().unwrap();
+        if sim.time < t_end - 1.0 {
+            continue;
+        }
+        let p = &sim.particles;
+        for i in 0..p.len() {
+            if p.kind[i] == Kind::Fluid {
+                worst = worst.max(p.vel[0][i].hypot(p.vel[1][i]));
+            }
+        }
+    }
+    worst
+}
+
+/// Regression: the paper's scheme leaves the particle noise of still water undamped (ν_T =
+/// 1e-4 m²/s), and its free surface goes unstable after ≈ 10 s (over the paper's beach:
+/// 1.8 m/s by 30 s). Monaghan's artificial viscosity, α = 0.01, damps it. Measured on this
+/// small beach (session 12; docs/validation.md, "Still beach with an artificial viscosity"):
+/// over 3–4 s, 0.0024 m/s with α = 0.01 and 0.0261 m/s without; by 20 s 0.0003 and 0.17 m/s.
 #[test]
-fn still_water_over_a_gentle_slope_has_no_lattice_step_fountains() {
-    let text = r#"
+fn still_beach_noise_is_damped_by_the_artificial_viscosity() {
+    let limit = 0.01 * (9.81f64 * 0.3).sqrt();
+    let with = small_beach_last_second(0.01, 4.0);
+    let without = small_beach_last_second(0.0, 4.0);
+    println!("largest fluid speed over 3–4 s: {with:.4} m/s with α = 0.01, {without:.4} without (limit {limit:.4})");
+    assert!(with < 0.35 * limit, "with α = 0.01 the still water moves at {with} m/s");
+    assert!(
+        without > 0.8 * limit,
+        "without α: {without} m/s (the undamped noise, 0.026, expected)"
+    );
+}
+
+const SMALL_BEACH: &str = r#"
 [case]
 name = "small_beach"
 end_time = 0.6
@@ -25,7 +65,10 @@ polygon = [[0.0, 0.0], [1.0, 0.0], [5.5, 0.3], [0.0, 0.3]]
 [[wall]]
 polyline = [[0.0, 0.6], [0.0, 0.0], [1.0, 0.0], [7.0, 0.4]]
 "#;
-    let c = plunge::case::parse(text, Path::new("small_beach.toml")).unwrap();
+
+#[test]
+fn still_water_over_a_gentle_slope_has_no_lattice_step_fountains() {
+    let c = plunge::case::parse(SMALL_BEACH, Path::new("small_beach.toml")).unwrap();
     let mut sim = plunge::setup::build(&c).unwrap().0;
     let mut worst = 0.0f64;
     while sim.time < 0.6 {
