@@ -281,15 +281,18 @@ const CH_DEPTH: f64 = 0.05;
 const CH_LAYERS: usize = 16;
 const CH_XI: f64 = 1e-3;
 
-/// The bed slope S: `PLUNGE_CHANNEL_SLOPE`, default 1e-3 (the quick tests keep the default).
+/// The bed slope S: `PLUNGE_CHANNEL_SLOPE`, default 3e-3. At S = 1e-3 (sessions 3–9) the
+/// stress ρgS(h − y) is a thousandth of the pressure, and the runs were not steady after
+/// 30 s; from S = 3e-3 they are, and the momentum balance holds (docs/validation.md,
+/// "Open-channel flow — a steeper slope").
 fn ch_slope() -> f64 {
-    env_f64("PLUNGE_CHANNEL_SLOPE", 1e-3)
+    env_f64("PLUNGE_CHANNEL_SLOPE", 3e-3)
 }
 
-/// The sound speed (m/s): `PLUNGE_CHANNEL_C0`, default 4 (about 10 × the mean speed at
-/// S = 1e-3; scale it with √S for another slope).
+/// The sound speed (m/s): `PLUNGE_CHANNEL_C0`, default 7 (about 10 × the mean speed at
+/// S = 3e-3; scale it with √S for another slope, e.g. 4 at 1e-3).
 fn ch_c0() -> f64 {
-    env_f64("PLUNGE_CHANNEL_C0", 4.0)
+    env_f64("PLUNGE_CHANNEL_C0", 7.0)
 }
 
 /// A positive number from the environment variable `key`, or `default` when it is unset.
@@ -671,6 +674,8 @@ fn channel_constant_eddy_viscosity() {
 
 /// Mixing length κ y √(1 − y/h) with rough-wall functions: the log law
 /// u/u* = (1/κ) ln(y/ξ) + 8.5 for 0.1 < y/h < 0.8, u* from the wall function against √(ghS).
+/// 20 s of spin-up and 5 s of average by default (about 1 000 s of wall on one thread);
+/// asserts the bed shear and u* ([`report_turbulent`]).
 #[test]
 #[ignore]
 fn channel_mixing_length_log_law() {
@@ -684,12 +689,13 @@ fn channel_mixing_length_log_law() {
         layers,
         &exact,
     );
-    let st = run_channel(&text, 3.0, 2.0);
+    let st = run_channel(&text, 20.0, 5.0);
     report_turbulent("mixing length", &st, &exact);
 }
 
 /// k model (standard production, channel mixing length): k at the first fluid layer against
-/// u*²(1 − y/h)/√C_μ, the log law and u*.
+/// u*²(1 − y/h)/√C_μ, the log law and u*. 20 + 5 s by default; asserts the bed shear and u*
+/// ([`report_turbulent`]).
 #[test]
 #[ignore]
 fn channel_k_model() {
@@ -706,10 +712,14 @@ fn channel_k_model() {
         layers,
         &exact,
     );
-    let st = run_channel(&text, 3.0, 2.0);
+    let st = run_channel(&text, 20.0, 5.0);
     report_turbulent("k", &st, &exact);
 }
 
+/// Prints the targets of a turbulent channel run and asserts those that the runs meet at
+/// S = 3e-3 after 20 s (docs/validation.md): the bed shear from the momentum balance within
+/// 2 % of ρghS and the wall function's u* within 5 % of √(ghS). The log law (3 %) and the
+/// first layer's k (15 %) are printed only: not met.
 fn report_turbulent(name: &str, st: &ChannelStats, exact: &dyn Fn(f64) -> f64) {
     let us = u_star_exact();
     let tau0 = 1000.0 * 9.81 * CH_DEPTH * ch_slope();
@@ -728,6 +738,16 @@ fn report_turbulent(name: &str, st: &ChannelStats, exact: &dyn Fn(f64) -> f64) {
         100.0 * (st.k[0] / k1 - 1.0)
     );
     print_profile(st, exact);
+    assert!(
+        (st.tau / tau0 - 1.0).abs() < 0.02,
+        "{name}: bed shear {} Pa against ρghS = {tau0} Pa",
+        st.tau
+    );
+    assert!(
+        (st.u_star / us - 1.0).abs() < 0.05,
+        "{name}: u* {} m/s against √(ghS) = {us} m/s",
+        st.u_star
+    );
 }
 
 /// Diagnosis of a channel closure at t = 0+: the fluid set to the exact target profile (and
