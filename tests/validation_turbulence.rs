@@ -679,21 +679,9 @@ fn channel_constant_eddy_viscosity() {
 #[test]
 #[ignore]
 fn channel_mixing_length_log_law() {
-    let us = u_star_exact();
-    let exact = move |y: f64| us * ((y / CH_XI).ln() / KAPPA + 8.5);
-    let (kernel, hr, layers) = turbulent_kernel();
-    let text = channel_case(
-        &turbulent_lines("model = \"mixing_length\"\nmixing_length = { kind = \"channel\" }"),
-        kernel,
-        hr,
-        layers,
-        &exact,
-    );
-    let st = run_channel(&text, 20.0, 5.0);
-    report_turbulent(
+    run_turbulent_channel(
         "mixing length",
-        &st,
-        &exact,
+        "model = \"mixing_length\"\nmixing_length = { kind = \"channel\" }",
         Asserted {
             bed_shear: true,
             k_first_layer: false,
@@ -708,28 +696,27 @@ fn channel_mixing_length_log_law() {
 #[ignore]
 fn channel_k_model() {
     let us = u_star_exact();
-    let exact = move |y: f64| us * ((y / CH_XI).ln() / KAPPA + 8.5);
     let k0 = 0.5 * us * us / 0.3;
-    let (kernel, hr, layers) = turbulent_kernel();
-    let text = channel_case(
-        &turbulent_lines(&format!(
-            "model = \"k\"\nmixing_length = {{ kind = \"channel\" }}\ninitial_k = {k0}"
-        )),
-        kernel,
-        hr,
-        layers,
-        &exact,
-    );
-    let st = run_channel(&text, 20.0, 5.0);
-    report_turbulent(
+    run_turbulent_channel(
         "k",
-        &st,
-        &exact,
+        &format!("model = \"k\"\nmixing_length = {{ kind = \"channel\" }}\ninitial_k = {k0}"),
         Asserted {
             bed_shear: false,
             k_first_layer: true,
         },
     );
+}
+
+/// A turbulent channel run from the log-law profile with the `[turbulence]` keys
+/// `model_lines`, the kernel of [`turbulent_kernel`], 20 + 5 s by default: reported and
+/// asserted by [`report_turbulent`].
+fn run_turbulent_channel(name: &str, model_lines: &str, asserted: Asserted) {
+    let us = u_star_exact();
+    let exact = move |y: f64| us * ((y / CH_XI).ln() / KAPPA + 8.5);
+    let (kernel, hr, layers) = turbulent_kernel();
+    let text = channel_case(&turbulent_lines(model_lines), kernel, hr, layers, &exact);
+    let st = run_channel(&text, 20.0, 5.0);
+    report_turbulent(name, &st, &exact, asserted);
 }
 
 /// Which targets of a turbulent channel run are asserted: those the closure meets at the
