@@ -9,7 +9,7 @@
 //! SET=numerics.wall_density_floor=true cargo run --release --example pressure_validation -- dambreak 0.02 8
 //! ```
 //! `SET=key=value,...` overrides keys of the base case before the options are applied;
-//! `TAG=name` adds `_name` to the figure's file name (the beach).
+//! `TAG=name` adds `_name` to the figure's file name (the beach and the dam break).
 //! Each prints a markdown table and writes its figures under docs/figures/. The options are
 //! the plain scheme, the three density diffusion terms, δ⁺ shifting, and Fourtakas + δ⁺.
 
@@ -277,7 +277,8 @@ fn dambreak(dx: f64, t_end: f64) {
             t[k0]
         );
     }
-    let name = format!("docs/figures/pressure_dambreak_dx{dx}_t{t_end}.png");
+    let tag = std::env::var("TAG").map(|t| format!("_{t}")).unwrap_or_default();
+    let name = format!("docs/figures/pressure_dambreak_dx{dx}_t{t_end}{tag}.png");
     series_png(
         Path::new(&name),
         &format!("Dam break: wall pressure at (1.6, 0.02) m, dx = {dx} m"),
