@@ -4,7 +4,8 @@
 //! du_a/dt = − Σ_b m_b ( p_a/ρ_a² + p_b/ρ_b² + Π_ab ) ∇_a w_ab + g
 //! Π_ab    = − 2(d+2) (ν_a + ν_b)/(ρ_a + ρ_b) · (u_ab · r_ab)/(r² + η²),   η = 0.1 h
 //! ```
-//! where `ν = ν_T + ν_molecular`. The bracket is symmetric in `a, b` and `∇_a w_ab` is
+//! where `ν = ν_T + ν_molecular` (+ the artificial `ν_α` of [`artificial_viscosity`] when
+//! `numerics.artificial_viscosity` > 0). The bracket is symmetric in `a, b` and `∇_a w_ab` is
 //! antisymmetric, so the pair forces `m_a m_b (…) ∇_a w_ab` cancel in pairs: total momentum is
 //! conserved to round-off (tested in `simulation`).
 
