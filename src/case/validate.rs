@@ -315,17 +315,7 @@ fn numerics(t: &Tbl) -> Result<Numerics, CaseError> {
         Lim::Incl(1.0, 3.0),
         "the ratio h/dx of the smoothing length to the particle spacing, between 1.0 and 3.0",
     )?;
-    let kernel = t.choice_or(
-        "kernel",
-        KernelKind::Quartic,
-        &[
-            ("cubic", KernelKind::Cubic),
-            ("quartic", KernelKind::Quartic),
-            ("quintic", KernelKind::Quintic),
-            ("wendland2", KernelKind::Wendland2),
-        ],
-        "kernel",
-    )?;
+    let kernel = t.choice_or("kernel", KernelKind::Quartic, KERNEL_NAMES, "kernel")?;
     let integrator = t.choice_or(
         "integrator",
         Integrator::Symplectic,
@@ -859,14 +849,17 @@ pub fn min_wall_layers(kernel: crate::kernel::KernelKind, h_over_dx: f64) -> usi
     (need - 1e-9).ceil().max(1.0) as usize
 }
 
+/// The case-file names of the kernels (`numerics.kernel`).
+const KERNEL_NAMES: &[(&str, KernelKind)] = &[
+    ("cubic", KernelKind::Cubic),
+    ("quartic", KernelKind::Quartic),
+    ("quintic", KernelKind::Quintic),
+    ("wendland2", KernelKind::Wendland2),
+];
+
 /// The case-file name of a kernel (`numerics.kernel`).
-fn kernel_name(kind: crate::kernel::KernelKind) -> &'static str {
-    match kind {
-        KernelKind::Cubic => "cubic",
-        KernelKind::Quartic => "quartic",
-        KernelKind::Quintic => "quintic",
-        KernelKind::Wendland2 => "wendland2",
-    }
+fn kernel_name(kind: KernelKind) -> &'static str {
+    KERNEL_NAMES.iter().find(|(_, k)| *k == kind).map_or("?", |(n, _)| n)
 }
 
 fn wall(ctx: &Ctx, i: usize, node: &SNode, source: &Path, numerics: &Numerics) -> Result<Wall, CaseError> {
