@@ -1,4 +1,4 @@
-//! The command line: `plunge run | resume | check | bench`. Parses arguments (clap), loads the
+//! The command line: `plunge run | resume | check | bench | validate`. Parses arguments (clap), loads the
 //! case, drives
 //! [`crate::run`], shows progress (indicatif on a terminal, log lines otherwise) and maps
 //! errors to exit statuses: 0 success, 1 I/O failure, 2 bad input (case, checkpoint, resources),
@@ -80,6 +80,30 @@ pub enum Command {
         /// (repeatable), e.g. `--only flume --set numerics.dx=0.01`.
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
+    },
+    /// Run the validation library (`validation/<case>/`): each case against its reference
+    /// data, writing OUT/report.md and OUT/report.json. Exit status 0 when every row passes,
+    /// 4 when some fail (the report is written either way), 2 for bad arguments.
+    Validate {
+        /// The quick size of every case (coarse and short: minutes; what CI runs).
+        #[arg(long)]
+        quick: bool,
+        /// Run only the named case (repeatable); see --list.
+        #[arg(long)]
+        only: Vec<String>,
+        /// Print each case's name, what it checks and its cost, and exit.
+        #[arg(long)]
+        list: bool,
+        /// The report's folder (runs go to OUT/runs/, figures to OUT/figures/).
+        #[arg(long, default_value = "out/validation")]
+        out: PathBuf,
+        /// Number of threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Also write the report as this Markdown page, its figures copied to a folder named
+        /// after it (e.g. `--page docs/validation.md` writes docs/validation/*.png).
+        #[arg(long)]
+        page: Option<PathBuf>,
     },
     /// Validate a case and print particle counts, time step, memory and run-time estimates.
     Check {
@@ -327,6 +351,14 @@ pub fn main_with(cli: Cli) -> ExitCode {
             only,
             set,
         } => bench_command(threads, json, steps, &only, &set),
+        Command::Validate {
+            quick,
+            only,
+            list,
+            out,
+            threads,
+            page,
+        } => validate_command(quick, &only, list, &out, threads, page.as_deref()),
         Command::Check { case: path, set } => {
             let c = match load_case(&path, &set) {
                 Ok(c) => c,
@@ -347,6 +379,214 @@ pub fn main_with(cli: Cli) -> ExitCode {
             }
         }
     }
+}
+
+struct StderrReporter;
+impl crate::validation::Reporter for StderrReporter {
+    fn line(&mut self, s: &str) {
+        eprintln!("{s}");
+    }
+}
+
+/// The commit of the working tree (`git describe --always --dirty`), or "unknown".
+fn commit_description() -> String {
+    std::process::Command::new("git")
+        .args(["describe", "--always", "--dirty", "--abbrev=12"])
+        .output()
+        .ok()
+        .filter(|o| o.status.success())
+        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+        .filter(|s| !s.is_empty())
+        .unwrap_or_else(|| "unknown".into())
+}
+
+/// `plunge validate`: 0 every row passes, 4 some fail, 2 bad arguments, 1 I/O or a shipped
+/// case that does not build.
+fn validate_command(
+    quick: bool,
+    only: &[String],
+    list: bool,
+    out: &Path,
+    threads: Option<usize>,
+    page: Option<&Path>,
+) -> ExitCode {
+    use crate::validation::{self, Size};
+    let size = if quick { Size::Quick } else { Size::Full };
+    let entries = match validation::select(only) {
+        Ok(e) => e,
+        Err(m) => {
+            eprintln!("error: {m}");
+            return ExitCode::from(2);
+        }
+    };
+    if list {
+        for e in &entries {
+            let spec = match e.spec() {
+                Ok(s) => s,
+                Err(err) => {
+                    eprintln!("error: {err}");
+                    return ExitCode::from(1);
+                }
+            };
+            println!(
+                "{}: {}
+  checks: {}",
+                e.name, spec.title, spec.checks
+            );
+            for sz in [Size::Quick, Size::Full] {
+                match validation::estimate(e, sz) {
+                    Ok(runs) => {
+                        let work: f64 = runs.iter().map(|r| r.1 as f64 * r.2).sum();
+                        let what: Vec<String> = runs
+                            .iter()
+                            .map(|(f, n, s)| format!("{f}: {n} particles × {s:.0} steps"))
+                            .collect();
+                        println!(
+                            "  {}: {} (about {:.0} CPU-s at {:.0e} particle-steps/s)",
+                            sz.name(),
+                            what.join("; "),
+                            work / ESTIMATE_RATE,
+                            ESTIMATE_RATE
+                        );
+                    }
+                    Err(err) => println!("  {}: {err}", sz.name()),
+                }
+            }
+        }
+        return ExitCode::SUCCESS;
+    }
+    if let Err(code) = set_threads(threads) {
+        return code;
+    }
+    let nthreads = rayon::current_num_threads();
+    let start = Instant::now();
+    let mut reports = Vec::new();
+    let mut rep = StderrReporter;
+    let n = entries.len();
+    for (i, e) in entries.iter().enumerate() {
+        eprintln!("[{}/{n}] {} ({})", i + 1, e.name, size.name());
+        match on_pool(|| validation::run_case(e, size, out, &mut StderrReporter)) {
+            Ok(r) => {
+                let failed = r.rows.iter().filter(|r| !r.pass).count();
+                eprintln!(
+                    "[{}/{n}] {}: {} rows, {} pass, {} fail, {:.1} s",
+                    i + 1,
+                    e.name,
+                    r.rows.len(),
+                    r.rows.len() - failed,
+                    failed,
+                    r.wall_seconds
+                );
+                for row in r.rows.iter().filter(|r| !r.pass) {
+                    let res = row.result.as_ref().map_or("—".to_string(), |v| v.to_string());
+                    crate::validation::Reporter::line(
+                        &mut rep,
+                        &format!("    FAIL {}: {res} not in {} {}", row.quantity, row.band, row.note),
+                    );
+                }
+                reports.push(r);
+            }
+            Err(err) => {
+                eprintln!("error: {err}");
+                return ExitCode::from(1);
+            }
+        }
+    }
+    let mut command = String::from("plunge validate");
+    if quick {
+        command.push_str(" --quick");
+    }
+    for o in only {
+        command.push_str(&format!(" --only {o}"));
+    }
+    if let Some(t) = threads {
+        command.push_str(&format!(" --threads {t}"));
+    }
+    let meta = validation::ReportMeta {
+        commit: commit_description(),
+        machine: validation::machine_description(),
+        size,
+        threads: nthreads,
+        wall_seconds: start.elapsed().as_secs_f64(),
+        command,
+    };
+    let md = out.join("report.md");
+    let json = out.join("report.json");
+    let written = validation::write_markdown(&md, &meta, &reports, "")
+        .map_err(|e| (md.clone(), e))
+        .and_then(|_| validation::write_json(&json, &meta, &reports).map_err(|e| (json.clone(), e)))
+        .and_then(|_| match page {
+            Some(p) => write_page(p, out, &meta, &reports),
+            None => Ok(()),
+        });
+    if let Err((path, e)) = written {
+        eprintln!("error: writing {}: {e}", path.display());
+        return ExitCode::from(1);
+    }
+    let rows: usize = reports.iter().map(|r| r.rows.len()).sum();
+    let failed: usize = reports.iter().map(|r| r.rows.iter().filter(|r| !r.pass).count()).sum();
+    eprintln!(
+        "validation: {rows} rows, {} pass, {failed} fail, {:.0} s; report {}",
+        rows - failed,
+        meta.wall_seconds,
+        md.display()
+    );
+    if failed == 0 {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(4)
+    }
+}
+
+/// Writes the report as the page `page` with its figures in the folder `page` without its
+/// extension.
+fn write_page(
+    page: &Path,
+    out: &Path,
+    meta: &crate::validation::ReportMeta,
+    reports: &[crate::validation::CaseReport],
+) -> Result<(), (PathBuf, std::io::Error)> {
+    let stem = page
+        .file_stem()
+        .map(|s| s.to_string_lossy().to_string())
+        .unwrap_or_default();
+    let dir = page.with_extension("");
+    std::fs::create_dir_all(dir.join("figures")).map_err(|e| (dir.clone(), e))?;
+    for r in reports {
+        for f in &r.figures {
+            let from = out.join(&f.path);
+            let to = dir.join(&f.path);
+            std::fs::copy(&from, &to).map_err(|e| (from.clone(), e))?;
+        }
+    }
+    crate::validation::write_markdown(page, meta, reports, &format!("{stem}/")).map_err(|e| (page.to_path_buf(), e))
+}
+
+/// The particle-steps per second of the run-time estimates: a conservative single-evaluation
+/// rate on the 2-core reference machine (docs/performance.md).
+pub const ESTIMATE_RATE: f64 = 2.0e6;
+
+/// The steps a case takes to its end at its initial time step (an estimate: the adaptive step
+/// changes as the flow does), counting a symplectic step as two evaluations.
+pub fn estimated_steps(c: &case::schema::Case, sim: &crate::simulation::Simulation<2>) -> f64 {
+    let p = &sim.params;
+    let gmag = (p.gravity[0].powi(2) + p.gravity[1].powi(2)).sqrt();
+    let nu = p.momentum_viscosity()
+        + if matches!(p.turbulence.model, case::schema::TurbulenceModel::Constant) {
+            p.turbulence.eddy_viscosity
+        } else {
+            0.0
+        };
+    let dt = match p.time_step {
+        case::schema::TimeStep::Fixed(dt) => dt,
+        case::schema::TimeStep::Adaptive => p.limits.step(p.h, p.eos.c0, gmag, nu).0,
+    };
+    let evals = if p.integrator == case::schema::Integrator::Symplectic {
+        2.0
+    } else {
+        1.0
+    };
+    (c.end_time / dt).ceil() * evals
 }
 
 /// `plunge bench`: exit status 2 for a bad argument, 3 if a problem fails.

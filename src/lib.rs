@@ -27,4 +27,5 @@ pub mod run;
 pub mod schedule;
 pub mod setup;
 pub mod simulation;
+pub mod validation;
 pub mod watch;

@@ -378,3 +378,12 @@ pub fn line(sim: &Simulation<2>, from: [f64; 2], to: [f64; 2], points: usize, fi
         })
         .collect()
 }
+
+/// Largest speed |u| of the fluid particles (m/s): the spurious currents of still water.
+pub fn max_speed(sim: &Simulation<2>) -> f64 {
+    let p = &sim.particles;
+    (0..p.len())
+        .filter(|&i| p.kind[i] == Kind::Fluid)
+        .map(|i| (p.vel[0][i] as f64).hypot(p.vel[1][i] as f64))
+        .fold(0.0, f64::max)
+}

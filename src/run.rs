@@ -166,9 +166,11 @@ pub fn probe_columns(case: &Case) -> Vec<String> {
     let mut cols = Vec::new();
     for p in &case.probes {
         match &p.kind {
-            ProbeKind::Front | ProbeKind::Pressure { .. } | ProbeKind::Elevation { .. } | ProbeKind::Runup => {
-                cols.push(p.name.clone())
-            }
+            ProbeKind::Front
+            | ProbeKind::Pressure { .. }
+            | ProbeKind::Elevation { .. }
+            | ProbeKind::Runup
+            | ProbeKind::MaxSpeed => cols.push(p.name.clone()),
             ProbeKind::Crest | ProbeKind::Velocity { .. } => {
                 cols.push(format!("{}.x", p.name));
                 cols.push(format!("{}.z", p.name));
@@ -192,6 +194,7 @@ pub fn sample_probes(case: &Case, sim: &Simulation<2>) -> Vec<f64> {
                 row.extend_from_slice(&v);
             }
             ProbeKind::Runup => row.push(probes::runup(sim)),
+            ProbeKind::MaxSpeed => row.push(probes::max_speed(sim)),
             ProbeKind::Crest => {
                 let c = probes::crest(sim);
                 row.extend_from_slice(&c);

@@ -554,9 +554,11 @@ impl Probe {
     /// write their own files).
     pub fn columns(&self) -> Vec<String> {
         match &self.kind {
-            ProbeKind::Front | ProbeKind::Pressure { .. } | ProbeKind::Elevation { .. } | ProbeKind::Runup => {
-                vec![self.name.clone()]
-            }
+            ProbeKind::Front
+            | ProbeKind::Pressure { .. }
+            | ProbeKind::Elevation { .. }
+            | ProbeKind::Runup
+            | ProbeKind::MaxSpeed => vec![self.name.clone()],
             ProbeKind::Crest | ProbeKind::Velocity { .. } => {
                 vec![format!("{}.x", self.name), format!("{}.z", self.name)]
             }
@@ -586,6 +588,9 @@ pub enum ProbeKind {
     Runup,
     /// x and z of the highest free-surface point, m. Columns `<name>.x`, `<name>.z`.
     Crest,
+    /// Largest speed |u| of the fluid particles, m/s (spurious currents of still water).
+    /// Column `<name>`.
+    MaxSpeed,
     /// Kernel-interpolated velocity at a point, m/s. Columns `<name>.x`, `<name>.z`.
     Velocity {
         /// The point `[x, z]`, m.

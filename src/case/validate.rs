@@ -1086,6 +1086,7 @@ fn probe_kind(ctx: &Ctx, t: &Tbl) -> Result<ProbeKind, CaseError> {
         Elevation,
         Runup,
         Crest,
+        MaxSpeed,
         Velocity,
         Profile,
         Line,
@@ -1096,6 +1097,7 @@ fn probe_kind(ctx: &Ctx, t: &Tbl) -> Result<ProbeKind, CaseError> {
         ("elevation", K::Elevation),
         ("runup", K::Runup),
         ("crest", K::Crest),
+        ("max_speed", K::MaxSpeed),
         ("velocity", K::Velocity),
         ("profile", K::Profile),
         ("line", K::Line),
@@ -1114,7 +1116,7 @@ fn probe_kind(ctx: &Ctx, t: &Tbl) -> Result<ProbeKind, CaseError> {
     };
     let kind = choice(ctx, &t.key("kind"), kind_node, &kinds, "probe kind")?;
     let extra: &[&str] = match kind {
-        K::Front | K::Runup | K::Crest => &[],
+        K::Front | K::Runup | K::Crest | K::MaxSpeed => &[],
         K::Pressure | K::Velocity => &["at"],
         K::Elevation => &["x"],
         K::Profile => &["times"],
@@ -1143,6 +1145,7 @@ fn probe_kind(ctx: &Ctx, t: &Tbl) -> Result<ProbeKind, CaseError> {
         K::Front => ProbeKind::Front,
         K::Runup => ProbeKind::Runup,
         K::Crest => ProbeKind::Crest,
+        K::MaxSpeed => ProbeKind::MaxSpeed,
         K::Pressure => ProbeKind::Pressure {
             at: point_at("the point where the pressure is interpolated")?,
         },

@@ -1,0 +1,25 @@
+//! The cases of the library, one module a case, and the registry [`LIBRARY`].
+
+use super::data::Table;
+use super::Entry;
+
+mod hydrostatic;
+
+/// The files of `validation/<case>/`, compiled in.
+macro_rules! files {
+    ($case:literal: $($file:literal),* $(,)?) => {
+        &[$(($file, include_str!(concat!("../../../validation/", $case, "/", $file)))),*]
+    };
+}
+
+/// Every case, in report order.
+pub static LIBRARY: &[Entry] = &[Entry {
+    name: "hydrostatic",
+    files: files!("hydrostatic": "case.toml", "reference.toml"),
+    run: hydrostatic::run,
+}];
+
+/// `(t, value)` of probe column `name`.
+pub(crate) fn record(probes: &Table, name: &str) -> Vec<(f64, f64)> {
+    probes.pairs("t", name)
+}
