@@ -452,11 +452,22 @@ impl Ctx<'_> {
         Ok(text)
     }
 
-    /// Parses `file` with the size's overrides and `extra`.
+    /// Parses `file` with the size's overrides and `extra`. The case's files are written to
+    /// `<run_dir>/case_files/` first, and the case is parsed from there, so that the tables it
+    /// names resolve.
     pub fn case(&self, file: &str, extra: &[String]) -> Result<Case, ValidationError> {
         let text = self.case_text(file, extra)?;
-        let source = PathBuf::from(format!("validation/{}/{file}", self.entry.name));
-        case::parse(&text, &source).map_err(|e| ValidationError::Case(e.to_string()))
+        let folder = self.run_dir.join("case_files");
+        std::fs::create_dir_all(&folder).map_err(|source| ValidationError::Io {
+            path: folder.clone(),
+            source,
+        })?;
+        for (name, content) in self.entry.files {
+            let path = folder.join(name);
+            crate::io::atomic::write_atomic(&path, content.as_bytes())
+                .map_err(|source| ValidationError::Io { path, source })?;
+        }
+        case::parse(&text, &folder.join(file)).map_err(|e| ValidationError::Case(e.to_string()))
     }
 
     /// Builds `file` (with the overrides) into a simulation, for cases that step it here.
@@ -488,7 +499,7 @@ impl Ctx<'_> {
                 source,
             })?;
         }
-        let source = PathBuf::from(format!("validation/{}/{file}", self.entry.name));
+        let source = self.run_dir.join("case_files").join(file);
         let mut obs = RunObserver {
             reporter: &mut *self.reporter,
             label: format!("{}/{label}", self.entry.name),
@@ -522,6 +533,27 @@ impl Ctx<'_> {
             stopped,
             summary,
         })
+    }
+
+    /// Draws x–y series into the figure `<case>_<stem>.png` and adds it to `m`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn plot(
+        &self,
+        m: &mut Measured,
+        stem: &str,
+        title: &str,
+        x_label: &str,
+        y_label: &str,
+        series: &[crate::io::plot::Series],
+        caption: &str,
+    ) -> Result<(), ValidationError> {
+        let (rel, abs) = self.figure_path(stem);
+        crate::io::plot::series_png(&abs, title, x_label, y_label, series).map_err(|e| ValidationError::Io {
+            path: abs.clone(),
+            source: std::io::Error::other(e.to_string()),
+        })?;
+        m.figure(rel, caption);
+        Ok(())
     }
 
     /// The path (relative to the report) and the absolute path of a figure of this case.
@@ -639,6 +671,14 @@ pub fn run_case(
 pub fn estimate(entry: &Entry, size: Size) -> Result<Vec<(String, usize, f64)>, ValidationError> {
     let spec = entry.spec()?;
     let mut out = Vec::new();
+    let tmp = tempfile::tempdir().map_err(|source| ValidationError::Io {
+        path: std::env::temp_dir(),
+        source,
+    })?;
+    for (name, content) in entry.files {
+        let path = tmp.path().join(name);
+        std::fs::write(&path, content).map_err(|source| ValidationError::Io { path, source })?;
+    }
     for (name, _) in entry
         .files
         .iter()
@@ -649,7 +689,7 @@ pub fn estimate(entry: &Entry, size: Size) -> Result<Vec<(String, usize, f64)>, 
             text = case::apply_override(&text, s)
                 .map_err(|e| ValidationError::Case(format!("validation/{}/{name}: --set {s}: {e}", entry.name)))?;
         }
-        let c = case::parse(&text, Path::new(name)).map_err(|e| ValidationError::Case(e.to_string()))?;
+        let c = case::parse(&text, &tmp.path().join(name)).map_err(|e| ValidationError::Case(e.to_string()))?;
         let (sim, _) = crate::setup::build(&c).map_err(|e| ValidationError::Case(e.to_string()))?;
         let steps = crate::cli::estimated_steps(&c, &sim);
         out.push((name.to_string(), sim.particles.len(), steps));

@@ -4,6 +4,8 @@ use super::data::Table;
 use super::Entry;
 
 mod hydrostatic;
+mod martin_moyce;
+mod poiseuille;
 
 /// The files of `validation/<case>/`, compiled in.
 macro_rules! files {
@@ -13,11 +15,23 @@ macro_rules! files {
 }
 
 /// Every case, in report order.
-pub static LIBRARY: &[Entry] = &[Entry {
-    name: "hydrostatic",
-    files: files!("hydrostatic": "case.toml", "reference.toml"),
-    run: hydrostatic::run,
-}];
+pub static LIBRARY: &[Entry] = &[
+    Entry {
+        name: "hydrostatic",
+        files: files!("hydrostatic": "case.toml", "reference.toml"),
+        run: hydrostatic::run,
+    },
+    Entry {
+        name: "martin_moyce",
+        files: files!("martin_moyce": "case.toml", "reference.toml", "front.csv", "column_height.csv"),
+        run: martin_moyce::run,
+    },
+    Entry {
+        name: "poiseuille",
+        files: files!("poiseuille": "case.toml", "couette.toml", "couette_plate.csv", "reference.toml"),
+        run: poiseuille::run,
+    },
+];
 
 /// `(t, value)` of probe column `name`.
 pub(crate) fn record(probes: &Table, name: &str) -> Vec<(f64, f64)> {
