@@ -6,6 +6,9 @@ use super::Entry;
 mod hydrostatic;
 mod martin_moyce;
 mod poiseuille;
+mod solitary_flat;
+mod still_beach;
+mod taylor_green;
 
 /// The files of `validation/<case>/`, compiled in.
 macro_rules! files {
@@ -30,6 +33,21 @@ pub static LIBRARY: &[Entry] = &[
         name: "poiseuille",
         files: files!("poiseuille": "case.toml", "couette.toml", "couette_plate.csv", "reference.toml"),
         run: poiseuille::run,
+    },
+    Entry {
+        name: "taylor_green",
+        files: files!("taylor_green": "case.toml", "reference.toml"),
+        run: taylor_green::run,
+    },
+    Entry {
+        name: "solitary_flat",
+        files: files!("solitary_flat": "case.toml", "reference.toml"),
+        run: solitary_flat::run,
+    },
+    Entry {
+        name: "still_beach",
+        files: files!("still_beach": "case.toml", "reference.toml"),
+        run: still_beach::run,
     },
 ];
 
