@@ -107,3 +107,54 @@ fn a_run_writes_every_output() {
     assert!(as_run.contains("cfl"));
     plunge::case::parse(&as_run, Path::new("case.toml")).unwrap();
 }
+
+/// `plunge validate`: `--list` names every case with its cost, an unknown `--only` exits 2
+/// naming the valid cases, and a quick run writes report.md and report.json whose rows carry
+/// case, quantity, reference, result, band and pass, exiting 0 when every row passes.
+#[test]
+fn validate_lists_refuses_and_reports() {
+    let list = Command::new(BIN).args(["validate", "--list"]).output().unwrap();
+    assert_eq!(list.status.code(), Some(0));
+    let text = String::from_utf8_lossy(&list.stdout);
+    for e in plunge::validation::library() {
+        assert!(
+            text.contains(&format!("{}:", e.name)),
+            "--list misses {}:\n{text}",
+            e.name
+        );
+    }
+    assert!(text.contains("particles ×") && text.contains("CPU-s"), "{text}");
+    let bad = Command::new(BIN).args(["validate", "--only", "nope"]).output().unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(err.contains("nope") && err.contains("martin_moyce"), "{err}");
+    let d = dir("validate");
+    let out = Command::new(BIN)
+        .args([
+            "validate",
+            "--quick",
+            "--only",
+            "martin_moyce",
+            "--threads",
+            "1",
+            "--out",
+        ])
+        .arg(&d)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    assert!(err.contains("[1/1] martin_moyce"), "no progress line: {err}");
+    let md = std::fs::read_to_string(d.join("report.md")).unwrap();
+    assert!(md.contains("## martin_moyce") && md.contains("| quantity | reference | result | band | verdict |"));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("report.json")).unwrap()).unwrap();
+    let rows = json["rows"].as_array().unwrap();
+    assert!(!rows.is_empty());
+    for r in rows {
+        for k in ["case", "quantity", "reference", "result", "band", "pass"] {
+            assert!(r.get(k).is_some(), "row without `{k}`: {r}");
+        }
+        assert_eq!(r["pass"], serde_json::Value::Bool(true));
+    }
+}

@@ -40,6 +40,8 @@ mod still_beach;
 mod taylor_green;
 #[path = "turbulence.rs"]
 mod turbulence;
+#[path = "validation_library.rs"]
+mod validation_library;
 #[path = "validation_quick.rs"]
 mod validation_quick;
 #[path = "validation_turbulence.rs"]

@@ -1,9 +1,9 @@
-//! Taylor–Green vortex at Re = 100 (issue 7, docs/validation.md): the decay rate of the
-//! vortex amplitude against b = −8π²/Re, with the δ⁺-SPH shifting and with the plain scheme.
-//! The long runs (N = 50, 100 and the other options) are `cargo run --release --example
-//! taylor_green`.
+//! Taylor–Green vortex: the analytic initial state and the periodic-z keys. The decay rate
+//! against b = −8π²/Re is the validation case `validation/taylor_green` (run at its quick size
+//! by `tests/validation_library.rs`); other resolutions and options: `cargo run --release
+//! --example taylor_green`.
 
-use plunge::analytic::{fit_decay_rate, TaylorGreen};
+use plunge::analytic::TaylorGreen;
 use std::path::Path;
 
 const TG: TaylorGreen = TaylorGreen {
@@ -13,44 +13,6 @@ const TG: TaylorGreen = TaylorGreen {
     rho0: 1000.0,
     mean_pressure: 0.0,
 };
-
-/// Runs the vortex at `n` particles per side to `end` s with `shifting` (a `numerics.shifting`
-/// value); returns the fitted decay rate over [end/5, end] and the amplitude at `end`.
-fn decay(n: usize, end: f64, shifting: &str) -> (f64, f64) {
-    let text = plunge::case::apply_override(&TG.case_text(n, end), &format!("numerics.shifting={shifting}")).unwrap();
-    let c = plunge::case::parse(&text, Path::new("taylor_green.toml")).unwrap();
-    let mut sim = plunge::setup::build(&c).unwrap().0;
-    TG.initialise(&mut sim, c.numerics.dx);
-    let mut samples = vec![(0.0, TG.amplitude(&sim))];
-    while sim.time < end - 1e-12 {
-        sim.advance().expect("the vortex run stays stable");
-        samples.push((sim.time, TG.amplitude(&sim)));
-    }
-    (fit_decay_rate(&samples, 0.2 * end), samples.last().unwrap().1)
-}
-
-#[test]
-fn taylor_green_decay_rate_with_delta_plus_shifting() {
-    let b = TG.decay_rate();
-    let (rate, amp) = decay(50, 1.0, r#"{kind="delta_plus"}"#);
-    let (plain, plain_amp) = decay(50, 1.0, r#"{kind="none"}"#);
-    let exact = (b * 1.0).exp();
-    println!(
-        "b = {b:.5} 1/s; delta_plus {rate:.5} ({:+.2} %), amplitude at 1 s {amp:.4} ({:+.1} %); \
-         plain {plain:.5} ({:+.1} %), amplitude {plain_amp:.4}",
-        100.0 * (rate / b - 1.0),
-        100.0 * (amp / exact - 1.0),
-        100.0 * (plain / b - 1.0)
-    );
-    assert!((rate / b - 1.0).abs() < 0.02, "δ⁺ decay rate {rate} vs {b}");
-    assert!((amp / exact - 1.0).abs() < 0.10, "δ⁺ amplitude {amp} vs {exact}");
-    // The plain scheme loses the vortex to particle disorder (documented): shifting must
-    // make a large difference, or this test no longer shows what it claims.
-    assert!(
-        plain < 1.5 * b,
-        "plain decay rate {plain} (expected much faster than {b})"
-    );
-}
 
 /// The initial state is the analytic one: the SPH acceleration of the vortex at t = 0
 /// equals −∇p/ρ0 + ν∇²u, ∇p written out by hand here (regression: the pressure's sign was

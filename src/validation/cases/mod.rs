@@ -4,6 +4,8 @@ use super::data::Table;
 use super::Entry;
 
 mod hydrostatic;
+mod issa_violeau;
+mod lobovsky;
 mod martin_moyce;
 mod poiseuille;
 mod solitary_flat;
@@ -30,6 +32,17 @@ pub static LIBRARY: &[Entry] = &[
         run: martin_moyce::run,
     },
     Entry {
+        name: "lobovsky_2014",
+        files: files!(
+            "lobovsky_2014": "case.toml",
+            "reference.toml",
+            "levels.csv",
+            "pressure.csv",
+            "sensor2_ensemble.csv"
+        ),
+        run: lobovsky::run,
+    },
+    Entry {
         name: "poiseuille",
         files: files!("poiseuille": "case.toml", "couette.toml", "couette_plate.csv", "reference.toml"),
         run: poiseuille::run,
@@ -48,6 +61,11 @@ pub static LIBRARY: &[Entry] = &[
         name: "still_beach",
         files: files!("still_beach": "case.toml", "reference.toml"),
         run: still_beach::run,
+    },
+    Entry {
+        name: "issa_violeau_2008",
+        files: files!("issa_violeau_2008": "case.toml", "reference.toml"),
+        run: issa_violeau::run,
     },
 ];
 

@@ -70,6 +70,9 @@ fn profile(sim: &Simulation<2>, dx: f64) -> Vec<(f64, f64)> {
         .collect()
 }
 
+/// The L2 error at each sampling time (or why the run stopped), and the final profile.
+type Sampled = (Vec<Result<f64, String>>, Vec<(f64, f64)>);
+
 /// Steps `file` with `extra` overrides, sampling the L2 error at `times`; returns the errors
 /// and the final profile.
 fn run_flow(
@@ -79,7 +82,7 @@ fn run_flow(
     exact: fn(f64, f64) -> f64,
     scale: f64,
     times: &[f64],
-) -> Result<(Vec<Result<f64, String>>, Vec<(f64, f64)>), ValidationError> {
+) -> Result<Sampled, ValidationError> {
     let (c, mut sim) = ctx.build(file, extra)?;
     sim.rebuild_neighbours();
     let mut errs = Vec::new();

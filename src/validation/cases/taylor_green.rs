@@ -13,8 +13,11 @@ const TG: TaylorGreen = TaylorGreen {
     mean_pressure: 0.0,
 };
 
+/// The amplitude record `(t, a)` and why the run stopped, if it did.
+type Record = (Vec<(f64, f64)>, Option<String>);
+
 /// Steps the vortex with `extra` overrides; returns the amplitude record.
-fn decay(ctx: &mut Ctx, extra: &[String]) -> Result<(Vec<(f64, f64)>, Option<String>), ValidationError> {
+fn decay(ctx: &mut Ctx, extra: &[String]) -> Result<Record, ValidationError> {
     let (c, mut sim) = ctx.build("case.toml", extra)?;
     TG.initialise(&mut sim, c.numerics.dx);
     sim.rebuild_neighbours();
