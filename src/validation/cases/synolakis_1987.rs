@@ -41,6 +41,11 @@ pub fn run(ctx: &mut Ctx) -> Result<Measured, ValidationError> {
     };
     m.num_or("runup_lab", r.map(|p| p.1), &why);
     m.num_or("runup_fit", r.map(|p| p.1), &why);
+    if let Some(&(_, z0)) = runup.first() {
+        m.note(format!(
+            "At rest the runup probe reads (z − d)/d = {z0:.4}: the highest particle centre on the beach lies below the still-water line by about half a spacing."
+        ));
+    }
     if let Some((t, v)) = r {
         m.note(format!("Maximum runup R/d = {v:.4} at t = {:.3} s.", t * t_unit));
     }
