@@ -18,7 +18,7 @@ mod cases;
 mod data;
 mod report;
 
-pub use data::Table;
+pub use data::{first_crossing, interp, linear_fit, mean_over, median_over, peak, Table};
 pub use report::{machine_description, write_json, write_markdown, ReportMeta};
 
 use crate::case::{self, schema::Case};

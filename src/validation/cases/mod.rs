@@ -43,3 +43,30 @@ pub static LIBRARY: &[Entry] = &[
 pub(crate) fn record(probes: &Table, name: &str) -> Vec<(f64, f64)> {
     probes.pairs("t", name)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::LIBRARY;
+    use crate::validation::Size;
+
+    /// Every case's `reference.toml` parses, its rows have distinct keys, and its case files
+    /// parse and build at both sizes.
+    #[test]
+    fn library_files_parse_and_build() {
+        for e in LIBRARY {
+            let spec = e.spec().unwrap_or_else(|err| panic!("{}: {err}", e.name));
+            let mut keys: Vec<&str> = spec.rows.iter().map(|r| r.key.as_str()).collect();
+            keys.sort_unstable();
+            let n = keys.len();
+            keys.dedup();
+            assert_eq!(keys.len(), n, "{}: repeated row key", e.name);
+            for (file, _) in e.files.iter().filter(|(f, _)| f.ends_with(".csv")) {
+                e.table(file).unwrap_or_else(|err| panic!("{}: {err}", e.name));
+            }
+            for size in [Size::Quick, Size::Full] {
+                let runs = crate::validation::estimate(e, size).unwrap_or_else(|err| panic!("{}: {err}", e.name));
+                assert!(!runs.is_empty(), "{}: no case file", e.name);
+            }
+        }
+    }
+}

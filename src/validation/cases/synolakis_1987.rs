@@ -28,12 +28,12 @@ pub fn run(ctx: &mut Ctx) -> Result<Measured, ValidationError> {
         .into_iter()
         .map(|(t, z)| (t / t_unit, (z - D) / D))
         .collect();
-    // The maximum must come before the end of the run: a record still rising at its end (or
-    // a stopped run) has not reached it.
+    // The maximum must come at least 2 time units before the end of the run: a record still
+    // rising at its end (or a stopped run) has not reached it.
     let why = out.missing_at(out.case.end_time).unwrap_or_default();
     let max = runup.iter().copied().max_by(|a, b| a.1.total_cmp(&b.1));
     let last = runup.last().map(|p| p.0).unwrap_or(0.0);
-    let r = max.filter(|p| why.is_empty() && p.0 < last - 1.0);
+    let r = max.filter(|p| why.is_empty() && p.0 < last - 2.0);
     let why = if why.is_empty() && r.is_none() {
         "the runup was still rising at the end of the run".to_string()
     } else {
