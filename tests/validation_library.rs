@@ -49,6 +49,9 @@ fn every_case_is_tested() {
         "taylor_green",
         "solitary_flat",
         "still_beach",
+        "regular_waves",
+        "grilli_1994",
+        "synolakis_1987",
         "issa_violeau_2008",
     ];
     for e in validation::library() {
@@ -97,4 +100,19 @@ fn still_beach() {
 #[test]
 fn issa_violeau_2008() {
     quick("issa_violeau_2008");
+}
+
+#[test]
+fn regular_waves() {
+    quick("regular_waves");
+}
+
+#[test]
+fn grilli_1994() {
+    quick("grilli_1994");
+}
+
+#[test]
+fn synolakis_1987() {
+    quick("synolakis_1987");
 }
