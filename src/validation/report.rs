@@ -109,7 +109,7 @@ pub fn write_markdown(
     }
     for c in cases {
         let _ = writeln!(s, "\n## {}\n", c.name);
-        let _ = writeln!(s, "**{}.** {}\n", c.title, c.checks);
+        let _ = writeln!(s, "**{}.** Checks {}.\n", c.title, c.checks);
         let _ = writeln!(s, "Reference: {}\n", c.citation);
         let sets: String = c.overrides.iter().map(|o| format!(" --set '{o}'")).collect();
         let _ = writeln!(
