@@ -1,5 +1,5 @@
 //! The free surfaces of several runs of the same case at the same instants, on one figure
-//! (docs/validation.md: the paper's case with each density diffusion / shifting option).
+//! (e.g. the paper's case with each density diffusion / shifting option).
 //!
 //! ```text
 //! cargo run --release --example compare_surfaces -- OUT.png T1,T2,... LABEL=RUN_DIR [LABEL=RUN_DIR ...]

@@ -1,5 +1,5 @@
-//! Validation of the density diffusion and particle shifting options (docs/validation.md,
-//! section "Pressure: density diffusion and shifting").
+//! Validation of the density diffusion and particle shifting options on the hydrostatic tank,
+//! the dam break and the still beach (docs/validation.md, the validation report).
 //!
 //! ```text
 //! RAYON_NUM_THREADS=1 cargo run --release --example pressure_validation -- tank1 0.2 0

@@ -1,8 +1,8 @@
-//! Taylor–Green vortex at Re = 100 (issue 7; docs/validation.md): a doubly periodic 1 m box,
-//! U = 1 m/s, ν = 0.01 m²/s, no gravity, no walls (`plunge::analytic::TaylorGreen`). Runs to
-//! `T` and prints, ten times, the vortex amplitude (the least-squares projection of the
-//! particle velocities on the analytic shape) against U e^{bt}, then the decay rate fitted to
-//! ln amplitude over [T/5, T] against b = −8π²/Re = −0.7896 1/s.
+//! Taylor–Green vortex at Re = 100 (docs/validation.md, case `taylor_green`): a doubly periodic 1 m
+//! box, U = 1 m/s, ν = 0.01 m²/s, no gravity, no walls (`plunge::analytic::TaylorGreen`). Runs to
+//! `T` and prints, ten times, the vortex amplitude (the least-squares projection of the particle
+//! velocities on the analytic shape) against U e^{bt}, then the decay rate fitted to ln amplitude
+//! over [T/5, T] against b = −8π²/Re = −0.7896 1/s.
 //!
 //! ```text
 //! cargo run --release --example taylor_green -- [N] [T] [key=value ...]

@@ -1,4 +1,4 @@
-//! Analytic reference flows for the validation suite (docs/validation.md).
+//! Analytic reference flows for the validation library (docs/validation.md, case `taylor_green`).
 //!
 //! [`TaylorGreen`]: the decaying Taylor–Green vortex of a doubly periodic square box of side
 //! `L`, an exact solution of the incompressible Navier–Stokes equations,
@@ -64,11 +64,11 @@ impl TaylorGreen {
         -0.25 * self.rho0 * a * a * ((2.0 * k * x[0]).cos() + (2.0 * k * x[1]).cos())
     }
 
-    /// The case of the validation runs (docs/validation.md), as case-file text: the box
-    /// `[0, L)²` periodic in x and z filled at `n` particles per side, ν = `nu` as the
-    /// molecular viscosity, no turbulence model, no gravity, c0 = 10 U, the default kernel,
-    /// h and integrator, run to `end_time` (s) without output. Build it with
-    /// `case::parse` and `setup::build`, then [`TaylorGreen::initialise`].
+    /// The case of the Taylor–Green validation (docs/validation.md, case `taylor_green`), as
+    /// case-file text: the box `[0, L)²` periodic in x and z filled at `n` particles per side, ν =
+    /// `nu` as the molecular viscosity, no turbulence model, no gravity, c0 = 10 U, the default
+    /// kernel, h and integrator, run to `end_time` (s) without output. Build it with `case::parse`
+    /// and `setup::build`, then [`TaylorGreen::initialise`].
     pub fn case_text(&self, n: usize, end_time: f64) -> String {
         format!(
             r#"[case]

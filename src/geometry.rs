@@ -55,7 +55,7 @@
 //! within 1 s over the paper's beach at dx = 0.05 m (whatever the kernel, h, shifting, density
 //! diffusion or viscosity; a row of points parallel to the slope, tried first, did not change
 //! it). With the columns the largest initial acceleration is 2 m/s² and the largest speed over
-//! the first second 0.023 m/s (docs/validation.md).
+//! the first second 0.023 m/s (docs/validation.md, case `still_beach`).
 
 /// A 2D point or vector (m).
 pub type P2 = [f64; 2];

@@ -417,7 +417,7 @@ mod tests {
         // The B-splines meet model.md's 1e-3 at the usual h/dx = 1.2-1.3 (the cubic drifts to
         // +3.4e-3 at 1.5). Wendland C2 is exactly normalised in the continuum but its lattice
         // sum is +1.05e-2 at h/dx = 1.3 and +6.4e-3 at 1.414 (DualSPHysics' setting); it
-        // reaches 1e-3 only near h/dx = 2 (docs/validation.md).
+        // reaches 1e-3 only near h/dx = 2.
         for hr in [1.2, 1.3] {
             check_lattice::<CubicSpline>(hr, 1e-3);
             check_lattice::<QuarticSpline>(hr, 1e-3);

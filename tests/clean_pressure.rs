@@ -309,7 +309,7 @@ fn density_gradient_is_exact_for_a_linear_field() {
 /// hydrostatic extrapolation (at the bed of the sloshing dam break they sat ≈ 4.5 kg/m³ above
 /// the fluid next to them), so the fluid–wall density jump entered `G_a` as a steep gradient
 /// and the term pumped density into the bottom rows: 2.5 × the hydrostatic wall pressure at
-/// rest after 8 s (docs/validation.md). The diffusion of the fluid must not depend on the
+/// rest after 8 s. The diffusion of the fluid must not depend on the
 /// wall densities: at rest (no continuity flux, dρ/dt of a fluid particle is its diffusion
 /// alone) raising every wall density by 1 % leaves each fluid particle's dρ/dt unchanged.
 #[test]

@@ -116,7 +116,7 @@ fn lattice_moments_are_close_to_the_continuum() {
         let (m2, lap) = moments(k);
         assert!((m2 - 1.0).abs() < 0.03, "{k:?}: m2 = {m2}");
         // At h = 1.3 dx the lattice Laplacian is low: cubic 0.86, quartic 0.91, quintic 0.93,
-        // Wendland C2 0.80 of the continuum value (docs/validation.md).
+        // Wendland C2 0.80 of the continuum value.
         assert!((lap - 2.0).abs() < 0.45, "{k:?}: lap = {lap}");
         println!("{k:?}: m2 = {m2:.4}, lap/2 = {:.4}", lap / 2.0);
     }

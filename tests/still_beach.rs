@@ -1,7 +1,7 @@
 //! Regression: still water over a 1:15 beach must stay still. With the square lattice cut at
-//! the slope (before the terrain-following columns of src/geometry.rs), every place where a
-//! lattice row ended against the slope drove a plume, and the water over the paper's beach
-//! moved at 0.4 m/s within a second (docs/validation.md, "Still water over the 1:15 beach").
+//! the slope (the terrain-following columns of src/geometry.rs disabled), every place where a
+//! lattice row ends against the slope drives a plume, and the water over the paper's beach
+//! moves at 0.4 m/s within a second (docs/validation.md, case `still_beach`).
 
 use plunge::particles::Kind;
 use std::path::Path;
@@ -33,7 +33,7 @@ fn small_beach_last_second(alpha: f64, t_end: f64) -> f64 {
 /// Regression: the paper's scheme leaves the particle noise of still water undamped (ν_T =
 /// 1e-4 m²/s), and its free surface goes unstable after ≈ 10 s (over the paper's beach:
 /// 1.8 m/s by 30 s). Monaghan's artificial viscosity, α = 0.01, damps it. Measured on this
-/// small beach (session 12; docs/validation.md, "Still beach with an artificial viscosity"):
+/// small beach:
 /// over 3–4 s, 0.0024 m/s with α = 0.01 and 0.0261 m/s without; by 20 s 0.0003 and 0.17 m/s.
 #[test]
 fn still_beach_noise_is_damped_by_the_artificial_viscosity() {
@@ -83,7 +83,7 @@ fn still_water_over_a_gentle_slope_has_no_lattice_step_fountains() {
     // Measured over the first 0.6 s, start-up included: 0.030 m/s with the terrain-following
     // columns, 0.339 m/s with the old lattice fill (the same test with the columns disabled).
     // The still-water criterion 0.01 √(g d) = 0.017 m/s (d = 0.3 m) applies after the
-    // start-up and over 30 s: the long runs of docs/validation.md.
+    // start-up and over 30 s: docs/validation.md, case `still_beach`.
     println!("largest fluid speed over 0.6 s: {worst:.4} m/s");
     assert!(worst < 0.05, "still water over the slope moves at {worst} m/s");
 }

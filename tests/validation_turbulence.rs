@@ -1,4 +1,4 @@
-//! Quick validation of the viscous and turbulent closures (docs/validation.md, "Turbulence").
+//! Quick validation of the viscous and turbulent closures (the long runs are `--ignored`).
 
 use plunge::case;
 use plunge::particles::Kind;
@@ -208,7 +208,8 @@ fn poiseuille_steady_state() {
     assert!(l2 <= 0.02, "steady L2 = {:.2} % of the peak (limit 2 %)", 100.0 * l2);
 }
 
-/// The kernel and h sweep reported in docs/validation.md (run with `--ignored --nocapture`).
+/// The kernel and h sweep of the Poiseuille flow (run with `--ignored --nocapture`; the report's
+/// version is docs/validation.md, case `poiseuille`).
 #[test]
 #[ignore]
 fn poiseuille_kernel_sweep() {
@@ -293,10 +294,9 @@ fn ch_layers() -> usize {
 }
 const CH_XI: f64 = 1e-3;
 
-/// The bed slope S: `PLUNGE_CHANNEL_SLOPE`, default 3e-3. At S = 1e-3 (sessions 3–9) the
-/// stress ρgS(h − y) is a thousandth of the pressure, and the runs were not steady after
-/// 30 s; from S = 3e-3 they are, and the momentum balance holds (docs/validation.md,
-/// "Open-channel flow — a steeper slope").
+/// The bed slope S: `PLUNGE_CHANNEL_SLOPE`, default 3e-3. At S = 1e-3 the stress
+/// ρgS(h − y) is a thousandth of the pressure, and the runs are not steady after 30 s; from
+/// S = 3e-3 they are, and the momentum balance holds.
 fn ch_slope() -> f64 {
     env_f64("PLUNGE_CHANNEL_SLOPE", 3e-3)
 }
@@ -347,7 +347,7 @@ fn turbulent_lines(model_lines: &str) -> String {
 /// The density diffusion of the long channel runs, a `[numerics]` line:
 /// `PLUNGE_CHANNEL_DIFFUSION` (`none` | `molteni_colagrossi` | `antuono` | `fourtakas`), default
 /// `fourtakas`. Without it (the paper's scheme) the pressure term carries 40–70 % of the
-/// shear stress and the profile is 9–14 % below the log law (docs/validation.md, session 13).
+/// shear stress and the profile is 9–14 % below the log law.
 fn channel_diffusion() -> String {
     let kind = std::env::var("PLUNGE_CHANNEL_DIFFUSION").unwrap_or_else(|_| "fourtakas".into());
     println!("density diffusion: {kind}");
@@ -371,8 +371,8 @@ fn extra_numerics() -> String {
 /// The kernel of the turbulent channel runs as `(kernel, h/dx, wall layers)`: the paper's
 /// quartic at h = 1.5 dx (3 dummy layers; the case files' default h) by default, or
 /// `PLUNGE_CHANNEL_KERNEL=quintic` for the quintic at h = 2 dx (6 layers: its support is
-/// 3 h). Until session 13 the quartic ran at h = 1.3 dx: with density diffusion the log law
-/// is within 3.5 % there and 1.5 % at h = 1.5 dx (docs/validation.md, session 13).
+/// 3 h). With density diffusion the mixing length meets the log law within 3.5 % at
+/// h = 1.3 dx and 1.5 % at h = 1.5 dx (`PLUNGE_CHANNEL_H=1.3` for the former).
 /// `PLUNGE_CHANNEL_H` sets another h/dx for the chosen kernel (with the dummy layers its
 /// support needs, `plunge::case::min_wall_layers`, and at least 3).
 fn turbulent_kernel() -> (&'static str, f64, usize) {
@@ -679,8 +679,7 @@ type ChannelCase = (&'static str, f64, String);
 /// u = (u*²/ν_T)(y − y²/2h), and the case text per kernel as `(kernel, h/dx, text)`: quartic
 /// h = 1.3 dx by default, or the one of [`turbulent_kernel`] when `PLUNGE_CHANNEL_KERNEL` or
 /// `PLUNGE_CHANNEL_H` is set. At h = 1.5 dx the parabola is 4.2 % off (eq. 23's lattice
-/// factor); the quintic at h = 2 dx was +4.4 % and still rising at 12 s (docs/validation.md,
-/// session 13).
+/// factor); the quintic at h = 2 dx is +4.4 % and still rising at 12 s.
 fn constant_channel_cases() -> (f64, impl Fn(f64) -> f64 + Copy, Vec<ChannelCase>) {
     let us = u_star_exact();
     let nu_t = KAPPA / 6.0 * us * CH_DEPTH;
@@ -795,10 +794,11 @@ fn run_turbulent_channel(name: &str, model_lines: &str, asserted: Asserted) {
     report_turbulent(name, &st, &exact, asserted);
 }
 
-/// Which targets of a turbulent channel run are asserted: those the closure meets at the
-/// defaults (S = 3e-3, quartic h = 1.5 dx, Fourtakas' density diffusion) after 20 + 5 s
-/// (docs/validation.md, session 13). The wall function's u* (5 %) always; the bed shear
-/// (2 %), the log law (3 %, 0.1 < y/h < 0.8) and the first layer's k (15 %) where set.
+/// Which targets of a turbulent channel run are asserted: those the closure meets at the defaults
+/// (S = 3e-3, quartic h = 1.5 dx, Fourtakas' density diffusion) after 20 + 5 s
+/// (`channel_mixing_length`: bed shear +0.22 %, log law 1.54 %, u* +0.11 %). The wall function's u*
+/// (5 %) always; the bed shear (2 %), the log law (3 %, 0.1 < y/h < 0.8) and the first layer's k
+/// (15 %) where set.
 #[derive(Clone, Copy)]
 struct Asserted {
     bed_shear: bool,

@@ -96,7 +96,8 @@ pub struct Numerics {
     /// Initial particle spacing, m (> 0). Required.
     pub dx: f64,
     /// Smoothing length as a ratio h/dx (dimensionless, 1.0 ..= 3.0). Default 1.5 (the quartic
-    /// kernel is unstable next to walls at h ≤ 1.4 dx, docs/validation.md §2).
+    /// kernel is unstable next to walls at h ≤ 1.4 dx: a still tank at dx = 0.02 m moves at
+    /// 0.05–0.07 m/s within 0.55 s at 1.3 dx, below 1 mm/s at 1.5 dx).
     /// The smoothing length in metres is `h * dx`, see [`Numerics::smoothing_length`].
     pub h: f64,
     /// Smoothing kernel. Default quartic (the paper's).
@@ -344,7 +345,7 @@ pub enum MixingLength {
 
 /// Strain rate of the closures (`turbulence.strain_filter`): from the particles' own velocity
 /// gradient, or from its kernel (Shepard) average over the fluid neighbours, the gradient of
-/// the mean flow at the kernel scale (`physics::turbulence`, docs/validation.md "Turbulence").
+/// the mean flow at the kernel scale (`physics::turbulence` says why).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum StrainFilter {

@@ -48,8 +48,8 @@
 //!   the fluid's density extended (at the bed of the sloshing dam break they sat ≈ 4.5 kg/m³
 //!   above the fluid next to them), so the fluid–wall jump entered `G_a` as a steep downward
 //!   gradient and the term pumped density into the bottom rows: the wall pressure near the bed
-//!   reached 2.5 × its hydrostatic value at rest after 8 s (docs/validation.md;
-//!   `tests/clean_pressure.rs`, `antuono_gradient_ignores_wall_densities`).
+//!   reached 2.5 × its hydrostatic value at rest after 8 s (`tests/clean_pressure.rs`,
+//!   `antuono_gradient_ignores_wall_densities`).
 //! * Fourtakas: fluid–fluid pairs only as well (DualSPHysics' `DDT2`). Including fluid–wall
 //!   pairs with the hydrostatic correction (DualSPHysics' `DDT3`) was tried and rejected: the
 //!   wall particles above the free surface are dry, at `ρ0`, not at the hydrostatic

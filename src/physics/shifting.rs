@@ -38,11 +38,11 @@
 //! anti-clumping weight, which pushes apart pairs closer than the initial spacing Δx (the
 //! weight is `1 + R` at `r = Δx` and grows as the pair closes), so that a lattice squeezed in
 //! one direction and stretched in the other (which leaves `C` uniform and `∇C` zero) is
-//! restored. With the CFL time step `δt = CFL h / c0`, `D = A · CFL · Ma · h²` (Ma = U_max/c0),
-//! so Sun et al.'s `CFL · Ma · (2h)²` corresponds to `A = 4`, the default. Both changes are
-//! needed on the Taylor–Green vortex at Re = 100 (docs/validation.md, N = 50): with both the
-//! decay rate is within 1.3 % of the exact one; with either alone it is 2.1–2.3 × too fast,
-//! with `lind` 2.7 ×, without shifting 3.2 ×. `anti_clumping` may also be set with `lind`.
+//! restored. With the CFL time step `δt = CFL h / c0`, `D = A · CFL · Ma · h²` (Ma = U_max/c0), so
+//! Sun et al.'s `CFL · Ma · (2h)²` corresponds to `A = 4`, the default. Both changes are needed on
+//! the Taylor–Green vortex at Re = 100 and N = 50 (`cargo run --release --example taylor_green`):
+//! with both the decay rate is within 1.3 % of the exact one; with either alone it is 2.1–2.3 × too
+//! fast, with `lind` 2.7 ×, without shifting 3.2 ×. `anti_clumping` may also be set with `lind`.
 //!
 //! **Free surface.** A fluid particle is a *free-surface particle* when `∇·r_a` is below
 //! `numerics.shifting.surface_threshold` (default 1.5, for `D = 2` in the interior; Lind et

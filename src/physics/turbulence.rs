@@ -23,12 +23,12 @@
 //! below [`MIN_RENORMALISATION_DET`] (a particle with too few neighbours, a droplet) the raw
 //! eq. 26 is used. Wall particles get `S = 0`: they carry no closure of their own.
 //!
-//! **Strain of the mean flow** (`turbulence.strain_filter`). The closures are RANS models:
-//! their S is the strain rate of the mean flow. The particles' velocity carries numerical
-//! noise (the lattice shearing and disordering, acoustic waves) that is not turbulence, and
-//! through `S = sqrt(2 s:s)` it only adds: in the rough channel of docs/validation.md the
-//! particles' S grew within seconds to 1.25–2.6 × d⟨u⟩/dy of the mean profile, and
-//! ν_T = L_m² S flattened the profile. With `"shepard"` the closures take S of
+//! **Strain of the mean flow** (`turbulence.strain_filter`). The closures are RANS models: their S
+//! is the strain rate of the mean flow. The particles' velocity carries numerical noise (the
+//! lattice shearing and disordering, acoustic waves) that is not turbulence, and through `S =
+//! sqrt(2 s:s)` it only adds: in the rough open channel of `tests/validation_turbulence.rs` the
+//! particles' S grew within seconds to 1.25–2.6 × d⟨u⟩/dy of the mean profile, and ν_T = L_m² S
+//! flattened the profile. With `"shepard"` the closures take S of
 //! `Ḡ_a = Σ_b V_b w_ab G_b / Σ_b V_b w_ab` (fluid `b`, `a` included, `G` the renormalised
 //! gradient below): exact wherever `G` is (any linear field), and a kernel-scale average of
 //! the noise. `"none"` is eq. 26 at each particle, the paper's. The filtered S is also the

@@ -22,7 +22,7 @@
 //!    `ū⁺ = Σ_b V_b w(r_Mb) u⁺(y_b) / Σ_b V_b w(r_Mb)`, `y_b = y_M − n·(x_M − x_b)` each
 //!    sampled particle's own distance from the wall line: exact for a log profile, where the
 //!    point law underestimates `u*` because the Shepard average of the concave profile is
-//!    below its value at `y_M` (0.9755 in the channel of docs/validation.md).
+//!    below its value at `y_M` (0.9755 in the channel of `tests/validation_turbulence.rs`).
 //! 4. The wall particle's velocity is `V + u_δ e`, `u_δ` the log law at `y = δ`
 //!    (`wall_functions.edge_offset`, default dx/10; eq. 40 smooth, eq. 41 rough). The normal
 //!    component stays the wall's own (no penetration). **Rough walls with `δ < 0.0462 ξ`**
@@ -41,13 +41,13 @@
 //!    `Δs_e = m_e/(ρ0 dx)` of wall, takes the force `ρ0 u*² Δs_e` from its fluid neighbours
 //!    `a` in the shares `V_a w_ae / Σ_b V_b w_be` (so the shares sum to the whole force and
 //!    momentum is conserved to round-off); in the momentum equation fluid particle `a` gets
-//!    `−ρ0 Δs_e u*² e w_ae / (ρ_a Σ_b V_b w_be)` (`TurbulenceState::wall_shear`), and the
-//!    viscous term Π_aw (eq. 23) is left out for wall particles. Why: with the wall
-//!    particles sliding at `u_δ` and carrying `ν_T,w`, eq. 23 is the only path of the wall
-//!    shear, and what it transmits depends on the lattice, δ and the first rows' ν_T, not
-//!    on the law: in the rough channel of docs/validation.md at the exact log profile it
-//!    gave 0.32 ρghS for ρ0 u*² = 0.95 ρghS. The slip velocity, `k_w`, `ε_w` and `ν_T,w`
-//!    still enter the velocity gradient (S) and the k and ε diffusion.
+//!    `−ρ0 Δs_e u*² e w_ae / (ρ_a Σ_b V_b w_be)` (`TurbulenceState::wall_shear`), and the viscous
+//!    term Π_aw (eq. 23) is left out for wall particles. Why: with the wall particles sliding at
+//!    `u_δ` and carrying `ν_T,w`, eq. 23 is the only path of the wall shear, and what it transmits
+//!    depends on the lattice, δ and the first rows' ν_T, not on the law: in the rough open channel
+//!    of `tests/validation_turbulence.rs` at the exact log profile it gives 0.32 ρghS for ρ0 u*² =
+//!    0.95 ρghS. The slip velocity, `k_w`, `ε_w` and `ν_T,w` still enter the velocity gradient (S)
+//!    and the k and ε diffusion.
 //!
 //! `u*` is stored per wall particle id in `TurbulenceState::u_star` and written to the frames.
 //! Edge and dummy particles are treated alike (a dummy would otherwise stand still under a
@@ -69,7 +69,7 @@ use rayon::prelude::*;
 /// distance in front of it along the wall particle's normal. A linear shear flow over the wall
 /// then has zero viscous acceleration at every fluid particle (the wall particles continue the
 /// field), and Poiseuille flow with 40 particles across is 2.1 % fast at the centre at steady
-/// state, the lattice Laplacian's share (docs/validation.md).
+/// state, the lattice Laplacian's share (docs/validation.md, case `poiseuille`).
 ///
 /// `d_min` (m) is the half spacing `dx/2`, the distance of the first fluid row from the wall
 /// line (setup drops fluid closer than that): a particle that comes closer, or a particle
