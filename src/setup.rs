@@ -345,6 +345,7 @@ pub fn build(case: &Case) -> Result<(Simulation<2>, SetupReport), SetupError> {
     sim.diffusion = diffusion;
     sim.wall_density_floor = case.numerics.wall_density_floor;
     sim.pair_precision = case.numerics.pair_precision;
+    sim.viscous_operator = case.numerics.viscous_operator;
     sim.rebuild_every_step = case.numerics.rebuild_every_step;
     sim.pair_once = case.numerics.pair_once;
     let sh = &case.numerics.shifting;

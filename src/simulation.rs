@@ -22,7 +22,7 @@ use crate::phases::{Phase, PhaseTimes, TurbulencePart};
 use crate::physics::continuity::continuity_term;
 use crate::physics::density_diffusion::{density_gradient, DensityDiffusion};
 use crate::physics::equation_of_state::Tait;
-use crate::physics::momentum::{momentum_coefficient, pressure_over_rho2, viscous_pi};
+use crate::physics::momentum::{momentum_coefficient, morris_coefficient, pressure_over_rho2, viscous_pi};
 use crate::physics::motion::WallMotion;
 use crate::physics::pair_lanes::{fluid_pairs, fluid_pairs_both, PairConstants, PairFields, Transport};
 use crate::physics::shifting::Shifting;
@@ -35,7 +35,7 @@ use rayon::prelude::*;
 use std::sync::Mutex;
 use std::time::Instant;
 
-pub use crate::case::schema::{Integrator, KernelKind, PairPrecision, TimeStep, TurbulenceModel};
+pub use crate::case::schema::{Integrator, KernelKind, PairPrecision, TimeStep, TurbulenceModel, ViscousOperator};
 
 /// Resolved numerical and physical parameters of a run (SI units).
 #[derive(Clone, Debug)]
@@ -198,6 +198,9 @@ pub struct Simulation<const D: usize> {
     /// Arithmetic of the fluid–fluid pair terms (`numerics.pair_precision`; default single,
     /// `crate::physics::pair_lanes`).
     pub pair_precision: PairPrecision,
+    /// The form of the viscous term (`numerics.viscous_operator`; default Monaghan's eq. 23),
+    /// on every pair path: double, single-precision lanes, pair-once, fluid–wall pairs.
+    pub viscous_operator: ViscousOperator,
     /// Evaluate each pair once for both of its particles (the default, where it applies:
     /// single-precision fluid pairs, 2D, no periodic dimension, no density diffusion, no k or
     /// ε transport, continuity and momentum in one pass; `Simulation::fluid_pairs_once`).
@@ -372,6 +375,7 @@ impl<const D: usize> Simulation<D> {
             watch_limits: WatchLimits::default(),
             wall_density_floor: false,
             pair_precision: PairPrecision::Single,
+            viscous_operator: ViscousOperator::Monaghan,
             pair_once: true,
             rebuild_every_step: false,
             rebuild_count: (0, 0),
@@ -704,6 +708,7 @@ impl<const D: usize> Simulation<D> {
             eps: &p.eps,
         };
         let any_periodic = grid.periodic.iter().any(Option::is_some);
+        let morris = self.viscous_operator == ViscousOperator::Morris;
         // One particle's sums; returns |du/dt|².
         let one = |(list, buf): &mut PairScratch<D>, a: usize| -> f64 {
             let xa: [f64; D] = std::array::from_fn(|d| pos[d][a]);
@@ -744,11 +749,17 @@ impl<const D: usize> Simulation<D> {
                 if MOMENTUM {
                     // momentum (eq. 21-23)
                     // no-slip walls: the wall particle's velocity extrapolated (Morris et al. 1997)
-                    let u_dot_r_visc = if no_slip && !fluid_b {
-                        no_slip_factor(walls, id[b] as usize, &r, half_dx) as Real * u_dot_r
+                    let beta = if no_slip && !fluid_b {
+                        Some(no_slip_factor(walls, id[b] as usize, &r, half_dx) as Real)
                     } else {
-                        u_dot_r
+                        None
                     };
+                    let u_dot_r_visc = match beta {
+                        Some(beta) => beta * u_dot_r,
+                        None => u_dot_r,
+                    };
+                    // Morris' viscous term: its scalar (times u_ab, below)
+                    let mut visc: Real = 0.0;
                     // wall functions: the wall's shear is the log law's ρ u*², spread
                     // over the edge particles' fluid neighbours, not the viscous term
                     let pi = if !no_slip && !fluid_b {
@@ -758,6 +769,10 @@ impl<const D: usize> Simulation<D> {
                                 acc[d] -= (shear[id[b] as usize][d] * w) as Real;
                             }
                         }
+                        0.0
+                    } else if morris {
+                        let nu_sum = nu_a + nu_t[b] as Real + nu_mol;
+                        visc = morris_coefficient(m_b, nu_sum, rho_a + rho[b], r2 as Real, eta2, fw) * beta.unwrap_or(1.0);
                         0.0
                     } else {
                         viscous_pi(
@@ -772,6 +787,11 @@ impl<const D: usize> Simulation<D> {
                     let c = momentum_coefficient(m_b, pa, pr2[b] as Real, pi, fw);
                     for d in 0..D {
                         acc[d] -= c * r[d] as Real;
+                    }
+                    if morris {
+                        for d in 0..D {
+                            acc[d] += visc * (ua[d] - vel[d][b]);
+                        }
                     }
                     // transport of k and ε (eq. 28)
                     if transport {
@@ -794,6 +814,7 @@ impl<const D: usize> Simulation<D> {
                     eps_a: p.eps.get(a).map_or(0.0, |&e| e as f32),
                     inv_sigma_k: (1.0 / tp.sigma_k) as f32,
                     inv_sigma_eps: (1.0 / tp.sigma_eps) as f32,
+                    morris,
                     ..PairConstants::at(a, xa, std::array::from_fn(|d| ua[d] as f64), lane_h)
                 };
                 let sums = if fluid_a {
@@ -953,6 +974,7 @@ impl<const D: usize> Simulation<D> {
         let (id, shear) = (&p.id, &self.turb.wall_shear);
         let half_dx = 0.5 * self.params.dx;
         let eta2_real = self.params.eta2() as Real;
+        let morris = self.viscous_operator == ViscousOperator::Morris;
         // The pair of fluid particle `f` and wall particle `w` in double precision, seen from
         // `f` whichever of the two finds it (the terms of `Simulation::interactions`' wall
         // pairs): `(dρ_f/dt, du_f/dt, dρ_w/dt)`. `u_fw · r_fw` is symmetric, so the wall's
@@ -972,18 +994,26 @@ impl<const D: usize> Simulation<D> {
             );
             // momentum (eq. 21-23)
             let mut acc = [0.0 as Real; D];
+            // Morris' viscous term: its scalar (times u_fw, below)
+            let mut visc: Real = 0.0;
             let pi = if no_slip {
                 // no-slip walls: the wall particle's velocity extrapolated (Morris et al. 1997)
-                let u_dot_r_visc = no_slip_factor(walls, id[w] as usize, &r, half_dx) as Real * u_dot_r;
+                let beta = no_slip_factor(walls, id[w] as usize, &r, half_dx) as Real;
                 let nu_f = nu_t[f] as Real + nu_mol;
-                viscous_pi(
-                    D,
-                    nu_f + nu_t[w] as Real + nu_mol,
-                    rho[f] + rho[w],
-                    u_dot_r_visc,
-                    r2 as Real,
-                    eta2_real,
-                )
+                if morris {
+                    let nu_sum = nu_f + nu_t[w] as Real + nu_mol;
+                    visc = morris_coefficient(mass[w], nu_sum, rho[f] + rho[w], r2 as Real, eta2_real, fw) * beta;
+                    0.0
+                } else {
+                    viscous_pi(
+                        D,
+                        nu_f + nu_t[w] as Real + nu_mol,
+                        rho[f] + rho[w],
+                        beta * u_dot_r,
+                        r2 as Real,
+                        eta2_real,
+                    )
+                }
             } else {
                 // wall functions: the wall's shear ρ u*², spread over the edge particles'
                 // fluid neighbours, not the viscous term
@@ -998,6 +1028,11 @@ impl<const D: usize> Simulation<D> {
             let c = momentum_coefficient(mass[w], pr2[f] as Real, pr2[w] as Real, pi, fw);
             for d in 0..D {
                 acc[d] -= c * r[d] as Real;
+            }
+            if morris {
+                for d in 0..D {
+                    acc[d] += visc * (vel[d][f] - vel[d][w]);
+                }
             }
             (drho_f, acc, drho_w)
         };
@@ -1023,6 +1058,7 @@ impl<const D: usize> Simulation<D> {
                                 pa_rho2: pr2[a],
                                 nu_a: (nu_t[a] as Real + nu_mol + nu_mol) as f32,
                                 eta2,
+                                morris,
                                 ..PairConstants::at(a, xa, std::array::from_fn(|d| vel[d][a]), lane_h)
                             };
                             let sums = fluid_pairs_both::<K, D>(

@@ -36,6 +36,12 @@ fn support(kernel: &str) -> f64 {
 }
 
 fn poiseuille_case(kernel: &str, h: f64, layers: usize, across: usize) -> String {
+    poiseuille_case_with(kernel, h, layers, across, None)
+}
+
+/// [`poiseuille_case`] with `numerics.viscous_operator = op` (the default without).
+fn poiseuille_case_with(kernel: &str, h: f64, layers: usize, across: usize, op: Option<&str>) -> String {
+    let op_line = op.map_or(String::new(), |o| format!("viscous_operator = \"{o}\""));
     let dx = 1e-3 / across as f64;
     let len = (3.3 * 1.1 * h * support(kernel)).ceil() * dx;
     format!(
@@ -52,6 +58,7 @@ viscosity = 1e-6
 dx = {dx}
 h = {h}
 kernel = "{kernel}"
+{op_line}
 [turbulence]
 model = "none"
 [[fluid]]
@@ -84,7 +91,19 @@ fn poiseuille_l2(sim: &Simulation<2>) -> f64 {
 
 /// Runs the Poiseuille case to the sampling times; returns (t, L2/peak, centre u / exact).
 fn run_poiseuille(kernel: &str, h: f64, layers: usize, across: usize, times: &[f64]) -> Vec<(f64, f64, f64)> {
-    let mut sim = build(&poiseuille_case(kernel, h, layers, across));
+    run_poiseuille_with(kernel, h, layers, across, None, times)
+}
+
+/// [`run_poiseuille`] with `numerics.viscous_operator = op`.
+fn run_poiseuille_with(
+    kernel: &str,
+    h: f64,
+    layers: usize,
+    across: usize,
+    op: Option<&str>,
+    times: &[f64],
+) -> Vec<(f64, f64, f64)> {
+    let mut sim = build(&poiseuille_case_with(kernel, h, layers, across, op));
     let mut out = Vec::new();
     for &t in times {
         while sim.time < t {
@@ -228,6 +247,41 @@ fn poiseuille_kernel_sweep() {
             .collect();
         println!("{kernel} h={h}: {}", s.join(" | "));
     }
+}
+
+/// The steady Poiseuille error (t = 1 s) of both viscous operators for the four kernels at
+/// h = 1.3 and 1.5 dx, each with `min_wall_layers` dummy layers; asserts Morris' form within
+/// 2 % of the peak (docs/validation.md, "Viscous operator"). Long (16 runs): `cargo test
+/// --release --test suite validation_turbulence::poiseuille_operator_sweep -- --ignored
+/// --nocapture`.
+#[test]
+#[ignore]
+fn poiseuille_operator_sweep() {
+    use plunge::case::schema::KernelKind;
+    let mut worst: f64 = 0.0;
+    println!("| kernel | h/dx | layers | monaghan L2 | monaghan centre | morris L2 | morris centre |");
+    println!("|---|---|---|---|---|---|---|");
+    for (kernel, kind) in [
+        ("cubic", KernelKind::Cubic),
+        ("quartic", KernelKind::Quartic),
+        ("quintic", KernelKind::Quintic),
+        ("wendland2", KernelKind::Wendland2),
+    ] {
+        for h in [1.3, 1.5] {
+            let layers = case::min_wall_layers(kind, h);
+            let old = run_poiseuille_with(kernel, h, layers, 40, Some("monaghan"), &[1.0])[0];
+            let new = run_poiseuille_with(kernel, h, layers, 40, Some("morris"), &[1.0])[0];
+            println!(
+                "| {kernel} | {h} | {layers} | {:.2} % | {:.4} | {:.2} % | {:.4} |",
+                100.0 * old.1,
+                old.2,
+                100.0 * new.1,
+                new.2
+            );
+            worst = worst.max(new.1);
+        }
+    }
+    assert!(worst <= 0.02, "Morris' operator: worst steady L2 {:.2} %", 100.0 * worst);
 }
 
 // ------------------------------------------------------------------ open-channel flow

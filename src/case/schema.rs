@@ -132,6 +132,8 @@ pub struct Numerics {
     pub artificial_viscosity: f64,
     /// Arithmetic of the fluid–fluid pair terms of continuity and momentum. Default single.
     pub pair_precision: PairPrecision,
+    /// The SPH form of the viscous term of the momentum equation. Default Monaghan's (eq. 23).
+    pub viscous_operator: ViscousOperator,
     /// Rebuild the neighbour list at every step. Default false: it is rebuilt only when a
     /// particle could otherwise leave its cell by more than half the list's margin.
     pub rebuild_every_step: bool,
@@ -172,6 +174,20 @@ pub enum PairPrecision {
     Single,
     /// Every pair term in `f64` (`"double"`).
     Double,
+}
+
+/// The SPH form of the viscous term of the momentum equation (`numerics.viscous_operator`,
+/// `crate::physics::momentum`). Both act with `ν_a + ν_b` (molecular, artificial and eddy
+/// viscosity) and give antisymmetric pair forces.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ViscousOperator {
+    /// Monaghan's form of eq. 23 (`"monaghan"`): Π_ab ∝ (ν_a + ν_b) u_ab · r_ab/(r² + η²)
+    /// in the pressure bracket, a force along `r_ab`.
+    Monaghan,
+    /// Morris, Fox & Zhu's (1997) form (`"morris"`): a force along `u_ab`,
+    /// `2 m_b (ν_a + ν_b)/(ρ_a + ρ_b) · r_ab·∇_a w_ab/(r² + η²) · u_ab`.
+    Morris,
 }
 
 /// Time integrator (`numerics.integrator`).

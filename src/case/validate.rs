@@ -47,6 +47,7 @@ const NUMERICS_KEYS: &[&str] = &[
     "wall_density_floor",
     "artificial_viscosity",
     "pair_precision",
+    "viscous_operator",
     "rebuild_every_step",
     "pair_once",
 ];
@@ -449,6 +450,12 @@ fn numerics(t: &Tbl) -> Result<Numerics, CaseError> {
         &[("single", PairPrecision::Single), ("double", PairPrecision::Double)],
         "pair precision",
     )?;
+    let viscous_operator = t.choice_or(
+        "viscous_operator",
+        ViscousOperator::Monaghan,
+        &[("monaghan", ViscousOperator::Monaghan), ("morris", ViscousOperator::Morris)],
+        "viscous operator",
+    )?;
     let rebuild_every_step = t.bool_or(
         "rebuild_every_step",
         false,
@@ -475,6 +482,7 @@ fn numerics(t: &Tbl) -> Result<Numerics, CaseError> {
         wall_density_floor,
         artificial_viscosity,
         pair_precision,
+        viscous_operator,
         rebuild_every_step,
         pair_once,
     })

@@ -122,6 +122,9 @@ pub struct PairConstants<const D: usize> {
     pub inv_sigma_k: f32,
     /// `1/σ_ε`.
     pub inv_sigma_eps: f32,
+    /// Morris et al.'s (1997) viscous term (`numerics.viscous_operator = "morris"`,
+    /// `physics::momentum::morris_coefficient`) instead of Π_ab (eq. 23).
+    pub morris: bool,
 }
 
 impl<const D: usize> PairConstants<D> {
@@ -145,6 +148,7 @@ impl<const D: usize> PairConstants<D> {
             eps_a: 0.0,
             inv_sigma_k: 0.0,
             inv_sigma_eps: 0.0,
+            morris: false,
         }
     }
 }
@@ -227,10 +231,14 @@ impl<const D: usize> LaneSums<D> {
     }
 }
 
-/// `(r_ab, r², u_ab · r_ab, F = w'(r)/r)` of one batch, shared by [`terms`] and
+/// `(r_ab, r², u_ab · r_ab, F = w'(r)/r, u_ab)` of one batch, shared by [`terms`] and
 /// [`terms_both`].
 #[inline(always)]
-fn geometry<K: SphKernel, const D: usize>(l: &Lanes<D>, c: &PairConstants<D>) -> ([f32x8; D], f32x8, f32x8, f32x8) {
+#[allow(clippy::type_complexity)]
+fn geometry<K: SphKernel, const D: usize>(
+    l: &Lanes<D>,
+    c: &PairConstants<D>,
+) -> ([f32x8; D], f32x8, f32x8, f32x8, [f32x8; D]) {
     let r: [f32x8; D] = std::array::from_fn(|d| f32x8::from(l.r[d]));
     let u: [f32x8; D] = std::array::from_fn(|d| f32x8::from(l.u[d]));
     let mut r2 = f32x8::ZERO;
@@ -240,7 +248,15 @@ fn geometry<K: SphKernel, const D: usize>(l: &Lanes<D>, c: &PairConstants<D>) ->
         u_dot_r += u[d] * r[d];
     }
     let fw = K::shape_deriv_over_q_x8(r2.sqrt() * f32x8::splat(c.inv_h)) * f32x8::splat(c.grad_norm);
-    (r, r2, u_dot_r, fw)
+    (r, r2, u_dot_r, fw, u)
+}
+
+/// Morris et al.'s viscous scalar of one batch without `m_b`:
+/// `2 (ν_a + ν_b)/(ρ_a + ρ_b) · F r²/(r² + η²)` (`physics::momentum::morris_coefficient`),
+/// one division.
+#[inline(always)]
+fn morris_lanes<const D: usize>(l: &Lanes<D>, c: &PairConstants<D>, r2: f32x8, fw: f32x8) -> f32x8 {
+    f32x8::splat(2.0) * f32x8::from(l.nu) * fw * r2 / (f32x8::from(l.rho_sum) * (r2 + f32x8::splat(c.eta2)))
 }
 
 /// The pair terms of one batch, added to `s` (`wide::f32x8`: SSE on any x86-64).
@@ -250,19 +266,28 @@ fn terms<K: SphKernel, const D: usize, const MOMENTUM: bool, const CONTINUITY: b
     c: &PairConstants<D>,
     s: &mut LaneSums<D>,
 ) {
-    let (r, r2, u_dot_r, fw) = geometry::<K, D>(l, c);
+    let (r, r2, u_dot_r, fw, u) = geometry::<K, D>(l, c);
     let m = f32x8::from(l.m);
     if CONTINUITY {
         // continuity (eq. 20)
         s.drho += m * u_dot_r * fw;
     }
     if MOMENTUM {
-        // momentum (eq. 21-23), Π_ab with one division
-        let visc = f32x8::splat(-2.0 * (D as f32 + 2.0));
-        let pi = visc * f32x8::from(l.nu) * u_dot_r / (f32x8::from(l.rho_sum) * (r2 + f32x8::splat(c.eta2)));
-        let coef = m * (f32x8::splat(c.pa_rho2) + f32x8::from(l.pr2) + pi) * fw;
-        for d in 0..D {
-            s.acc[d] -= coef * r[d];
+        if c.morris {
+            // momentum, Morris et al.'s viscous term along u_ab
+            let visc = m * morris_lanes(l, c, r2, fw);
+            let coef = m * (f32x8::splat(c.pa_rho2) + f32x8::from(l.pr2)) * fw;
+            for d in 0..D {
+                s.acc[d] += visc * u[d] - coef * r[d];
+            }
+        } else {
+            // momentum (eq. 21-23), Π_ab with one division
+            let visc = f32x8::splat(-2.0 * (D as f32 + 2.0));
+            let pi = visc * f32x8::from(l.nu) * u_dot_r / (f32x8::from(l.rho_sum) * (r2 + f32x8::splat(c.eta2)));
+            let coef = m * (f32x8::splat(c.pa_rho2) + f32x8::from(l.pr2) + pi) * fw;
+            for d in 0..D {
+                s.acc[d] -= coef * r[d];
+            }
         }
         if c.transport != Transport::None {
             // transport of k and ε (eq. 28): (m_b/ρ_b) (ν_T,a + ν_T,b)/σ φ_ab F r²/(r² + η²)
@@ -408,11 +433,22 @@ fn terms_both<K: SphKernel, const D: usize>(
     m_a: f32x8,
     s: &mut LaneSums<D>,
 ) -> (f32x8, [f32x8; D]) {
-    let (r, r2, u_dot_r, fw) = geometry::<K, D>(l, c);
+    let (r, r2, u_dot_r, fw, u) = geometry::<K, D>(l, c);
     let m = f32x8::from(l.m);
     // continuity (eq. 20)
     let cont = u_dot_r * fw;
     s.drho += m * cont;
+    if c.morris {
+        // momentum, Morris et al.'s viscous term along u_ab (u_ba = −u_ab for b)
+        let visc = morris_lanes(l, c, r2, fw);
+        let coef = (f32x8::splat(c.pa_rho2) + f32x8::from(l.pr2)) * fw;
+        let (ca, cb) = (m * coef, m_a * coef);
+        let (va, vb) = (m * visc, m_a * visc);
+        for d in 0..D {
+            s.acc[d] += va * u[d] - ca * r[d];
+        }
+        return (m_a * cont, std::array::from_fn(|d| cb * r[d] - vb * u[d]));
+    }
     // momentum (eq. 21-23), Π_ab with one division
     let visc = f32x8::splat(-2.0 * (D as f32 + 2.0));
     let pi = visc * f32x8::from(l.nu) * u_dot_r / (f32x8::from(l.rho_sum) * (r2 + f32x8::splat(c.eta2)));
