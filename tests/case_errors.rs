@@ -1273,6 +1273,33 @@ times = [1.0]
         assert_eq!(parse_ok(&to_toml(&c)).numerics.artificial_viscosity, 0.02);
     }
 
+    /// `numerics.viscous_operator`: "monaghan" (eq. 23, the default) or "morris"; anything
+    /// else is refused with the file, line, key, value and the valid choices.
+    #[test]
+    fn viscous_operator_is_monaghan_or_morris() {
+        use plunge::case::schema::ViscousOperator;
+        assert_eq!(parse_ok(MINIMAL).numerics.viscous_operator, ViscousOperator::Monaghan);
+        let with = |v: &str| edit(MINIMAL, "dx = 0.01", &format!("dx = 0.01\nviscous_operator = {v}"));
+        assert_eq!(
+            parse_ok(&with("\"monaghan\"")).numerics.viscous_operator,
+            ViscousOperator::Monaghan
+        );
+        let c = parse_ok(&with("\"morris\""));
+        assert_eq!(c.numerics.viscous_operator, ViscousOperator::Morris);
+        assert_eq!(parse_ok(&to_toml(&c)).numerics.viscous_operator, ViscousOperator::Morris);
+        let e = parse_err(&with("\"moris\""));
+        assert_eq!(e.kind, CaseErrorKind::InvalidValue);
+        assert_has(
+            &e.to_string(),
+            &[
+                "cases/dam_break.toml:7:",
+                "numerics.viscous_operator = \"moris\"",
+                "valid choices: \"monaghan\", \"morris\"",
+                "did you mean \"morris\"",
+            ],
+        );
+    }
+
     /// Regression: a quintic kernel at h = 2 dx beside the default 3 dummy layers reached
     /// 5.5 dx past the edge, and the near-wall fluid lost the rest of its support silently.
     /// The default is now the layers the support needs, and fewer are refused.

@@ -59,12 +59,19 @@ fn differences(a: &Simulation<2>, b: &Simulation<2>) -> (f64, f64) {
 /// within 1e-5 of the largest |dρ/dt| and |du/dt|, with the masses made unequal first. A wrong sign, factor or mass in the share
 /// handed to the neighbour would be of the order of the rates themselves. Quartic kernel with
 /// a constant ν_T, and Wendland C2 with the mixing-length closure (a ν_T that differs from
-/// particle to particle, `ν_a + ν_b`).
+/// particle to particle, `ν_a + ν_b`); with Morris' viscous term (`viscous_operator =
+/// "morris"`), the cubic kernel with no-slip walls and Wendland C2 with the mixing length.
 #[test]
 fn pair_once_gives_the_per_particle_rates_to_round_off() {
     for (kernel, closure) in [
         ("quartic", "[turbulence]\nmodel = \"constant\"\neddy_viscosity = 1e-4"),
         ("wendland2", "[turbulence]\nmodel = \"mixing_length\""),
+        // Morris' viscous term: no-slip walls (no closure), and a variable ν_T
+        ("cubic", "viscous_operator = \"morris\"\n[turbulence]\nmodel = \"none\""),
+        (
+            "wendland2",
+            "viscous_operator = \"morris\"\n[turbulence]\nmodel = \"mixing_length\"",
+        ),
     ] {
         let t = text(kernel, closure);
         let (mut list, mut once, mut double) = (build(&t), build(&t), build(&t));

@@ -5,7 +5,7 @@ use plunge::particles::{Kind, Particles, WallTable};
 use plunge::physics::equation_of_state::Tait;
 use plunge::physics::time_step::StepLimits;
 use plunge::physics::turbulence::TurbulenceParams;
-use plunge::simulation::{PairPrecision, Params, Simulation};
+use plunge::simulation::{PairPrecision, Params, Simulation, ViscousOperator};
 
 fn params(kernel: KernelKind, nu: f64, gravity: [f64; 2]) -> Params<2> {
     let dx = 0.01;
@@ -192,6 +192,78 @@ fn viscous_term_gives_nu_laplacian() {
     }
 }
 
+/// Morris et al.'s (1997) second moment on the lattice at h = 1.3 dx: `−Σ V_b F ζ² r²/(r² + η²)`
+/// (1 in the continuum without η), the factor of its ∇² of a quadratic field. Written
+/// independently of the solver's pair loop.
+fn morris_moment(kind: KernelKind) -> f64 {
+    use plunge::kernel::*;
+    fn m<K: SphKernel>() -> f64 {
+        let dx = 0.01;
+        let k = Kernel::<K>::new(1.3 * dx, 2);
+        let eta2 = (0.1 * 1.3 * dx) * (0.1 * 1.3 * dx);
+        let mut m = 0.0;
+        for i in -5i32..=5 {
+            for j in -5i32..=5 {
+                let (x, z) = (i as f64 * dx, j as f64 * dx);
+                let r2 = x * x + z * z;
+                if r2 > 0.0 {
+                    m -= dx * dx * k.grad_factor(r2.sqrt()) * z * z * r2 / (r2 + eta2);
+                }
+            }
+        }
+        m
+    }
+    plunge::with_kernel!(kind, K => m::<K>())
+}
+
+/// Morris' viscous term (`numerics.viscous_operator = "morris"`): u = (z², x²) gets
+/// ν ∇²u = (2ν, 2ν) within 1.5 % for every kernel at h = 1.3 dx on the square lattice, where
+/// eq. 23 is 9 to 20 % low; exactly (to round-off) the lattice sum `2ν m` of
+/// [`morris_moment`], each component from its own field (a swapped index or a force along
+/// r_ab would mix them), in both arithmetics. A linear field has no viscous force.
+#[test]
+fn morris_viscous_term_gives_nu_laplacian() {
+    for (prec, loose) in PRECISIONS {
+        for k in KERNELS {
+            let nu = 1e-3;
+            let m = morris_moment(k);
+            assert!((m - 1.0).abs() < 0.015, "{k:?}: lattice factor {m}");
+            let run = |vel: &dyn Fn(f64, f64) -> [f64; 2]| {
+                let mut s = Simulation::new(
+                    params(k, nu, [0.0, 0.0]),
+                    lattice(31, vel, |_, _| 1000.0),
+                    WallTable::default(),
+                    Vec::new(),
+                );
+                s.pair_precision = prec;
+                s.viscous_operator = ViscousOperator::Morris;
+                s.rebuild_neighbours();
+                s.evaluate();
+                let i = centre(&s, 0.15, 0.15);
+                [s.particles.acc[0][i], s.particles.acc[1][i]]
+            };
+            let got = run(&|x, z| [z * z, x * x]);
+            let expect = 2.0 * nu * m;
+            for d in 0..2 {
+                assert!(
+                    (got[d] - expect).abs() < 2e-9 * loose * expect,
+                    "{prec:?} {k:?}: a[{d}] = {}, expected {expect}",
+                    got[d]
+                );
+            }
+            let got = run(&|x, z| [z * z, 0.0]);
+            assert!((got[0] - expect).abs() < 2e-9 * loose * expect, "{prec:?} {k:?}: {got:?}");
+            assert!(got[1].abs() < 2e-9 * loose * expect, "{prec:?} {k:?}: {got:?}");
+            let lin = run(&|x, z| [0.3 * x - 0.2 * z, 0.1 * z + 0.4 * x]);
+            assert!(
+                lin[0].abs() < 1e-6 * loose * expect && lin[1].abs() < 1e-6 * loose * expect,
+                "{prec:?} {k:?}: linear field {lin:?}"
+            );
+            println!("{prec:?} {k:?}: Morris lattice factor {m:.4}, eq. 23 {:.4}", moments(k).1 / 2.0);
+        }
+    }
+}
+
 /// Monaghan's artificial viscosity through eq. 23: with ν_a + ν_b = 2 ν_α, ν_α = α h c0/(2(d+2)),
 /// Π_ab is −α c0 h (u_ab·r_ab)/(ρ̄ (r² + η²)) exactly, in 2D and 3D; and the option acts on the
 /// momentum equation as a molecular viscosity ν_α would: u = (z², 0) gets ν_α ∇²u.
@@ -272,11 +344,19 @@ fn pair_forces_conserve_momentum_to_round_off() {
     }
     // Single precision: the a–b and b–a terms are rounded separately, so Σ m du/dt is f32
     // round-off of the forces' magnitude (1.2e-9 of it measured), not exactly zero.
-    for (prec, loose) in PRECISIONS {
+    // Both viscous operators (Morris': a scalar symmetric in a, b times u_ab).
+    for (prec, loose, op) in PRECISIONS
+        .iter()
+        .flat_map(|&(p, l)| [ViscousOperator::Monaghan, ViscousOperator::Morris].map(|o| (p, l, o)))
+    {
         for integ in [Integrator::Euler, Integrator::Symplectic, Integrator::Verlet] {
             let mut prm = params(KernelKind::Quartic, 1e-2, [0.0, 0.0]);
             prm.integrator = integ;
-            let mut s = sim_with(p.clone(), prm, prec);
+            let mut s = Simulation::new(prm, p.clone(), WallTable::default(), Vec::new());
+            s.pair_precision = prec;
+            s.viscous_operator = op;
+            s.rebuild_neighbours();
+            s.evaluate();
             let (mut fx, mut fz, mut scale) = (0.0, 0.0, 0.0);
             for i in 0..s.particles.len() {
                 let m = s.particles.mass[i];
@@ -287,7 +367,7 @@ fn pair_forces_conserve_momentum_to_round_off() {
             let tol = 1e-12 * loose;
             assert!(
                 fx.abs() < tol * scale && fz.abs() < tol * scale,
-                "{prec:?}: net force {fx} {fz} vs {scale}"
+                "{prec:?} {op:?}: net force {fx} {fz} vs {scale}"
             );
             // The momentum changes by ∫ Σ m du/dt dt: at most Σ_n δt_n · tol · Σ m |du/dt|.
             let m0 = s.momentum();
@@ -307,7 +387,7 @@ fn pair_forces_conserve_momentum_to_round_off() {
             let bound = bound.max(1e-12 * mag);
             assert!(
                 (m1[0] - m0[0]).abs() < bound && (m1[1] - m0[1]).abs() < bound,
-                "{prec:?} {integ:?}: {m0:?} → {m1:?}"
+                "{prec:?} {op:?} {integ:?}: {m0:?} → {m1:?}"
             );
         }
     }

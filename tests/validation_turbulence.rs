@@ -109,20 +109,24 @@ fn run_poiseuille_with(
         while sim.time < t {
             sim.advance().expect("stable");
         }
-        let p = &sim.particles;
-        // centre velocity: mean over the particles nearest the centre line
-        let dz = 0.5e-3 / across as f64 * 1.01;
-        let (mut uc, mut nc) = (0.0, 0);
-        for i in 0..p.len() {
-            if p.kind[i] == Kind::Fluid && (p.pos[1][i] - 0.5e-3).abs() < dz {
-                uc += p.vel[0][i];
-                nc += 1;
-            }
-        }
-        let uc = uc / nc as f64;
-        out.push((sim.time, poiseuille_l2(&sim), uc / poiseuille_exact(0.5e-3, sim.time)));
+        out.push((sim.time, poiseuille_l2(&sim), centre_ratio(&sim, across)));
     }
     out
+}
+
+/// The centre velocity (mean over the particles nearest the centre line) over the series
+/// solution's.
+fn centre_ratio(sim: &Simulation<2>, across: usize) -> f64 {
+    let p = &sim.particles;
+    let dz = 0.5e-3 / across as f64 * 1.01;
+    let (mut uc, mut nc) = (0.0, 0);
+    for i in 0..p.len() {
+        if p.kind[i] == Kind::Fluid && (p.pos[1][i] - 0.5e-3).abs() < dz {
+            uc += p.vel[0][i];
+            nc += 1;
+        }
+    }
+    uc / nc as f64 / poiseuille_exact(0.5e-3, sim.time)
 }
 
 /// Morris et al. (1997) Poiseuille flow with 40 particles across, quintic kernel, h = 2 dx
@@ -269,16 +273,27 @@ fn poiseuille_operator_sweep() {
     ] {
         for h in [1.3, 1.5] {
             let layers = case::min_wall_layers(kind, h);
-            let old = run_poiseuille_with(kernel, h, layers, 40, Some("monaghan"), &[1.0])[0];
-            let new = run_poiseuille_with(kernel, h, layers, 40, Some("morris"), &[1.0])[0];
-            println!(
-                "| {kernel} | {h} | {layers} | {:.2} % | {:.4} | {:.2} % | {:.4} |",
-                100.0 * old.1,
-                old.2,
-                100.0 * new.1,
-                new.2
-            );
-            worst = worst.max(new.1);
+            let cells: Vec<String> = ["monaghan", "morris"]
+                .into_iter()
+                .map(|op| {
+                    let mut sim = build(&poiseuille_case_with(kernel, h, layers, 40, Some(op)));
+                    while sim.time < 1.0 {
+                        if let Err(e) = sim.advance() {
+                            if op == "morris" {
+                                worst = f64::INFINITY;
+                            }
+                            let what = e.to_string();
+                            return format!("unstable | {}", &what[..what.find(':').unwrap_or(what.len())]);
+                        }
+                    }
+                    let l2 = poiseuille_l2(&sim);
+                    if op == "morris" {
+                        worst = worst.max(l2);
+                    }
+                    format!("{:.2} % | {:.4}", 100.0 * l2, centre_ratio(&sim, 40))
+                })
+                .collect();
+            println!("| {kernel} | {h} | {layers} | {} | {} |", cells[0], cells[1]);
         }
     }
     assert!(worst <= 0.02, "Morris' operator: worst steady L2 {:.2} %", 100.0 * worst);

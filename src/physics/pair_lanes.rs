@@ -757,6 +757,82 @@ mod tests {
         check_against_double::<WendlandC2>();
     }
 
+    /// Morris et al.'s viscous term in the lanes (`PairConstants::morris`) against the double
+    /// pair terms (`morris_coefficient` times u_ab, the pressure bracket without Π), and the
+    /// pair-once lanes: `a`'s sums the same, each neighbour's share the pair's force on `a`
+    /// turned with `m_a` for `m_b` (antisymmetric pair forces).
+    fn check_morris_against_double<K: SphKernel>() {
+        use crate::physics::momentum::morris_coefficient;
+        let (h, nu_mol) = (0.0141, 1e-6);
+        let kern = Kernel::<K>::new(h, 2);
+        let grid = CellGrid::<2>::new(kern.support * 1.1, [None, None]);
+        for n in [1usize, 8, 13, 40] {
+            let mut c = cloud(n, kern.support, 11 + n as u64);
+            // ν_T up to 0.1 m²/s: the viscous force of the order of the pressure force
+            c.nu_t.iter_mut().for_each(|v| *v *= 100.0);
+            let k = PairConstants {
+                morris: true,
+                transport: Transport::None,
+                ..constants(&c, &kern, nu_mol)
+            };
+            let list: Vec<u32> = (1..=n as u32).collect();
+            let got = fluid_pairs::<K, 2, true, true>(&fields(&c), &k, &grid, &list);
+            let mut shares = Vec::new();
+            let m_a = c.mass[0] as f32;
+            let both = fluid_pairs_both::<K, 2>(&fields(&c), &k, &grid, m_a, &list, |b, _, ab| {
+                shares.push((b, ab))
+            });
+            let (mut acc, mut scale, mut visc_scale) = ([0.0f64; 2], 0.0f64, 0.0f64);
+            for b in 1..=n {
+                let r = [c.pos[0][0] - c.pos[0][b], c.pos[1][0] - c.pos[1][b]];
+                let u = [c.vel[0][0] - c.vel[0][b], c.vel[1][0] - c.vel[1][b]];
+                let r2 = r[0] * r[0] + r[1] * r[1];
+                let fw = kern.grad_factor(r2.sqrt());
+                let nu_sum = c.nu_t[0] as f64 + c.nu_t[b] as f64 + 2.0 * nu_mol;
+                let eta2 = 0.01 * h * h;
+                let coef = momentum_coefficient(c.mass[b], c.pr2[0] as f64, c.pr2[b] as f64, 0.0, fw);
+                let visc = morris_coefficient(c.mass[b], nu_sum, c.rho[0] + c.rho[b], r2, eta2, fw);
+                let mut pair = [0.0; 2];
+                for d in 0..2 {
+                    pair[d] = visc * u[d] - coef * r[d];
+                    acc[d] += pair[d];
+                }
+                scale += (coef * r2.sqrt()).abs() + (visc * u[0].hypot(u[1])).abs();
+                visc_scale += (visc * u[0].hypot(u[1])).abs();
+                // b's share: −(m_a/m_b) × a's pair force
+                let (sb, ab) = shares[b - 1];
+                assert_eq!(sb, b);
+                let pair_scale = (coef * r2.sqrt()).abs() + (visc * u[0].hypot(u[1])).abs();
+                for d in 0..2 {
+                    let expect = -pair[d] * c.mass[0] / c.mass[b];
+                    assert!(
+                        (ab[d] as f64 - expect).abs() <= 2e-6 * pair_scale * c.mass[0] / c.mass[b],
+                        "n={n} b={b}: share[{d}] {} vs {expect}",
+                        ab[d]
+                    );
+                }
+            }
+            assert!(visc_scale > 0.02 * scale, "n={n}: the viscous term must count");
+            for d in 0..2 {
+                assert!(
+                    (got.acc[d] - acc[d]).abs() <= 2e-6 * scale,
+                    "n={n}: du/dt[{d}] {} vs {}",
+                    got.acc[d],
+                    acc[d]
+                );
+                assert!((both.acc[d] - acc[d]).abs() <= 2e-6 * scale, "n={n}: pair once du/dt[{d}]");
+            }
+        }
+    }
+
+    #[test]
+    fn morris_lanes_match_the_double_pair_terms_for_every_kernel() {
+        check_morris_against_double::<CubicSpline>();
+        check_morris_against_double::<QuarticSpline>();
+        check_morris_against_double::<QuinticSpline>();
+        check_morris_against_double::<WendlandC2>();
+    }
+
     #[test]
     fn kernel_lanes_match_the_double_derivative() {
         fn check<K: SphKernel>() {
