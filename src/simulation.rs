@@ -657,7 +657,8 @@ impl<const D: usize> Simulation<D> {
         let n = p.len();
         let dim = D;
         let eta2 = self.params.eta2() as Real;
-        let nu_mol = self.params.momentum_viscosity() as Real;
+        let morris = self.viscous_operator == ViscousOperator::Morris;
+        let (nu_mol, nu_art) = self.viscosities(morris);
         let g = self.params.gravity;
         let grid = &self.grid;
         let (diffusion, grad) = (&self.diffusion, &self.density_gradient);
@@ -708,7 +709,6 @@ impl<const D: usize> Simulation<D> {
             eps: &p.eps,
         };
         let any_periodic = grid.periodic.iter().any(Option::is_some);
-        let morris = self.viscous_operator == ViscousOperator::Morris;
         // One particle's sums; returns |du/dt|².
         let one = |(list, buf): &mut PairScratch<D>, a: usize| -> f64 {
             let xa: [f64; D] = std::array::from_fn(|d| pos[d][a]);
@@ -771,9 +771,14 @@ impl<const D: usize> Simulation<D> {
                         }
                         0.0
                     } else if morris {
-                        let nu_sum = nu_a + nu_t[b] as Real + nu_mol;
-                        visc = morris_coefficient(m_b, nu_sum, rho_a + rho[b], r2 as Real, eta2, fw) * beta.unwrap_or(1.0);
-                        0.0
+                        let (nu_sum, rho_sum) = (nu_a + nu_t[b] as Real + nu_mol, rho_a + rho[b]);
+                        visc = morris_coefficient(m_b, nu_sum, rho_sum, r2 as Real, eta2, fw) * beta.unwrap_or(1.0);
+                        // the artificial viscosity stays Monaghan's (eq. 23 with 2 ν_α)
+                        if nu_art > 0.0 {
+                            viscous_pi(dim, 2.0 * nu_art, rho_sum, u_dot_r_visc, r2 as Real, eta2)
+                        } else {
+                            0.0
+                        }
                     } else {
                         viscous_pi(
                             dim,
@@ -815,6 +820,7 @@ impl<const D: usize> Simulation<D> {
                     inv_sigma_k: (1.0 / tp.sigma_k) as f32,
                     inv_sigma_eps: (1.0 / tp.sigma_eps) as f32,
                     morris,
+                    nu_art2: (2.0 * nu_art) as f32,
                     ..PairConstants::at(a, xa, std::array::from_fn(|d| ua[d] as f64), lane_h)
                 };
                 let sums = if fluid_a {
@@ -952,7 +958,8 @@ impl<const D: usize> Simulation<D> {
             });
         }
         let nx = grid.dims[0];
-        let nu_mol = self.params.momentum_viscosity() as Real;
+        let morris = self.viscous_operator == ViscousOperator::Morris;
+        let (nu_mol, nu_art) = self.viscosities(morris);
         let eta2 = self.params.eta2() as f32;
         let support2 = kern.support2;
         let lane_h = kern.lane_constants();
@@ -974,7 +981,6 @@ impl<const D: usize> Simulation<D> {
         let (id, shear) = (&p.id, &self.turb.wall_shear);
         let half_dx = 0.5 * self.params.dx;
         let eta2_real = self.params.eta2() as Real;
-        let morris = self.viscous_operator == ViscousOperator::Morris;
         // The pair of fluid particle `f` and wall particle `w` in double precision, seen from
         // `f` whichever of the two finds it (the terms of `Simulation::interactions`' wall
         // pairs): `(dρ_f/dt, du_f/dt, dρ_w/dt)`. `u_fw · r_fw` is symmetric, so the wall's
@@ -1001,9 +1007,14 @@ impl<const D: usize> Simulation<D> {
                 let beta = no_slip_factor(walls, id[w] as usize, &r, half_dx) as Real;
                 let nu_f = nu_t[f] as Real + nu_mol;
                 if morris {
-                    let nu_sum = nu_f + nu_t[w] as Real + nu_mol;
-                    visc = morris_coefficient(mass[w], nu_sum, rho[f] + rho[w], r2 as Real, eta2_real, fw) * beta;
-                    0.0
+                    let (nu_sum, rho_sum) = (nu_f + nu_t[w] as Real + nu_mol, rho[f] + rho[w]);
+                    visc = morris_coefficient(mass[w], nu_sum, rho_sum, r2 as Real, eta2_real, fw) * beta;
+                    // the artificial viscosity stays Monaghan's (eq. 23 with 2 ν_α)
+                    if nu_art > 0.0 {
+                        viscous_pi(D, 2.0 * nu_art, rho_sum, beta * u_dot_r, r2 as Real, eta2_real)
+                    } else {
+                        0.0
+                    }
                 } else {
                     viscous_pi(
                         D,
@@ -1059,6 +1070,7 @@ impl<const D: usize> Simulation<D> {
                                 nu_a: (nu_t[a] as Real + nu_mol + nu_mol) as f32,
                                 eta2,
                                 morris,
+                                nu_art2: (2.0 * nu_art) as f32,
                                 ..PairConstants::at(a, xa, std::array::from_fn(|d| vel[d][a]), lane_h)
                             };
                             let sums = fluid_pairs_both::<K, D>(
@@ -1109,6 +1121,21 @@ impl<const D: usize> Simulation<D> {
             });
         }
         self.pair_scratch.0 = scratch;
+    }
+
+    /// The viscosities `(ν, ν_α)` (m²/s) the pair terms add to every particle's ν_T: with
+    /// Monaghan's operator (eq. 23) the molecular and artificial viscosity together in the
+    /// viscous term ([`Params::momentum_viscosity`]) and no separate `ν_α`; with Morris' the
+    /// molecular ν alone in its term, and the artificial ν_α kept in Monaghan's form, Π_ab with
+    /// `ν_a + ν_b = 2 ν_α` (`numerics.artificial_viscosity` is Monaghan's α under both).
+    fn viscosities(&self, morris: bool) -> (Real, Real) {
+        if morris {
+            let p = &self.params;
+            let nu_alpha = crate::physics::momentum::artificial_viscosity(p.artificial_viscosity, p.h, p.eos.c0, D);
+            (p.viscosity as Real, nu_alpha as Real)
+        } else {
+            (self.params.momentum_viscosity() as Real, 0.0)
+        }
     }
 
     /// The time step for the current right-hand sides (`nu_t_max`: the largest ν_T).

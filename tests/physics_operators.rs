@@ -251,7 +251,7 @@ fn morris_viscous_term_gives_nu_laplacian() {
                     got[d]
                 );
             }
-            let got = run(&|x, z| [z * z, 0.0]);
+            let got = run(&|_, z| [z * z, 0.0]);
             assert!((got[0] - expect).abs() < 2e-9 * loose * expect, "{prec:?} {k:?}: {got:?}");
             assert!(got[1].abs() < 2e-9 * loose * expect, "{prec:?} {k:?}: {got:?}");
             let lin = run(&|x, z| [0.3 * x - 0.2 * z, 0.1 * z + 0.4 * x]);
@@ -260,6 +260,33 @@ fn morris_viscous_term_gives_nu_laplacian() {
                 "{prec:?} {k:?}: linear field {lin:?}"
             );
             println!("{prec:?} {k:?}: Morris lattice factor {m:.4}, eq. 23 {:.4}", moments(k).1 / 2.0);
+            // The artificial viscosity stays Monaghan's Π_ab under Morris' operator: α alone
+            // gives the acceleration it gives under eq. 23.
+            let alpha_only = |op: ViscousOperator| {
+                let mut prm = params(k, 0.0, [0.0, 0.0]);
+                prm.artificial_viscosity = 0.05;
+                let mut s = Simulation::new(
+                    prm,
+                    lattice(31, |x, z| [z * z, x * z], |_, _| 1000.0),
+                    WallTable::default(),
+                    Vec::new(),
+                );
+                s.pair_precision = prec;
+                s.viscous_operator = op;
+                s.rebuild_neighbours();
+                s.evaluate();
+                let i = centre(&s, 0.15, 0.15);
+                [s.particles.acc[0][i], s.particles.acc[1][i]]
+            };
+            let (a_mon, a_mor) = (alpha_only(ViscousOperator::Monaghan), alpha_only(ViscousOperator::Morris));
+            let scale = a_mon[0].abs().max(a_mon[1].abs());
+            assert!(scale > 0.0, "{k:?}: {a_mon:?}");
+            for d in 0..2 {
+                assert!(
+                    (a_mor[d] - a_mon[d]).abs() <= 1e-12 * loose * scale,
+                    "{prec:?} {k:?}: α under Morris {a_mor:?}, under eq. 23 {a_mon:?}"
+                );
+            }
         }
     }
 }

@@ -125,6 +125,9 @@ pub struct PairConstants<const D: usize> {
     /// Morris et al.'s (1997) viscous term (`numerics.viscous_operator = "morris"`,
     /// `physics::momentum::morris_coefficient`) instead of Π_ab (eq. 23).
     pub morris: bool,
+    /// With [`PairConstants::morris`]: `2 ν_α` (m²/s), the artificial viscosity, kept in
+    /// Π_ab (eq. 23); zero without it. (With Monaghan's Π it is in [`PairConstants::nu_a`].)
+    pub nu_art2: f32,
 }
 
 impl<const D: usize> PairConstants<D> {
@@ -149,6 +152,7 @@ impl<const D: usize> PairConstants<D> {
             inv_sigma_k: 0.0,
             inv_sigma_eps: 0.0,
             morris: false,
+            nu_art2: 0.0,
         }
     }
 }
@@ -251,6 +255,17 @@ fn geometry<K: SphKernel, const D: usize>(
     (r, r2, u_dot_r, fw, u)
 }
 
+/// Π_ab of eq. 23 with `ν_a + ν_b = c.nu_art2` (the artificial viscosity beside Morris'
+/// term), one division; zero lanes without it.
+#[inline(always)]
+fn artificial_pi<const D: usize>(l: &Lanes<D>, c: &PairConstants<D>, r2: f32x8, u_dot_r: f32x8) -> f32x8 {
+    if c.nu_art2 == 0.0 {
+        return f32x8::ZERO;
+    }
+    let visc = f32x8::splat(-2.0 * (D as f32 + 2.0) * c.nu_art2);
+    visc * u_dot_r / (f32x8::from(l.rho_sum) * (r2 + f32x8::splat(c.eta2)))
+}
+
 /// Morris et al.'s viscous scalar of one batch without `m_b`:
 /// `2 (ν_a + ν_b)/(ρ_a + ρ_b) · F r²/(r² + η²)` (`physics::momentum::morris_coefficient`),
 /// one division.
@@ -276,7 +291,8 @@ fn terms<K: SphKernel, const D: usize, const MOMENTUM: bool, const CONTINUITY: b
         if c.morris {
             // momentum, Morris et al.'s viscous term along u_ab
             let visc = m * morris_lanes(l, c, r2, fw);
-            let coef = m * (f32x8::splat(c.pa_rho2) + f32x8::from(l.pr2)) * fw;
+            let pi = artificial_pi(l, c, r2, u_dot_r);
+            let coef = m * (f32x8::splat(c.pa_rho2) + f32x8::from(l.pr2) + pi) * fw;
             for d in 0..D {
                 s.acc[d] += visc * u[d] - coef * r[d];
             }
@@ -441,7 +457,8 @@ fn terms_both<K: SphKernel, const D: usize>(
     if c.morris {
         // momentum, Morris et al.'s viscous term along u_ab (u_ba = −u_ab for b)
         let visc = morris_lanes(l, c, r2, fw);
-        let coef = (f32x8::splat(c.pa_rho2) + f32x8::from(l.pr2)) * fw;
+        let pi = artificial_pi(l, c, r2, u_dot_r);
+        let coef = (f32x8::splat(c.pa_rho2) + f32x8::from(l.pr2) + pi) * fw;
         let (ca, cb) = (m * coef, m_a * coef);
         let (va, vb) = (m * visc, m_a * visc);
         for d in 0..D {
