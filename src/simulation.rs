@@ -22,7 +22,9 @@ use crate::phases::{Phase, PhaseTimes, TurbulencePart};
 use crate::physics::continuity::continuity_term;
 use crate::physics::density_diffusion::{density_gradient, DensityDiffusion};
 use crate::physics::equation_of_state::Tait;
-use crate::physics::momentum::{momentum_coefficient, morris_coefficient, pressure_over_rho2, viscous_pi};
+use crate::physics::momentum::{
+    momentum_coefficient, morris_coefficient, morris_normalisation, pressure_over_rho2, viscous_pi,
+};
 use crate::physics::motion::WallMotion;
 use crate::physics::pair_lanes::{fluid_pairs, fluid_pairs_both, PairConstants, PairFields, Transport};
 use crate::physics::shifting::Shifting;
@@ -83,6 +85,20 @@ impl<const D: usize> Params<D> {
         self.viscosity
             + crate::physics::momentum::artificial_viscosity(self.artificial_viscosity, self.h, self.eos.c0, D)
     }
+    /// The viscosities `(ν, ν_α)` (m²/s) the pair terms add to every particle's ν_T: with
+    /// Monaghan's operator (eq. 23) the molecular and artificial viscosity together in the
+    /// viscous term ([`Params::momentum_viscosity`]) and no separate `ν_α`; with Morris' the
+    /// molecular ν alone in its term, and the artificial ν_α kept in Monaghan's form, Π_ab with
+    /// `ν_a + ν_b = 2 ν_α` (`numerics.artificial_viscosity` is Monaghan's α under both).
+    pub fn viscosities(&self, morris: bool) -> (Real, Real) {
+        if morris {
+            let nu_alpha = crate::physics::momentum::artificial_viscosity(self.artificial_viscosity, self.h, self.eos.c0, D);
+            (self.viscosity as Real, nu_alpha as Real)
+        } else {
+            (self.momentum_viscosity() as Real, 0.0)
+        }
+    }
+
     /// The kernel support radius (m).
     pub fn support(&self) -> f64 {
         crate::kernel::support_factor(self.kernel) * self.h
@@ -201,6 +217,9 @@ pub struct Simulation<const D: usize> {
     /// The form of the viscous term (`numerics.viscous_operator`; default Monaghan's eq. 23),
     /// on every pair path: double, single-precision lanes, pair-once, fluid–wall pairs.
     pub viscous_operator: ViscousOperator,
+    /// `c_a` of `viscous_operator = "morris_renormalised"` per particle
+    /// (`momentum::morris_normalisation`), refreshed at every momentum pass; empty otherwise.
+    viscous_norm: Vec<Real>,
     /// Evaluate each pair once for both of its particles (the default, where it applies:
     /// single-precision fluid pairs, 2D, no periodic dimension, no density diffusion, no k or
     /// ε transport, continuity and momentum in one pass; `Simulation::fluid_pairs_once`).
@@ -376,6 +395,7 @@ impl<const D: usize> Simulation<D> {
             wall_density_floor: false,
             pair_precision: PairPrecision::Single,
             viscous_operator: ViscousOperator::Monaghan,
+            viscous_norm: Vec::new(),
             pair_once: true,
             rebuild_every_step: false,
             rebuild_count: (0, 0),
@@ -612,6 +632,12 @@ impl<const D: usize> Simulation<D> {
     /// in cell order, so the sums are the same bit for bit.
     fn interactions<K: SphKernel, const MOMENTUM: bool, const CONTINUITY: bool>(&mut self) -> (f64, f64) {
         self.refresh_partition();
+        // (the continuity-only pass has no viscous term)
+        let renormalised = MOMENTUM && self.viscous_operator == ViscousOperator::MorrisRenormalised;
+        if renormalised {
+            let kern = Kernel::<K>::new(self.params.h, D);
+            morris_normalisation(&kern, &self.grid, &self.particles, self.params.eta2(), &mut self.viscous_norm);
+        }
         let once = MOMENTUM
             && CONTINUITY
             && self.pair_once
@@ -657,8 +683,9 @@ impl<const D: usize> Simulation<D> {
         let n = p.len();
         let dim = D;
         let eta2 = self.params.eta2() as Real;
-        let morris = self.viscous_operator == ViscousOperator::Morris;
-        let (nu_mol, nu_art) = self.viscosities(morris);
+        let morris = self.viscous_operator != ViscousOperator::Monaghan;
+        let (nu_mol, nu_art) = self.params.viscosities(morris);
+        let norm: &[Real] = if renormalised { &self.viscous_norm } else { &[] };
         let g = self.params.gravity;
         let grid = &self.grid;
         let (diffusion, grad) = (&self.diffusion, &self.density_gradient);
@@ -707,6 +734,7 @@ impl<const D: usize> Simulation<D> {
             nu_t,
             k: &p.k,
             eps: &p.eps,
+            visc_norm: norm,
         };
         let any_periodic = grid.periodic.iter().any(Option::is_some);
         // One particle's sums; returns |du/dt|².
@@ -773,6 +801,10 @@ impl<const D: usize> Simulation<D> {
                     } else if morris {
                         let (nu_sum, rho_sum) = (nu_a + nu_t[b] as Real + nu_mol, rho_a + rho[b]);
                         visc = morris_coefficient(m_b, nu_sum, rho_sum, r2 as Real, eta2, fw) * beta.unwrap_or(1.0);
+                        if renormalised {
+                            // (c_a + c_b)/2 between fluid particles, c_a with a wall
+                            visc *= if fluid_b { 0.5 * (norm[a] + norm[b]) } else { norm[a] };
+                        }
                         // the artificial viscosity stays Monaghan's (eq. 23 with 2 ν_α)
                         if nu_art > 0.0 {
                             viscous_pi(dim, 2.0 * nu_art, rho_sum, u_dot_r_visc, r2 as Real, eta2)
@@ -821,6 +853,7 @@ impl<const D: usize> Simulation<D> {
                     inv_sigma_eps: (1.0 / tp.sigma_eps) as f32,
                     morris,
                     nu_art2: (2.0 * nu_art) as f32,
+                    norm_a: if renormalised { norm[a] as f32 } else { 0.0 },
                     ..PairConstants::at(a, xa, std::array::from_fn(|d| ua[d] as f64), lane_h)
                 };
                 let sums = if fluid_a {
@@ -958,8 +991,10 @@ impl<const D: usize> Simulation<D> {
             });
         }
         let nx = grid.dims[0];
-        let morris = self.viscous_operator == ViscousOperator::Morris;
-        let (nu_mol, nu_art) = self.viscosities(morris);
+        let morris = self.viscous_operator != ViscousOperator::Monaghan;
+        let renormalised = self.viscous_operator == ViscousOperator::MorrisRenormalised;
+        let norm: &[Real] = if renormalised { &self.viscous_norm } else { &[] };
+        let (nu_mol, nu_art) = self.params.viscosities(morris);
         let eta2 = self.params.eta2() as f32;
         let support2 = kern.support2;
         let lane_h = kern.lane_constants();
@@ -974,6 +1009,7 @@ impl<const D: usize> Simulation<D> {
             nu_t,
             k: &p.k,
             eps: &p.eps,
+            visc_norm: norm,
         };
         let drho_out = Out::new(&mut p.drho);
         let acc_out: [Out<Real>; D] = outs(&mut p.acc);
@@ -1009,6 +1045,9 @@ impl<const D: usize> Simulation<D> {
                 if morris {
                     let (nu_sum, rho_sum) = (nu_f + nu_t[w] as Real + nu_mol, rho[f] + rho[w]);
                     visc = morris_coefficient(mass[w], nu_sum, rho_sum, r2 as Real, eta2_real, fw) * beta;
+                    if renormalised {
+                        visc *= norm[f];
+                    }
                     // the artificial viscosity stays Monaghan's (eq. 23 with 2 ν_α)
                     if nu_art > 0.0 {
                         viscous_pi(D, 2.0 * nu_art, rho_sum, beta * u_dot_r, r2 as Real, eta2_real)
@@ -1071,6 +1110,7 @@ impl<const D: usize> Simulation<D> {
                                 eta2,
                                 morris,
                                 nu_art2: (2.0 * nu_art) as f32,
+                                norm_a: if renormalised { norm[a] as f32 } else { 0.0 },
                                 ..PairConstants::at(a, xa, std::array::from_fn(|d| vel[d][a]), lane_h)
                             };
                             let sums = fluid_pairs_both::<K, D>(
@@ -1121,21 +1161,6 @@ impl<const D: usize> Simulation<D> {
             });
         }
         self.pair_scratch.0 = scratch;
-    }
-
-    /// The viscosities `(ν, ν_α)` (m²/s) the pair terms add to every particle's ν_T: with
-    /// Monaghan's operator (eq. 23) the molecular and artificial viscosity together in the
-    /// viscous term ([`Params::momentum_viscosity`]) and no separate `ν_α`; with Morris' the
-    /// molecular ν alone in its term, and the artificial ν_α kept in Monaghan's form, Π_ab with
-    /// `ν_a + ν_b = 2 ν_α` (`numerics.artificial_viscosity` is Monaghan's α under both).
-    fn viscosities(&self, morris: bool) -> (Real, Real) {
-        if morris {
-            let p = &self.params;
-            let nu_alpha = crate::physics::momentum::artificial_viscosity(p.artificial_viscosity, p.h, p.eos.c0, D);
-            (p.viscosity as Real, nu_alpha as Real)
-        } else {
-            (self.params.momentum_viscosity() as Real, 0.0)
-        }
     }
 
     /// The time step for the current right-hand sides (`nu_t_max`: the largest ν_T).

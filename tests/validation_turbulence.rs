@@ -265,18 +265,23 @@ fn poiseuille_steady_with_morris_viscous_term() {
     assert!(l2 <= 0.02, "steady L2 = {:.2} % of the peak (limit 2 %)", 100.0 * l2);
 }
 
-/// The steady Poiseuille error (t = 1 s) of both viscous operators for the four kernels at
-/// h = 1.3 and 1.5 dx, each with `min_wall_layers` dummy layers; asserts Morris' form within
-/// 2 % of the peak (docs/validation.md, "Viscous operator"). Long (16 runs): `cargo test
-/// --release --test suite validation_turbulence::poiseuille_operator_sweep -- --ignored
-/// --nocapture`.
+/// The steady Poiseuille error (t = 1 s) of the viscous operators for the four kernels at
+/// h = 1.3 and 1.5 dx, each with `min_wall_layers` dummy layers, as a table (L2 / steady
+/// peak, centre / series); asserts the renormalised Morris term within 2 % of the peak
+/// (docs/validation.md, "Viscous operator"). `PLUNGE_POISEUILLE_OPERATORS` (comma-separated,
+/// default `monaghan,morris,morris_renormalised`) picks the operators. Long (24 runs, about
+/// 12 min): `cargo test --release --test suite validation_turbulence::poiseuille_operator_sweep
+/// -- --ignored --nocapture`.
 #[test]
 #[ignore]
 fn poiseuille_operator_sweep() {
     use plunge::case::schema::KernelKind;
+    let ops = std::env::var("PLUNGE_POISEUILLE_OPERATORS").unwrap_or_else(|_| "monaghan,morris,morris_renormalised".into());
+    let ops: Vec<&str> = ops.split(',').map(str::trim).collect();
     let mut worst: f64 = 0.0;
-    println!("| kernel | h/dx | layers | monaghan L2 | monaghan centre | morris L2 | morris centre |");
-    println!("|---|---|---|---|---|---|---|");
+    let head: String = ops.iter().map(|o| format!(" {o} L2 | {o} centre |")).collect();
+    println!("| kernel | h/dx | layers |{head}");
+    println!("|---|---|---|{}", "---|---|".repeat(ops.len()));
     for (kernel, kind) in [
         ("cubic", KernelKind::Cubic),
         ("quartic", KernelKind::Quartic),
@@ -285,13 +290,13 @@ fn poiseuille_operator_sweep() {
     ] {
         for h in [1.3, 1.5] {
             let layers = case::min_wall_layers(kind, h);
-            let cells: Vec<String> = ["monaghan", "morris"]
-                .into_iter()
-                .map(|op| {
+            let cells: Vec<String> = ops
+                .iter()
+                .map(|&op| {
                     let mut sim = build(&poiseuille_case_with(kernel, h, layers, 40, Some(op)));
                     while sim.time < 1.0 {
                         if let Err(e) = sim.advance() {
-                            if op == "morris" {
+                            if op == "morris_renormalised" {
                                 worst = f64::INFINITY;
                             }
                             let what = e.to_string();
@@ -299,16 +304,20 @@ fn poiseuille_operator_sweep() {
                         }
                     }
                     let l2 = poiseuille_l2(&sim);
-                    if op == "morris" {
+                    if op == "morris_renormalised" {
                         worst = worst.max(l2);
                     }
                     format!("{:.2} % | {:.4}", 100.0 * l2, centre_ratio(&sim, 40))
                 })
                 .collect();
-            println!("| {kernel} | {h} | {layers} | {} | {} |", cells[0], cells[1]);
+            println!("| {kernel} | {h} | {layers} | {} |", cells.join(" | "));
         }
     }
-    assert!(worst <= 0.02, "Morris' operator: worst steady L2 {:.2} %", 100.0 * worst);
+    assert!(
+        worst <= 0.02,
+        "Morris' renormalised operator: worst steady L2 {:.2} %",
+        100.0 * worst
+    );
 }
 
 // ------------------------------------------------------------------ open-channel flow

@@ -188,6 +188,11 @@ pub enum ViscousOperator {
     /// Morris, Fox & Zhu's (1997) form (`"morris"`): a force along `u_ab`,
     /// `2 m_b (ν_a + ν_b)/(ρ_a + ρ_b) · r_ab·∇_a w_ab/(r² + η²) · u_ab`.
     Morris,
+    /// Morris' form with each pair's term scaled by `(c_a + c_b)/2`, `c_a` the particle's
+    /// renormalisation of the operator's own second moment (`"morris_renormalised"`,
+    /// `physics::momentum::morris_normalisation`): exact for a quadratic field on any
+    /// symmetric lattice with full support.
+    MorrisRenormalised,
 }
 
 /// Time integrator (`numerics.integrator`).

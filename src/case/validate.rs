@@ -453,7 +453,11 @@ fn numerics(t: &Tbl) -> Result<Numerics, CaseError> {
     let viscous_operator = t.choice_or(
         "viscous_operator",
         ViscousOperator::Monaghan,
-        &[("monaghan", ViscousOperator::Monaghan), ("morris", ViscousOperator::Morris)],
+        &[
+            ("monaghan", ViscousOperator::Monaghan),
+            ("morris", ViscousOperator::Morris),
+            ("morris_renormalised", ViscousOperator::MorrisRenormalised),
+        ],
         "viscous operator",
     )?;
     let rebuild_every_step = t.bool_or(

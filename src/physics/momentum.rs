@@ -29,7 +29,10 @@
 //! viscosity of the closures entering as in eq. 23, so that the two operators differ only
 //! in the direction of the force.
 
-use crate::particles::Real;
+use crate::kernel::{Kernel, SphKernel};
+use crate::neighbours::CellGrid;
+use crate::particles::{Kind, Particles, Real};
+use rayon::prelude::*;
 
 /// `p_a / ρ_a²` (m⁵/(kg s²)), precomputed once per particle.
 #[inline(always)]
@@ -54,6 +57,67 @@ pub fn viscous_pi(dim: usize, nu_sum: Real, rho_sum: Real, u_dot_r: Real, r2: Re
 #[inline(always)]
 pub fn morris_coefficient(m_b: Real, nu_sum: Real, rho_sum: Real, r2: Real, eta2: Real, grad_factor: Real) -> Real {
     2.0 * m_b * nu_sum / rho_sum * grad_factor * r2 / (r2 + eta2)
+}
+
+/// A particle's kernel sum `Σ_b V_b w_ab` (itself included) below which its support is not
+/// full (a free surface): [`morris_normalisation`] leaves it at 1 there.
+pub const FULL_SUPPORT_SUM: f64 = 0.9;
+
+/// The bound of [`morris_normalisation`]: `c_a` within `[1/(1 + this), 1 + this]`. The
+/// lattice factors it corrects are within 4 % (Wendland C2 at h = 1.3 dx); the bound keeps a
+/// particle with a support only just full from gaining much.
+pub const NORMALISATION_BOUND: f64 = 0.1;
+
+/// The renormalisation of Morris et al.'s viscous term per particle
+/// (`numerics.viscous_operator = "morris_renormalised"`), into `out` (one per particle):
+///
+/// ```text
+/// c_a = d / (− Σ_b V_b F_ab r_ab⁴/(r_ab² + η²)),   V_b = m_b/ρ_b,   F = w'(r)/r
+/// ```
+///
+/// over every neighbour, fluid and wall. The sum is the second moment through which Morris'
+/// term acts (−d in the continuum without η: `∫ r² F dV = ∫ r w' dV = −d`), so the pair term
+/// scaled by `(c_a + c_b)/2` (fluid pairs: symmetric, the pair forces stay antisymmetric) or
+/// `c_a` (pairs with a wall particle, which feels no force) gives `ν ∇²u` exactly for a
+/// quadratic `u` on any lattice with the square or hexagonal symmetry, instead of 0.96–1.0 of
+/// it at h = 1.3 dx. It is the scalar first-moment renormalisation of the Laplacian
+/// (`c_a = d / (−Σ_b V_b r_ab · ∇_a w_ab)`, cf. Fatehi & Manzari 2011, Schwaiger 2008's
+/// scalar variant) with the η² of the operator in the moment. Only particles with full
+/// support are renormalised: where `Σ_b V_b w_ab` (with `a` itself) is below
+/// [`FULL_SUPPORT_SUM`] `c_a = 1`, and `c_a` is bounded by [`NORMALISATION_BOUND`]. Wall
+/// particles get 1 (not read).
+pub fn morris_normalisation<K: SphKernel, const D: usize>(
+    kern: &Kernel<K>,
+    grid: &CellGrid<D>,
+    p: &Particles<D>,
+    eta2: f64,
+    out: &mut Vec<Real>,
+) {
+    let n = p.len();
+    out.resize(n, 1.0);
+    let (pos, rho, mass, kind, cell) = (&p.pos, &p.rho, &p.mass, &p.kind, &p.cell);
+    let (support2, w0) = (kern.support2, kern.w(0.0));
+    out.par_iter_mut().with_min_len(512).enumerate().for_each(|(a, c)| {
+        *c = 1.0;
+        if kind[a] != Kind::Fluid {
+            return;
+        }
+        let xa: [f64; D] = std::array::from_fn(|d| pos[d][a]);
+        let (mut moment, mut sum) = (0.0f64, mass[a] as f64 / rho[a] as f64 * w0);
+        grid.for_each_neighbour(pos, xa, cell[a] as usize, support2, |b, _, r2| {
+            if b == a {
+                return;
+            }
+            let r = r2.sqrt();
+            let v_b = mass[b] as f64 / rho[b] as f64;
+            moment -= v_b * kern.grad_factor(r) * r2 * r2 / (r2 + eta2);
+            sum += v_b * kern.w(r);
+        });
+        if sum >= FULL_SUPPORT_SUM && moment > 0.0 {
+            let b = NORMALISATION_BOUND;
+            *c = (D as f64 / moment).clamp(1.0 / (1.0 + b), 1.0 + b) as Real;
+        }
+    });
 }
 
 /// The kinematic viscosity (m²/s) that stands for an artificial viscosity of coefficient

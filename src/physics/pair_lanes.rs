@@ -58,15 +58,22 @@ pub struct PairFields<'a, const D: usize> {
     pub k: &'a [TurbReal],
     /// ε (m²/s³): read for [`Transport::KEpsilon`].
     pub eps: &'a [TurbReal],
+    /// `c_b` of Morris' renormalised viscous term (`momentum::morris_normalisation`): read
+    /// when [`PairConstants::norm_a`] is not zero (may be empty otherwise).
+    pub visc_norm: &'a [Real],
 }
 
 impl<const D: usize> PairFields<'_, D> {
     /// Panics unless every array the pairs read has the particle count (`pr2` only when
     /// `pressure`): the lanes' loads rely on it.
-    fn assert_lengths(&self, pressure: bool) {
+    fn assert_lengths(&self, pressure: bool, renormalised: bool) {
         let n = self.mass.len();
         assert!(
             self.rho.len() == n && self.nu_t.len() == n && (!pressure || self.pr2.len() == n),
+            "pair_lanes: the per-particle arrays differ in length"
+        );
+        assert!(
+            (!renormalised && self.visc_norm.is_empty()) || self.visc_norm.len() == n,
             "pair_lanes: the per-particle arrays differ in length"
         );
         for d in 0..D {
@@ -128,6 +135,10 @@ pub struct PairConstants<const D: usize> {
     /// With [`PairConstants::morris`]: `2 ν_α` (m²/s), the artificial viscosity, kept in
     /// Π_ab (eq. 23); zero without it. (With Monaghan's Π it is in [`PairConstants::nu_a`].)
     pub nu_art2: f32,
+    /// With [`PairConstants::morris`]: `c_a` of the renormalised term
+    /// (`viscous_operator = "morris_renormalised"`), each pair scaled by `(c_a + c_b)/2`; zero:
+    /// not renormalised.
+    pub norm_a: f32,
 }
 
 impl<const D: usize> PairConstants<D> {
@@ -153,6 +164,7 @@ impl<const D: usize> PairConstants<D> {
             inv_sigma_eps: 0.0,
             morris: false,
             nu_art2: 0.0,
+            norm_a: 0.0,
         }
     }
 }
@@ -170,6 +182,7 @@ struct Lanes<const D: usize> {
     nu_t: [f32; LANES],
     k: [f32; LANES],
     eps: [f32; LANES],
+    norm: [f32; LANES],
 }
 
 impl<const D: usize> Default for Lanes<D> {
@@ -185,6 +198,7 @@ impl<const D: usize> Default for Lanes<D> {
             nu_t: [0.0; LANES],
             k: [0.0; LANES],
             eps: [0.0; LANES],
+            norm: [0.0; LANES],
         }
     }
 }
@@ -271,7 +285,13 @@ fn artificial_pi<const D: usize>(l: &Lanes<D>, c: &PairConstants<D>, r2: f32x8, 
 /// one division.
 #[inline(always)]
 fn morris_lanes<const D: usize>(l: &Lanes<D>, c: &PairConstants<D>, r2: f32x8, fw: f32x8) -> f32x8 {
-    f32x8::splat(2.0) * f32x8::from(l.nu) * fw * r2 / (f32x8::from(l.rho_sum) * (r2 + f32x8::splat(c.eta2)))
+    let v = f32x8::splat(2.0) * f32x8::from(l.nu) * fw * r2 / (f32x8::from(l.rho_sum) * (r2 + f32x8::splat(c.eta2)));
+    if c.norm_a != 0.0 {
+        // renormalised: (c_a + c_b)/2
+        v * (f32x8::splat(0.5) * (f32x8::splat(c.norm_a) + f32x8::from(l.norm)))
+    } else {
+        v
+    }
 }
 
 /// The pair terms of one batch, added to `s` (`wide::f32x8`: SSE on any x86-64).
@@ -348,6 +368,9 @@ fn load<const D: usize, const MOMENTUM: bool>(
                 rho[j] = *f.rho.get_unchecked(b) as f64;
                 pr2[j] = *f.pr2.get_unchecked(b) as f32;
                 nu[j] = *f.nu_t.get_unchecked(b) as f32;
+                if c.norm_a != 0.0 {
+                    l.norm[j] = *f.visc_norm.get_unchecked(b) as f32;
+                }
                 if c.transport != Transport::None {
                     l.k[j] = *f.k.get_unchecked(b) as f32;
                     if c.transport == Transport::KEpsilon {
@@ -419,7 +442,7 @@ pub fn fluid_pairs<K: SphKernel, const D: usize, const MOMENTUM: bool, const CON
     fluid: &[u32],
 ) -> PairSums<D> {
     let periodic = grid.periodic.iter().any(Option::is_some);
-    f.assert_lengths(MOMENTUM);
+    f.assert_lengths(MOMENTUM, MOMENTUM && c.norm_a != 0.0);
     let mut s = LaneSums::<D>::new();
     let mut chunks = fluid.chunks_exact(LANES);
     for chunk in &mut chunks {
@@ -491,7 +514,7 @@ pub fn fluid_pairs_both<K: SphKernel, const D: usize>(
     mut to_b: impl FnMut(usize, f32, [f32; D]),
 ) -> PairSums<D> {
     let periodic = grid.periodic.iter().any(Option::is_some);
-    f.assert_lengths(true);
+    f.assert_lengths(true, c.norm_a != 0.0);
     let mut s = LaneSums::<D>::new();
     let m_a = f32x8::splat(m_a);
     for chunk in fluid.chunks(LANES) {
@@ -658,6 +681,7 @@ mod tests {
             nu_t: &c.nu_t,
             k: &c.k,
             eps: &c.eps,
+            visc_norm: &[],
         }
     }
 

@@ -930,6 +930,7 @@ impl<const D: usize> Simulation<D> {
             nu_t: &p.nu_t,
             k: &[],
             eps: &[],
+            visc_norm: &[],
         };
         if keep {
             st.grad.resize(p.len(), [[0.0; D]; D]);
