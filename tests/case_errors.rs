@@ -1273,7 +1273,8 @@ times = [1.0]
         assert_eq!(parse_ok(&to_toml(&c)).numerics.artificial_viscosity, 0.02);
     }
 
-    /// `numerics.viscous_operator`: "monaghan" (eq. 23, the default) or "morris"; anything
+    /// `numerics.viscous_operator`: "monaghan" (eq. 23, the default), "morris" or
+    /// "morris_renormalised"; anything
     /// else is refused with the file, line, key, value and the valid choices.
     #[test]
     fn viscous_operator_is_monaghan_or_morris() {
@@ -1287,6 +1288,12 @@ times = [1.0]
         let c = parse_ok(&with("\"morris\""));
         assert_eq!(c.numerics.viscous_operator, ViscousOperator::Morris);
         assert_eq!(parse_ok(&to_toml(&c)).numerics.viscous_operator, ViscousOperator::Morris);
+        let c = parse_ok(&with("\"morris_renormalised\""));
+        assert_eq!(c.numerics.viscous_operator, ViscousOperator::MorrisRenormalised);
+        assert_eq!(
+            parse_ok(&to_toml(&c)).numerics.viscous_operator,
+            ViscousOperator::MorrisRenormalised
+        );
         let e = parse_err(&with("\"moris\""));
         assert_eq!(e.kind, CaseErrorKind::InvalidValue);
         assert_has(
@@ -1294,7 +1301,7 @@ times = [1.0]
             &[
                 "cases/dam_break.toml:7:",
                 "numerics.viscous_operator = \"moris\"",
-                "valid choices: \"monaghan\", \"morris\"",
+                "valid choices: \"monaghan\", \"morris\", \"morris_renormalised\"",
                 "did you mean \"morris\"",
             ],
         );

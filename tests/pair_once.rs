@@ -60,7 +60,8 @@ fn differences(a: &Simulation<2>, b: &Simulation<2>) -> (f64, f64) {
 /// handed to the neighbour would be of the order of the rates themselves. Quartic kernel with
 /// a constant ν_T, and Wendland C2 with the mixing-length closure (a ν_T that differs from
 /// particle to particle, `ν_a + ν_b`); with Morris' viscous term (`viscous_operator =
-/// "morris"`), the cubic kernel with no-slip walls and Wendland C2 with the mixing length.
+/// "morris"`), the cubic kernel with no-slip walls and Wendland C2 with the mixing length;
+/// renormalised (`"morris_renormalised"`), the quartic with no-slip walls.
 #[test]
 fn pair_once_gives_the_per_particle_rates_to_round_off() {
     for (kernel, closure) in [
@@ -68,6 +69,10 @@ fn pair_once_gives_the_per_particle_rates_to_round_off() {
         ("wendland2", "[turbulence]\nmodel = \"mixing_length\""),
         // Morris' viscous term: no-slip walls (no closure), and a variable ν_T
         ("cubic", "viscous_operator = \"morris\"\n[turbulence]\nmodel = \"none\""),
+        (
+            "quartic",
+            "viscous_operator = \"morris_renormalised\"\n[turbulence]\nmodel = \"none\"",
+        ),
         (
             "wendland2",
             "viscous_operator = \"morris\"\n[turbulence]\nmodel = \"mixing_length\"",

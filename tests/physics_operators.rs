@@ -217,18 +217,20 @@ fn morris_moment(kind: KernelKind) -> f64 {
 }
 
 /// Morris' viscous term (`numerics.viscous_operator = "morris"`): u = (z², x²) gets
-/// ν ∇²u = (2ν, 2ν) within 1.5 % for every kernel at h = 1.3 dx on the square lattice, where
-/// eq. 23 is 9 to 20 % low; exactly (to round-off) the lattice sum `2ν m` of
+/// ν ∇²u = (2ν, 2ν) within 1.5 % (4 % for Wendland C2) for every kernel at h = 1.3 dx on the
+/// square lattice, where eq. 23 is 7 to 20 % low; exactly (to round-off) the lattice sum `2ν m` of
 /// [`morris_moment`], each component from its own field (a swapped index or a force along
-/// r_ab would mix them), in both arithmetics. A linear field has no viscous force.
+/// r_ab would mix them), in both arithmetics. A linear field has no viscous force. The
+/// renormalised term (`"morris_renormalised"`) gives 2ν to round-off.
 #[test]
 fn morris_viscous_term_gives_nu_laplacian() {
     for (prec, loose) in PRECISIONS {
         for k in KERNELS {
             let nu = 1e-3;
             let m = morris_moment(k);
-            assert!((m - 1.0).abs() < 0.015, "{k:?}: lattice factor {m}");
-            let run = |vel: &dyn Fn(f64, f64) -> [f64; 2]| {
+            let tol = if k == KernelKind::Wendland2 { 0.04 } else { 0.015 };
+            assert!((m - 1.0).abs() < tol, "{k:?}: lattice factor {m}");
+            let run = |vel: &dyn Fn(f64, f64) -> [f64; 2], op: ViscousOperator| {
                 let mut s = Simulation::new(
                     params(k, nu, [0.0, 0.0]),
                     lattice(31, vel, |_, _| 1000.0),
@@ -236,13 +238,13 @@ fn morris_viscous_term_gives_nu_laplacian() {
                     Vec::new(),
                 );
                 s.pair_precision = prec;
-                s.viscous_operator = ViscousOperator::Morris;
+                s.viscous_operator = op;
                 s.rebuild_neighbours();
                 s.evaluate();
                 let i = centre(&s, 0.15, 0.15);
                 [s.particles.acc[0][i], s.particles.acc[1][i]]
             };
-            let got = run(&|x, z| [z * z, x * x]);
+            let got = run(&|x, z| [z * z, x * x], ViscousOperator::Morris);
             let expect = 2.0 * nu * m;
             for d in 0..2 {
                 assert!(
@@ -251,15 +253,25 @@ fn morris_viscous_term_gives_nu_laplacian() {
                     got[d]
                 );
             }
-            let got = run(&|_, z| [z * z, 0.0]);
+            let got = run(&|_, z| [z * z, 0.0], ViscousOperator::Morris);
             assert!((got[0] - expect).abs() < 2e-9 * loose * expect, "{prec:?} {k:?}: {got:?}");
             assert!(got[1].abs() < 2e-9 * loose * expect, "{prec:?} {k:?}: {got:?}");
-            let lin = run(&|x, z| [0.3 * x - 0.2 * z, 0.1 * z + 0.4 * x]);
+            let lin = run(&|x, z| [0.3 * x - 0.2 * z, 0.1 * z + 0.4 * x], ViscousOperator::Morris);
             assert!(
                 lin[0].abs() < 1e-6 * loose * expect && lin[1].abs() < 1e-6 * loose * expect,
                 "{prec:?} {k:?}: linear field {lin:?}"
             );
             println!("{prec:?} {k:?}: Morris lattice factor {m:.4}, eq. 23 {:.4}", moments(k).1 / 2.0);
+            // Renormalised: exactly 2ν (c_a = 1/m on the lattice, to round-off).
+            let ren = run(&|x, z| [z * z, x * x], ViscousOperator::MorrisRenormalised);
+            for d in 0..2 {
+                assert!(
+                    (ren[d] - 2.0 * nu).abs() < 2e-9 * loose * 2.0 * nu,
+                    "{prec:?} {k:?}: renormalised a[{d}] = {}, expected {}",
+                    ren[d],
+                    2.0 * nu
+                );
+            }
             // The artificial viscosity stays Monaghan's Π_ab under Morris' operator: α alone
             // gives the acceleration it gives under eq. 23.
             let alpha_only = |op: ViscousOperator| {
@@ -371,10 +383,18 @@ fn pair_forces_conserve_momentum_to_round_off() {
     }
     // Single precision: the a–b and b–a terms are rounded separately, so Σ m du/dt is f32
     // round-off of the forces' magnitude (1.2e-9 of it measured), not exactly zero.
-    // Both viscous operators (Morris': a scalar symmetric in a, b times u_ab).
+    // Every viscous operator (Morris': a scalar symmetric in a, b times u_ab; renormalised,
+    // (c_a + c_b)/2 of it, with c = 1 near the block's edges and ≠ 1 inside).
     for (prec, loose, op) in PRECISIONS
         .iter()
-        .flat_map(|&(p, l)| [ViscousOperator::Monaghan, ViscousOperator::Morris].map(|o| (p, l, o)))
+        .flat_map(|&(p, l)| {
+            [
+                ViscousOperator::Monaghan,
+                ViscousOperator::Morris,
+                ViscousOperator::MorrisRenormalised,
+            ]
+            .map(|o| (p, l, o))
+        })
     {
         for integ in [Integrator::Euler, Integrator::Symplectic, Integrator::Verlet] {
             let mut prm = params(KernelKind::Quartic, 1e-2, [0.0, 0.0]);

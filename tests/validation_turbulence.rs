@@ -253,16 +253,19 @@ fn poiseuille_kernel_sweep() {
     }
 }
 
-/// Morris' viscous term (`numerics.viscous_operator = "morris"`) with the paper's quartic
-/// kernel at h = 1.3 dx: the steady Poiseuille flow (t = 1 s from rest) within 2 % of the
-/// peak, at 20 particles across (eq. 23 is 7 % off at 40 across: its lattice factor 0.91).
-/// The sweep over kernels and h at 40 across is `poiseuille_operator_sweep`.
+/// Morris' viscous term (`numerics.viscous_operator = "morris"` and `"morris_renormalised"`)
+/// with the paper's quartic kernel at h = 1.3 dx: the steady Poiseuille flow (t = 1 s from
+/// rest) within 2 % of the peak at 20 particles across (eq. 23 is 7 % off at 40 across: its
+/// lattice factor 0.91). The sweep over kernels and h at 40 across is
+/// `poiseuille_operator_sweep`.
 #[test]
 fn poiseuille_steady_with_morris_viscous_term() {
-    let res = run_poiseuille_with("quartic", 1.3, 3, 20, Some("morris"), &[1.0]);
-    let (t, l2, c) = res[0];
-    println!("morris quartic h = 1.3 dx, 20 across, t = {t:.4} s: L2/peak = {:.2} %, centre/exact = {c:.4}", 100.0 * l2);
-    assert!(l2 <= 0.02, "steady L2 = {:.2} % of the peak (limit 2 %)", 100.0 * l2);
+    for op in ["morris", "morris_renormalised"] {
+        let res = run_poiseuille_with("quartic", 1.3, 3, 20, Some(op), &[1.0]);
+        let (t, l2, c) = res[0];
+        println!("{op} quartic h = 1.3 dx, 20 across, t = {t:.4} s: L2/peak = {:.2} %, centre/exact = {c:.4}", 100.0 * l2);
+        assert!(l2 <= 0.02, "{op}: steady L2 = {:.2} % of the peak (limit 2 %)", 100.0 * l2);
+    }
 }
 
 /// The steady Poiseuille error (t = 1 s) of the viscous operators for the four kernels at

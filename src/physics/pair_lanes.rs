@@ -640,6 +640,7 @@ mod tests {
         nu_t: Vec<f32>,
         k: Vec<f32>,
         eps: Vec<f32>,
+        norm: Vec<f64>,
     }
 
     fn cloud(n: usize, support: f64, seed: u64) -> Cloud {
@@ -653,6 +654,7 @@ mod tests {
             nu_t: vec![2e-4],
             k: vec![3e-3],
             eps: vec![2e-3],
+            norm: vec![1.03],
         };
         for _ in 0..n {
             let rr = support * lcg(&mut s);
@@ -667,6 +669,7 @@ mod tests {
             c.nu_t.push((1e-3 * lcg(&mut s)) as f32);
             c.k.push((5e-3 * lcg(&mut s)) as f32);
             c.eps.push((4e-3 * lcg(&mut s)) as f32);
+            c.norm.push(0.92 + 0.16 * lcg(&mut s));
         }
         c
     }
@@ -681,7 +684,7 @@ mod tests {
             nu_t: &c.nu_t,
             k: &c.k,
             eps: &c.eps,
-            visc_norm: &[],
+            visc_norm: &c.norm,
         }
     }
 
@@ -801,18 +804,20 @@ mod tests {
     /// Morris et al.'s viscous term in the lanes (`PairConstants::morris`) against the double
     /// pair terms (`morris_coefficient` times u_ab, the pressure bracket without Π), and the
     /// pair-once lanes: `a`'s sums the same, each neighbour's share the pair's force on `a`
-    /// turned with `m_a` for `m_b` (antisymmetric pair forces).
+    /// turned with `m_a` for `m_b` (antisymmetric pair forces); plain and renormalised
+    /// (`(c_a + c_b)/2`).
     fn check_morris_against_double<K: SphKernel>() {
         use crate::physics::momentum::morris_coefficient;
         let (h, nu_mol) = (0.0141, 1e-6);
         let kern = Kernel::<K>::new(h, 2);
         let grid = CellGrid::<2>::new(kern.support * 1.1, [None, None]);
-        for n in [1usize, 8, 13, 40] {
+        for (n, renormalised) in [(1usize, false), (8, true), (13, false), (40, false), (40, true)] {
             let mut c = cloud(n, kern.support, 11 + n as u64);
             // ν_T up to 0.1 m²/s: the viscous force of the order of the pressure force
             c.nu_t.iter_mut().for_each(|v| *v *= 100.0);
             let k = PairConstants {
                 morris: true,
+                norm_a: if renormalised { c.norm[0] as f32 } else { 0.0 },
                 transport: Transport::None,
                 ..constants(&c, &kern, nu_mol)
             };
@@ -832,7 +837,10 @@ mod tests {
                 let nu_sum = c.nu_t[0] as f64 + c.nu_t[b] as f64 + 2.0 * nu_mol;
                 let eta2 = 0.01 * h * h;
                 let coef = momentum_coefficient(c.mass[b], c.pr2[0] as f64, c.pr2[b] as f64, 0.0, fw);
-                let visc = morris_coefficient(c.mass[b], nu_sum, c.rho[0] + c.rho[b], r2, eta2, fw);
+                let mut visc = morris_coefficient(c.mass[b], nu_sum, c.rho[0] + c.rho[b], r2, eta2, fw);
+                if renormalised {
+                    visc *= 0.5 * (c.norm[0] + c.norm[b]);
+                }
                 let mut pair = [0.0; 2];
                 for d in 0..2 {
                     pair[d] = visc * u[d] - coef * r[d];
@@ -916,6 +924,7 @@ mod tests {
             nu_t: c.nu_t.clone(),
             k: c.k.clone(),
             eps: c.eps.clone(),
+            norm: c.norm.clone(),
         };
         for x in c.pos[0].iter_mut().skip(1) {
             if *x < 0.0 {
