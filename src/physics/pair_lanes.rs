@@ -829,6 +829,7 @@ mod tests {
                 shares.push((b, ab))
             });
             let (mut acc, mut scale, mut visc_scale) = ([0.0f64; 2], 0.0f64, 0.0f64);
+            let (mut expected, mut share_scale) = (Vec::new(), 0.0f64);
             for b in 1..=n {
                 let r = [c.pos[0][0] - c.pos[0][b], c.pos[1][0] - c.pos[1][b]];
                 let u = [c.vel[0][0] - c.vel[0][b], c.vel[1][0] - c.vel[1][b]];
@@ -851,13 +852,19 @@ mod tests {
                 // b's share: −(m_a/m_b) × a's pair force
                 let (sb, ab) = shares[b - 1];
                 assert_eq!(sb, b);
-                let pair_scale = (coef * r2.sqrt()).abs() + (visc * u[0].hypot(u[1])).abs();
+                let ratio = c.mass[0] / c.mass[b];
+                share_scale = share_scale.max(((coef * r2.sqrt()).abs() + (visc * u[0].hypot(u[1])).abs()) * ratio);
+                expected.push((b, ab, [-pair[0] * ratio, -pair[1] * ratio]));
+            }
+            // Each share against the largest (one pair's f32 round-off: F near the edge of the
+            // support is small, and its relative round-off large).
+            for (b, ab, expect) in expected {
                 for d in 0..2 {
-                    let expect = -pair[d] * c.mass[0] / c.mass[b];
                     assert!(
-                        (ab[d] as f64 - expect).abs() <= 2e-6 * pair_scale * c.mass[0] / c.mass[b],
-                        "n={n} b={b}: share[{d}] {} vs {expect}",
-                        ab[d]
+                        (ab[d] as f64 - expect[d]).abs() <= 2e-6 * share_scale,
+                        "n={n} b={b}: share[{d}] {} vs {}",
+                        ab[d],
+                        expect[d]
                     );
                 }
             }
