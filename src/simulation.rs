@@ -1484,6 +1484,7 @@ impl<const D: usize> Simulation<D> {
             ("symplectic backup: k, ε", b(&bk.k) + b(&bk.eps)),
             ("p/ρ² buffer", b(&self.pressure_term)),
             ("density gradient (δ-SPH)", b(&self.density_gradient)),
+            ("viscous renormalisation (Morris)", b(&self.viscous_norm)),
             ("wall kinematics", b(&self.wall_kinematics)),
             ("cell list and permutation", self.grid.heap_bytes()),
             ("wall table", self.walls.heap_bytes()),
