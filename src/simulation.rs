@@ -92,7 +92,8 @@ impl<const D: usize> Params<D> {
     /// `ν_a + ν_b = 2 ν_α` (`numerics.artificial_viscosity` is Monaghan's α under both).
     pub fn viscosities(&self, morris: bool) -> (Real, Real) {
         if morris {
-            let nu_alpha = crate::physics::momentum::artificial_viscosity(self.artificial_viscosity, self.h, self.eos.c0, D);
+            let nu_alpha =
+                crate::physics::momentum::artificial_viscosity(self.artificial_viscosity, self.h, self.eos.c0, D);
             (self.viscosity as Real, nu_alpha as Real)
         } else {
             (self.momentum_viscosity() as Real, 0.0)
@@ -636,7 +637,13 @@ impl<const D: usize> Simulation<D> {
         let renormalised = MOMENTUM && self.viscous_operator == ViscousOperator::MorrisRenormalised;
         if renormalised {
             let kern = Kernel::<K>::new(self.params.h, D);
-            morris_normalisation(&kern, &self.grid, &self.particles, self.params.eta2(), &mut self.viscous_norm);
+            morris_normalisation(
+                &kern,
+                &self.grid,
+                &self.particles,
+                self.params.eta2(),
+                &mut self.viscous_norm,
+            );
         }
         let once = MOMENTUM
             && CONTINUITY

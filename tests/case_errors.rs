@@ -1287,7 +1287,10 @@ times = [1.0]
         );
         let c = parse_ok(&with("\"morris\""));
         assert_eq!(c.numerics.viscous_operator, ViscousOperator::Morris);
-        assert_eq!(parse_ok(&to_toml(&c)).numerics.viscous_operator, ViscousOperator::Morris);
+        assert_eq!(
+            parse_ok(&to_toml(&c)).numerics.viscous_operator,
+            ViscousOperator::Morris
+        );
         let c = parse_ok(&with("\"morris_renormalised\""));
         assert_eq!(c.numerics.viscous_operator, ViscousOperator::MorrisRenormalised);
         assert_eq!(

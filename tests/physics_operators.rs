@@ -254,14 +254,20 @@ fn morris_viscous_term_gives_nu_laplacian() {
                 );
             }
             let got = run(&|_, z| [z * z, 0.0], ViscousOperator::Morris);
-            assert!((got[0] - expect).abs() < 2e-9 * loose * expect, "{prec:?} {k:?}: {got:?}");
+            assert!(
+                (got[0] - expect).abs() < 2e-9 * loose * expect,
+                "{prec:?} {k:?}: {got:?}"
+            );
             assert!(got[1].abs() < 2e-9 * loose * expect, "{prec:?} {k:?}: {got:?}");
             let lin = run(&|x, z| [0.3 * x - 0.2 * z, 0.1 * z + 0.4 * x], ViscousOperator::Morris);
             assert!(
                 lin[0].abs() < 1e-6 * loose * expect && lin[1].abs() < 1e-6 * loose * expect,
                 "{prec:?} {k:?}: linear field {lin:?}"
             );
-            println!("{prec:?} {k:?}: Morris lattice factor {m:.4}, eq. 23 {:.4}", moments(k).1 / 2.0);
+            println!(
+                "{prec:?} {k:?}: Morris lattice factor {m:.4}, eq. 23 {:.4}",
+                moments(k).1 / 2.0
+            );
             // Renormalised: exactly 2ν (c_a = 1/m on the lattice, to round-off).
             let ren = run(&|x, z| [z * z, x * x], ViscousOperator::MorrisRenormalised);
             for d in 0..2 {
@@ -290,7 +296,10 @@ fn morris_viscous_term_gives_nu_laplacian() {
                 let i = centre(&s, 0.15, 0.15);
                 [s.particles.acc[0][i], s.particles.acc[1][i]]
             };
-            let (a_mon, a_mor) = (alpha_only(ViscousOperator::Monaghan), alpha_only(ViscousOperator::Morris));
+            let (a_mon, a_mor) = (
+                alpha_only(ViscousOperator::Monaghan),
+                alpha_only(ViscousOperator::Morris),
+            );
             let scale = a_mon[0].abs().max(a_mon[1].abs());
             assert!(scale > 0.0, "{k:?}: {a_mon:?}");
             for d in 0..2 {
@@ -385,17 +394,14 @@ fn pair_forces_conserve_momentum_to_round_off() {
     // round-off of the forces' magnitude (1.2e-9 of it measured), not exactly zero.
     // Every viscous operator (Morris': a scalar symmetric in a, b times u_ab; renormalised,
     // (c_a + c_b)/2 of it, with c = 1 near the block's edges and ≠ 1 inside).
-    for (prec, loose, op) in PRECISIONS
-        .iter()
-        .flat_map(|&(p, l)| {
-            [
-                ViscousOperator::Monaghan,
-                ViscousOperator::Morris,
-                ViscousOperator::MorrisRenormalised,
-            ]
-            .map(|o| (p, l, o))
-        })
-    {
+    for (prec, loose, op) in PRECISIONS.iter().flat_map(|&(p, l)| {
+        [
+            ViscousOperator::Monaghan,
+            ViscousOperator::Morris,
+            ViscousOperator::MorrisRenormalised,
+        ]
+        .map(|o| (p, l, o))
+    }) {
         for integ in [Integrator::Euler, Integrator::Symplectic, Integrator::Verlet] {
             let mut prm = params(KernelKind::Quartic, 1e-2, [0.0, 0.0]);
             prm.integrator = integ;

@@ -263,8 +263,15 @@ fn poiseuille_steady_with_morris_viscous_term() {
     for op in ["morris", "morris_renormalised"] {
         let res = run_poiseuille_with("quartic", 1.3, 3, 20, Some(op), &[1.0]);
         let (t, l2, c) = res[0];
-        println!("{op} quartic h = 1.3 dx, 20 across, t = {t:.4} s: L2/peak = {:.2} %, centre/exact = {c:.4}", 100.0 * l2);
-        assert!(l2 <= 0.02, "{op}: steady L2 = {:.2} % of the peak (limit 2 %)", 100.0 * l2);
+        println!(
+            "{op} quartic h = 1.3 dx, 20 across, t = {t:.4} s: L2/peak = {:.2} %, centre/exact = {c:.4}",
+            100.0 * l2
+        );
+        assert!(
+            l2 <= 0.02,
+            "{op}: steady L2 = {:.2} % of the peak (limit 2 %)",
+            100.0 * l2
+        );
     }
 }
 
@@ -279,7 +286,8 @@ fn poiseuille_steady_with_morris_viscous_term() {
 #[ignore]
 fn poiseuille_operator_sweep() {
     use plunge::case::schema::KernelKind;
-    let ops = std::env::var("PLUNGE_POISEUILLE_OPERATORS").unwrap_or_else(|_| "monaghan,morris,morris_renormalised".into());
+    let ops =
+        std::env::var("PLUNGE_POISEUILLE_OPERATORS").unwrap_or_else(|_| "monaghan,morris,morris_renormalised".into());
     let ops: Vec<&str> = ops.split(',').map(str::trim).collect();
     let mut worst: f64 = 0.0;
     let head: String = ops.iter().map(|o| format!(" {o} L2 | {o} centre |")).collect();

@@ -825,9 +825,7 @@ mod tests {
             let got = fluid_pairs::<K, 2, true, true>(&fields(&c), &k, &grid, &list);
             let mut shares = Vec::new();
             let m_a = c.mass[0] as f32;
-            let both = fluid_pairs_both::<K, 2>(&fields(&c), &k, &grid, m_a, &list, |b, _, ab| {
-                shares.push((b, ab))
-            });
+            let both = fluid_pairs_both::<K, 2>(&fields(&c), &k, &grid, m_a, &list, |b, _, ab| shares.push((b, ab)));
             let (mut acc, mut scale, mut visc_scale) = ([0.0f64; 2], 0.0f64, 0.0f64);
             let (mut expected, mut share_scale) = (Vec::new(), 0.0f64);
             for b in 1..=n {
@@ -876,7 +874,10 @@ mod tests {
                     got.acc[d],
                     acc[d]
                 );
-                assert!((both.acc[d] - acc[d]).abs() <= 2e-6 * scale, "n={n}: pair once du/dt[{d}]");
+                assert!(
+                    (both.acc[d] - acc[d]).abs() <= 2e-6 * scale,
+                    "n={n}: pair once du/dt[{d}]"
+                );
             }
         }
     }
