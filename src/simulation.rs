@@ -22,7 +22,9 @@ use crate::phases::{Phase, PhaseTimes, TurbulencePart};
 use crate::physics::continuity::continuity_term;
 use crate::physics::density_diffusion::{density_gradient, DensityDiffusion};
 use crate::physics::equation_of_state::Tait;
-use crate::physics::momentum::{momentum_coefficient, pressure_over_rho2, viscous_pi};
+use crate::physics::momentum::{
+    momentum_coefficient, morris_coefficient, morris_normalisation, pressure_over_rho2, viscous_pi,
+};
 use crate::physics::motion::WallMotion;
 use crate::physics::pair_lanes::{fluid_pairs, fluid_pairs_both, PairConstants, PairFields, Transport};
 use crate::physics::shifting::Shifting;
@@ -35,7 +37,7 @@ use rayon::prelude::*;
 use std::sync::Mutex;
 use std::time::Instant;
 
-pub use crate::case::schema::{Integrator, KernelKind, PairPrecision, TimeStep, TurbulenceModel};
+pub use crate::case::schema::{Integrator, KernelKind, PairPrecision, TimeStep, TurbulenceModel, ViscousOperator};
 
 /// Resolved numerical and physical parameters of a run (SI units).
 #[derive(Clone, Debug)]
@@ -83,6 +85,21 @@ impl<const D: usize> Params<D> {
         self.viscosity
             + crate::physics::momentum::artificial_viscosity(self.artificial_viscosity, self.h, self.eos.c0, D)
     }
+    /// The viscosities `(ν, ν_α)` (m²/s) the pair terms add to every particle's ν_T: with
+    /// Monaghan's operator (eq. 23) the molecular and artificial viscosity together in the
+    /// viscous term ([`Params::momentum_viscosity`]) and no separate `ν_α`; with Morris' the
+    /// molecular ν alone in its term, and the artificial ν_α kept in Monaghan's form, Π_ab with
+    /// `ν_a + ν_b = 2 ν_α` (`numerics.artificial_viscosity` is Monaghan's α under both).
+    pub fn viscosities(&self, morris: bool) -> (Real, Real) {
+        if morris {
+            let nu_alpha =
+                crate::physics::momentum::artificial_viscosity(self.artificial_viscosity, self.h, self.eos.c0, D);
+            (self.viscosity as Real, nu_alpha as Real)
+        } else {
+            (self.momentum_viscosity() as Real, 0.0)
+        }
+    }
+
     /// The kernel support radius (m).
     pub fn support(&self) -> f64 {
         crate::kernel::support_factor(self.kernel) * self.h
@@ -198,6 +215,12 @@ pub struct Simulation<const D: usize> {
     /// Arithmetic of the fluid–fluid pair terms (`numerics.pair_precision`; default single,
     /// `crate::physics::pair_lanes`).
     pub pair_precision: PairPrecision,
+    /// The form of the viscous term (`numerics.viscous_operator`; default Monaghan's eq. 23),
+    /// on every pair path: double, single-precision lanes, pair-once, fluid–wall pairs.
+    pub viscous_operator: ViscousOperator,
+    /// `c_a` of `viscous_operator = "morris_renormalised"` per particle
+    /// (`momentum::morris_normalisation`), refreshed at every momentum pass; empty otherwise.
+    viscous_norm: Vec<Real>,
     /// Evaluate each pair once for both of its particles (the default, where it applies:
     /// single-precision fluid pairs, 2D, no periodic dimension, no density diffusion, no k or
     /// ε transport, continuity and momentum in one pass; `Simulation::fluid_pairs_once`).
@@ -372,6 +395,8 @@ impl<const D: usize> Simulation<D> {
             watch_limits: WatchLimits::default(),
             wall_density_floor: false,
             pair_precision: PairPrecision::Single,
+            viscous_operator: ViscousOperator::Monaghan,
+            viscous_norm: Vec::new(),
             pair_once: true,
             rebuild_every_step: false,
             rebuild_count: (0, 0),
@@ -608,6 +633,18 @@ impl<const D: usize> Simulation<D> {
     /// in cell order, so the sums are the same bit for bit.
     fn interactions<K: SphKernel, const MOMENTUM: bool, const CONTINUITY: bool>(&mut self) -> (f64, f64) {
         self.refresh_partition();
+        // (the continuity-only pass has no viscous term)
+        let renormalised = MOMENTUM && self.viscous_operator == ViscousOperator::MorrisRenormalised;
+        if renormalised {
+            let kern = Kernel::<K>::new(self.params.h, D);
+            morris_normalisation(
+                &kern,
+                &self.grid,
+                &self.particles,
+                self.params.eta2(),
+                &mut self.viscous_norm,
+            );
+        }
         let once = MOMENTUM
             && CONTINUITY
             && self.pair_once
@@ -653,7 +690,9 @@ impl<const D: usize> Simulation<D> {
         let n = p.len();
         let dim = D;
         let eta2 = self.params.eta2() as Real;
-        let nu_mol = self.params.momentum_viscosity() as Real;
+        let morris = self.viscous_operator != ViscousOperator::Monaghan;
+        let (nu_mol, nu_art) = self.params.viscosities(morris);
+        let norm: &[Real] = if renormalised { &self.viscous_norm } else { &[] };
         let g = self.params.gravity;
         let grid = &self.grid;
         let (diffusion, grad) = (&self.diffusion, &self.density_gradient);
@@ -702,6 +741,7 @@ impl<const D: usize> Simulation<D> {
             nu_t,
             k: &p.k,
             eps: &p.eps,
+            visc_norm: norm,
         };
         let any_periodic = grid.periodic.iter().any(Option::is_some);
         // One particle's sums; returns |du/dt|².
@@ -744,11 +784,17 @@ impl<const D: usize> Simulation<D> {
                 if MOMENTUM {
                     // momentum (eq. 21-23)
                     // no-slip walls: the wall particle's velocity extrapolated (Morris et al. 1997)
-                    let u_dot_r_visc = if no_slip && !fluid_b {
-                        no_slip_factor(walls, id[b] as usize, &r, half_dx) as Real * u_dot_r
+                    let beta = if no_slip && !fluid_b {
+                        Some(no_slip_factor(walls, id[b] as usize, &r, half_dx) as Real)
                     } else {
-                        u_dot_r
+                        None
                     };
+                    let u_dot_r_visc = match beta {
+                        Some(beta) => beta * u_dot_r,
+                        None => u_dot_r,
+                    };
+                    // Morris' viscous term: its scalar (times u_ab, below)
+                    let mut visc: Real = 0.0;
                     // wall functions: the wall's shear is the log law's ρ u*², spread
                     // over the edge particles' fluid neighbours, not the viscous term
                     let pi = if !no_slip && !fluid_b {
@@ -759,6 +805,19 @@ impl<const D: usize> Simulation<D> {
                             }
                         }
                         0.0
+                    } else if morris {
+                        let (nu_sum, rho_sum) = (nu_a + nu_t[b] as Real + nu_mol, rho_a + rho[b]);
+                        visc = morris_coefficient(m_b, nu_sum, rho_sum, r2 as Real, eta2, fw) * beta.unwrap_or(1.0);
+                        if renormalised {
+                            // (c_a + c_b)/2 between fluid particles, c_a with a wall
+                            visc *= if fluid_b { 0.5 * (norm[a] + norm[b]) } else { norm[a] };
+                        }
+                        // the artificial viscosity stays Monaghan's (eq. 23 with 2 ν_α)
+                        if nu_art > 0.0 {
+                            viscous_pi(dim, 2.0 * nu_art, rho_sum, u_dot_r_visc, r2 as Real, eta2)
+                        } else {
+                            0.0
+                        }
                     } else {
                         viscous_pi(
                             dim,
@@ -772,6 +831,11 @@ impl<const D: usize> Simulation<D> {
                     let c = momentum_coefficient(m_b, pa, pr2[b] as Real, pi, fw);
                     for d in 0..D {
                         acc[d] -= c * r[d] as Real;
+                    }
+                    if morris {
+                        for d in 0..D {
+                            acc[d] += visc * (ua[d] - vel[d][b]);
+                        }
                     }
                     // transport of k and ε (eq. 28)
                     if transport {
@@ -794,6 +858,9 @@ impl<const D: usize> Simulation<D> {
                     eps_a: p.eps.get(a).map_or(0.0, |&e| e as f32),
                     inv_sigma_k: (1.0 / tp.sigma_k) as f32,
                     inv_sigma_eps: (1.0 / tp.sigma_eps) as f32,
+                    morris,
+                    nu_art2: (2.0 * nu_art) as f32,
+                    norm_a: if renormalised { norm[a] as f32 } else { 0.0 },
                     ..PairConstants::at(a, xa, std::array::from_fn(|d| ua[d] as f64), lane_h)
                 };
                 let sums = if fluid_a {
@@ -931,7 +998,10 @@ impl<const D: usize> Simulation<D> {
             });
         }
         let nx = grid.dims[0];
-        let nu_mol = self.params.momentum_viscosity() as Real;
+        let morris = self.viscous_operator != ViscousOperator::Monaghan;
+        let renormalised = self.viscous_operator == ViscousOperator::MorrisRenormalised;
+        let norm: &[Real] = if renormalised { &self.viscous_norm } else { &[] };
+        let (nu_mol, nu_art) = self.params.viscosities(morris);
         let eta2 = self.params.eta2() as f32;
         let support2 = kern.support2;
         let lane_h = kern.lane_constants();
@@ -946,6 +1016,7 @@ impl<const D: usize> Simulation<D> {
             nu_t,
             k: &p.k,
             eps: &p.eps,
+            visc_norm: norm,
         };
         let drho_out = Out::new(&mut p.drho);
         let acc_out: [Out<Real>; D] = outs(&mut p.acc);
@@ -972,18 +1043,34 @@ impl<const D: usize> Simulation<D> {
             );
             // momentum (eq. 21-23)
             let mut acc = [0.0 as Real; D];
+            // Morris' viscous term: its scalar (times u_fw, below)
+            let mut visc: Real = 0.0;
             let pi = if no_slip {
                 // no-slip walls: the wall particle's velocity extrapolated (Morris et al. 1997)
-                let u_dot_r_visc = no_slip_factor(walls, id[w] as usize, &r, half_dx) as Real * u_dot_r;
+                let beta = no_slip_factor(walls, id[w] as usize, &r, half_dx) as Real;
                 let nu_f = nu_t[f] as Real + nu_mol;
-                viscous_pi(
-                    D,
-                    nu_f + nu_t[w] as Real + nu_mol,
-                    rho[f] + rho[w],
-                    u_dot_r_visc,
-                    r2 as Real,
-                    eta2_real,
-                )
+                if morris {
+                    let (nu_sum, rho_sum) = (nu_f + nu_t[w] as Real + nu_mol, rho[f] + rho[w]);
+                    visc = morris_coefficient(mass[w], nu_sum, rho_sum, r2 as Real, eta2_real, fw) * beta;
+                    if renormalised {
+                        visc *= norm[f];
+                    }
+                    // the artificial viscosity stays Monaghan's (eq. 23 with 2 ν_α)
+                    if nu_art > 0.0 {
+                        viscous_pi(D, 2.0 * nu_art, rho_sum, beta * u_dot_r, r2 as Real, eta2_real)
+                    } else {
+                        0.0
+                    }
+                } else {
+                    viscous_pi(
+                        D,
+                        nu_f + nu_t[w] as Real + nu_mol,
+                        rho[f] + rho[w],
+                        beta * u_dot_r,
+                        r2 as Real,
+                        eta2_real,
+                    )
+                }
             } else {
                 // wall functions: the wall's shear ρ u*², spread over the edge particles'
                 // fluid neighbours, not the viscous term
@@ -998,6 +1085,11 @@ impl<const D: usize> Simulation<D> {
             let c = momentum_coefficient(mass[w], pr2[f] as Real, pr2[w] as Real, pi, fw);
             for d in 0..D {
                 acc[d] -= c * r[d] as Real;
+            }
+            if morris {
+                for d in 0..D {
+                    acc[d] += visc * (vel[d][f] - vel[d][w]);
+                }
             }
             (drho_f, acc, drho_w)
         };
@@ -1023,6 +1115,9 @@ impl<const D: usize> Simulation<D> {
                                 pa_rho2: pr2[a],
                                 nu_a: (nu_t[a] as Real + nu_mol + nu_mol) as f32,
                                 eta2,
+                                morris,
+                                nu_art2: (2.0 * nu_art) as f32,
+                                norm_a: if renormalised { norm[a] as f32 } else { 0.0 },
                                 ..PairConstants::at(a, xa, std::array::from_fn(|d| vel[d][a]), lane_h)
                             };
                             let sums = fluid_pairs_both::<K, D>(
@@ -1396,6 +1491,7 @@ impl<const D: usize> Simulation<D> {
             ("symplectic backup: k, ε", b(&bk.k) + b(&bk.eps)),
             ("p/ρ² buffer", b(&self.pressure_term)),
             ("density gradient (δ-SPH)", b(&self.density_gradient)),
+            ("viscous renormalisation (Morris)", b(&self.viscous_norm)),
             ("wall kinematics", b(&self.wall_kinematics)),
             ("cell list and permutation", self.grid.heap_bytes()),
             ("wall table", self.walls.heap_bytes()),

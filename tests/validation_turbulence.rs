@@ -36,6 +36,12 @@ fn support(kernel: &str) -> f64 {
 }
 
 fn poiseuille_case(kernel: &str, h: f64, layers: usize, across: usize) -> String {
+    poiseuille_case_with(kernel, h, layers, across, None)
+}
+
+/// [`poiseuille_case`] with `numerics.viscous_operator = op` (the default without).
+fn poiseuille_case_with(kernel: &str, h: f64, layers: usize, across: usize, op: Option<&str>) -> String {
+    let op_line = op.map_or(String::new(), |o| format!("viscous_operator = \"{o}\""));
     let dx = 1e-3 / across as f64;
     let len = (3.3 * 1.1 * h * support(kernel)).ceil() * dx;
     format!(
@@ -52,6 +58,7 @@ viscosity = 1e-6
 dx = {dx}
 h = {h}
 kernel = "{kernel}"
+{op_line}
 [turbulence]
 model = "none"
 [[fluid]]
@@ -84,26 +91,42 @@ fn poiseuille_l2(sim: &Simulation<2>) -> f64 {
 
 /// Runs the Poiseuille case to the sampling times; returns (t, L2/peak, centre u / exact).
 fn run_poiseuille(kernel: &str, h: f64, layers: usize, across: usize, times: &[f64]) -> Vec<(f64, f64, f64)> {
-    let mut sim = build(&poiseuille_case(kernel, h, layers, across));
+    run_poiseuille_with(kernel, h, layers, across, None, times)
+}
+
+/// [`run_poiseuille`] with `numerics.viscous_operator = op`.
+fn run_poiseuille_with(
+    kernel: &str,
+    h: f64,
+    layers: usize,
+    across: usize,
+    op: Option<&str>,
+    times: &[f64],
+) -> Vec<(f64, f64, f64)> {
+    let mut sim = build(&poiseuille_case_with(kernel, h, layers, across, op));
     let mut out = Vec::new();
     for &t in times {
         while sim.time < t {
             sim.advance().expect("stable");
         }
-        let p = &sim.particles;
-        // centre velocity: mean over the particles nearest the centre line
-        let dz = 0.5e-3 / across as f64 * 1.01;
-        let (mut uc, mut nc) = (0.0, 0);
-        for i in 0..p.len() {
-            if p.kind[i] == Kind::Fluid && (p.pos[1][i] - 0.5e-3).abs() < dz {
-                uc += p.vel[0][i];
-                nc += 1;
-            }
-        }
-        let uc = uc / nc as f64;
-        out.push((sim.time, poiseuille_l2(&sim), uc / poiseuille_exact(0.5e-3, sim.time)));
+        out.push((sim.time, poiseuille_l2(&sim), centre_ratio(&sim, across)));
     }
     out
+}
+
+/// The centre velocity (mean over the particles nearest the centre line) over the series
+/// solution's.
+fn centre_ratio(sim: &Simulation<2>, across: usize) -> f64 {
+    let p = &sim.particles;
+    let dz = 0.5e-3 / across as f64 * 1.01;
+    let (mut uc, mut nc) = (0.0, 0);
+    for i in 0..p.len() {
+        if p.kind[i] == Kind::Fluid && (p.pos[1][i] - 0.5e-3).abs() < dz {
+            uc += p.vel[0][i];
+            nc += 1;
+        }
+    }
+    uc / nc as f64 / poiseuille_exact(0.5e-3, sim.time)
 }
 
 /// Morris et al. (1997) Poiseuille flow with 40 particles across, quintic kernel, h = 2 dx
@@ -229,6 +252,84 @@ fn poiseuille_kernel_sweep() {
             .collect();
         println!("{kernel} h={h}: {}", s.join(" | "));
     }
+}
+
+/// Morris' viscous term (`numerics.viscous_operator = "morris"` and `"morris_renormalised"`)
+/// with the paper's quartic kernel at h = 1.3 dx: the steady Poiseuille flow (t = 1 s from
+/// rest) within 2 % of the peak at 20 particles across (eq. 23 is 7 % off at 40 across: its
+/// lattice factor 0.91). The sweep over kernels and h at 40 across is
+/// `poiseuille_operator_sweep`.
+#[test]
+fn poiseuille_steady_with_morris_viscous_term() {
+    for op in ["morris", "morris_renormalised"] {
+        let res = run_poiseuille_with("quartic", 1.3, 3, 20, Some(op), &[1.0]);
+        let (t, l2, c) = res[0];
+        println!(
+            "{op} quartic h = 1.3 dx, 20 across, t = {t:.4} s: L2/peak = {:.2} %, centre/exact = {c:.4}",
+            100.0 * l2
+        );
+        assert!(
+            l2 <= 0.02,
+            "{op}: steady L2 = {:.2} % of the peak (limit 2 %)",
+            100.0 * l2
+        );
+    }
+}
+
+/// The steady Poiseuille error (t = 1 s) of the viscous operators for the four kernels at
+/// h = 1.3 and 1.5 dx, each with `min_wall_layers` dummy layers, as a table (L2 / steady
+/// peak, centre / series); asserts the renormalised Morris term within 2 % of the peak
+/// (docs/validation.md, "Viscous operator"). `PLUNGE_POISEUILLE_OPERATORS` (comma-separated,
+/// default `monaghan,morris,morris_renormalised`) picks the operators. Long (24 runs, about
+/// 12 min): `cargo test --release --test suite validation_turbulence::poiseuille_operator_sweep
+/// -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn poiseuille_operator_sweep() {
+    use plunge::case::schema::KernelKind;
+    let ops =
+        std::env::var("PLUNGE_POISEUILLE_OPERATORS").unwrap_or_else(|_| "monaghan,morris,morris_renormalised".into());
+    let ops: Vec<&str> = ops.split(',').map(str::trim).collect();
+    let mut worst: f64 = 0.0;
+    let head: String = ops.iter().map(|o| format!(" {o} L2 | {o} centre |")).collect();
+    println!("| kernel | h/dx | layers |{head}");
+    println!("|---|---|---|{}", "---|---|".repeat(ops.len()));
+    for (kernel, kind) in [
+        ("cubic", KernelKind::Cubic),
+        ("quartic", KernelKind::Quartic),
+        ("quintic", KernelKind::Quintic),
+        ("wendland2", KernelKind::Wendland2),
+    ] {
+        for h in [1.3, 1.5] {
+            let layers = case::min_wall_layers(kind, h);
+            let cells: Vec<String> = ops
+                .iter()
+                .map(|&op| {
+                    let mut sim = build(&poiseuille_case_with(kernel, h, layers, 40, Some(op)));
+                    while sim.time < 1.0 {
+                        if let Err(e) = sim.advance() {
+                            if op == "morris_renormalised" {
+                                worst = f64::INFINITY;
+                            }
+                            let what = e.to_string();
+                            return format!("unstable | {}", &what[..what.find(':').unwrap_or(what.len())]);
+                        }
+                    }
+                    let l2 = poiseuille_l2(&sim);
+                    if op == "morris_renormalised" {
+                        worst = worst.max(l2);
+                    }
+                    format!("{:.2} % | {:.4}", 100.0 * l2, centre_ratio(&sim, 40))
+                })
+                .collect();
+            println!("| {kernel} | {h} | {layers} | {} |", cells.join(" | "));
+        }
+    }
+    assert!(
+        worst <= 0.02,
+        "Morris' renormalised operator: worst steady L2 {:.2} %",
+        100.0 * worst
+    );
 }
 
 // ------------------------------------------------------------------ open-channel flow

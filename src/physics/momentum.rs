@@ -1,4 +1,5 @@
-//! Momentum (eq. 21–23):
+//! Momentum (eq. 21–23), with Monaghan's viscous term (`numerics.viscous_operator =
+//! "monaghan"`, the paper's):
 //!
 //! ```text
 //! du_a/dt = − Σ_b m_b ( p_a/ρ_a² + p_b/ρ_b² + Π_ab ) ∇_a w_ab + g
@@ -8,8 +9,30 @@
 //! `numerics.artificial_viscosity` > 0). The bracket is symmetric in `a, b` and `∇_a w_ab` is
 //! antisymmetric, so the pair forces `m_a m_b (…) ∇_a w_ab` cancel in pairs: total momentum is
 //! conserved to round-off (tested in `simulation`).
+//!
+//! Morris, Fox & Zhu's (1997) viscous term (`numerics.viscous_operator = "morris"`) replaces
+//! Π_ab by a force along the relative velocity:
+//!
+//! ```text
+//! du_a/dt = − Σ_b m_b ( p_a/ρ_a² + p_b/ρ_b² ) ∇_a w_ab
+//!           + Σ_b m_b 2 (ν_a + ν_b)/(ρ_a + ρ_b) · (r_ab · ∇_a w_ab)/(r² + η²) · u_ab + g
+//! ```
+//!
+//! For a shear `u(y)` Monaghan's term goes through the fourth moment
+//! `4ν Σ_b V_b x² y² F/(r² + η²)` of the kernel on the particle lattice, which at h = 1.3 dx is
+//! 0.91 (square lattice) of its continuum value; Morris' goes through the isotropic second
+//! moment `Σ_b V_b r² F/(r² + η²)`, within about 1 % of −d on any lattice with full support
+//! (docs/validation.md, "Viscous operator"). Its scalar is symmetric in `a, b` and `u_ab`
+//! antisymmetric, so its pair forces cancel too (linear momentum conserved; angular momentum
+//! is not, as for Morris' form in general). With ρ_a = ρ_b = ρ and one ν it is Morris'
+//! `(μ_a + μ_b)/(ρ_a ρ_b)`; the sum `ν_a + ν_b` (not a harmonic mean) keeps the eddy
+//! viscosity of the closures entering as in eq. 23, so that the two operators differ only
+//! in the direction of the force.
 
-use crate::particles::Real;
+use crate::kernel::{Kernel, SphKernel};
+use crate::neighbours::CellGrid;
+use crate::particles::{Kind, Particles, Real};
+use rayon::prelude::*;
 
 /// `p_a / ρ_a²` (m⁵/(kg s²)), precomputed once per particle.
 #[inline(always)]
@@ -24,6 +47,77 @@ pub fn pressure_over_rho2(p: Real, rho: Real) -> Real {
 #[inline(always)]
 pub fn viscous_pi(dim: usize, nu_sum: Real, rho_sum: Real, u_dot_r: Real, r2: Real, eta2: Real) -> Real {
     -2.0 * (dim as Real + 2.0) * nu_sum / rho_sum * u_dot_r / (r2 + eta2)
+}
+
+/// The scalar of Morris et al.'s (1997) viscous term: the acceleration of `a` due to `b` is
+/// `morris_coefficient · u_ab` (`u_ab = u_a − u_b`), with
+/// `m_b 2 (ν_a + ν_b)/(ρ_a + ρ_b) · F r²/(r² + η²)`, `F = w'(r)/r` (`grad_factor`, < 0).
+/// Arguments as in [`viscous_pi`] and [`momentum_coefficient`] (m³/(kg s), i.e. 1/s per
+/// kg/m³ of `m_b`).
+#[inline(always)]
+pub fn morris_coefficient(m_b: Real, nu_sum: Real, rho_sum: Real, r2: Real, eta2: Real, grad_factor: Real) -> Real {
+    2.0 * m_b * nu_sum / rho_sum * grad_factor * r2 / (r2 + eta2)
+}
+
+/// A particle's kernel sum `Σ_b V_b w_ab` (itself included) below which its support is not
+/// full (a free surface): [`morris_normalisation`] leaves it at 1 there.
+pub const FULL_SUPPORT_SUM: f64 = 0.9;
+
+/// The bound of [`morris_normalisation`]: `c_a` within `[1/(1 + this), 1 + this]`. The
+/// lattice factors it corrects are within 4 % (Wendland C2 at h = 1.3 dx); the bound keeps a
+/// particle with a support only just full from gaining much.
+pub const NORMALISATION_BOUND: f64 = 0.1;
+
+/// The renormalisation of Morris et al.'s viscous term per particle
+/// (`numerics.viscous_operator = "morris_renormalised"`), into `out` (one per particle):
+///
+/// ```text
+/// c_a = d / (− Σ_b V_b F_ab r_ab⁴/(r_ab² + η²)),   V_b = m_b/ρ_b,   F = w'(r)/r
+/// ```
+///
+/// over every neighbour, fluid and wall. The sum is the second moment through which Morris'
+/// term acts (−d in the continuum without η: `∫ r² F dV = ∫ r w' dV = −d`), so the pair term
+/// scaled by `(c_a + c_b)/2` (fluid pairs: symmetric, the pair forces stay antisymmetric) or
+/// `c_a` (pairs with a wall particle, which feels no force) gives `ν ∇²u` exactly for a
+/// quadratic `u` on any lattice with the square or hexagonal symmetry, instead of 0.96–1.0 of
+/// it at h = 1.3 dx. It is the scalar first-moment renormalisation of the Laplacian
+/// (`c_a = d / (−Σ_b V_b r_ab · ∇_a w_ab)`, cf. Fatehi & Manzari 2011, Schwaiger 2008's
+/// scalar variant) with the η² of the operator in the moment. Only particles with full
+/// support are renormalised: where `Σ_b V_b w_ab` (with `a` itself) is below
+/// [`FULL_SUPPORT_SUM`] `c_a = 1`, and `c_a` is bounded by [`NORMALISATION_BOUND`]. Wall
+/// particles get 1 (not read).
+pub fn morris_normalisation<K: SphKernel, const D: usize>(
+    kern: &Kernel<K>,
+    grid: &CellGrid<D>,
+    p: &Particles<D>,
+    eta2: f64,
+    out: &mut Vec<Real>,
+) {
+    let n = p.len();
+    out.resize(n, 1.0);
+    let (pos, rho, mass, kind, cell) = (&p.pos, &p.rho, &p.mass, &p.kind, &p.cell);
+    let (support2, w0) = (kern.support2, kern.w(0.0));
+    out.par_iter_mut().with_min_len(512).enumerate().for_each(|(a, c)| {
+        *c = 1.0;
+        if kind[a] != Kind::Fluid {
+            return;
+        }
+        let xa: [f64; D] = std::array::from_fn(|d| pos[d][a]);
+        let (mut moment, mut sum) = (0.0f64, mass[a] as f64 / rho[a] as f64 * w0);
+        grid.for_each_neighbour(pos, xa, cell[a] as usize, support2, |b, _, r2| {
+            if b == a {
+                return;
+            }
+            let r = r2.sqrt();
+            let v_b = mass[b] as f64 / rho[b] as f64;
+            moment -= v_b * kern.grad_factor(r) * r2 * r2 / (r2 + eta2);
+            sum += v_b * kern.w(r);
+        });
+        if sum >= FULL_SUPPORT_SUM && moment > 0.0 {
+            let b = NORMALISATION_BOUND;
+            *c = (D as f64 / moment).clamp(1.0 / (1.0 + b), 1.0 + b) as Real;
+        }
+    });
 }
 
 /// The kinematic viscosity (m²/s) that stands for an artificial viscosity of coefficient

@@ -58,15 +58,22 @@ pub struct PairFields<'a, const D: usize> {
     pub k: &'a [TurbReal],
     /// ε (m²/s³): read for [`Transport::KEpsilon`].
     pub eps: &'a [TurbReal],
+    /// `c_b` of Morris' renormalised viscous term (`momentum::morris_normalisation`): read
+    /// when [`PairConstants::norm_a`] is not zero (may be empty otherwise).
+    pub visc_norm: &'a [Real],
 }
 
 impl<const D: usize> PairFields<'_, D> {
     /// Panics unless every array the pairs read has the particle count (`pr2` only when
     /// `pressure`): the lanes' loads rely on it.
-    fn assert_lengths(&self, pressure: bool) {
+    fn assert_lengths(&self, pressure: bool, renormalised: bool) {
         let n = self.mass.len();
         assert!(
             self.rho.len() == n && self.nu_t.len() == n && (!pressure || self.pr2.len() == n),
+            "pair_lanes: the per-particle arrays differ in length"
+        );
+        assert!(
+            (!renormalised && self.visc_norm.is_empty()) || self.visc_norm.len() == n,
             "pair_lanes: the per-particle arrays differ in length"
         );
         for d in 0..D {
@@ -122,6 +129,16 @@ pub struct PairConstants<const D: usize> {
     pub inv_sigma_k: f32,
     /// `1/σ_ε`.
     pub inv_sigma_eps: f32,
+    /// Morris et al.'s (1997) viscous term (`numerics.viscous_operator = "morris"`,
+    /// `physics::momentum::morris_coefficient`) instead of Π_ab (eq. 23).
+    pub morris: bool,
+    /// With [`PairConstants::morris`]: `2 ν_α` (m²/s), the artificial viscosity, kept in
+    /// Π_ab (eq. 23); zero without it. (With Monaghan's Π it is in [`PairConstants::nu_a`].)
+    pub nu_art2: f32,
+    /// With [`PairConstants::morris`]: `c_a` of the renormalised term
+    /// (`viscous_operator = "morris_renormalised"`), each pair scaled by `(c_a + c_b)/2`; zero:
+    /// not renormalised.
+    pub norm_a: f32,
 }
 
 impl<const D: usize> PairConstants<D> {
@@ -145,6 +162,9 @@ impl<const D: usize> PairConstants<D> {
             eps_a: 0.0,
             inv_sigma_k: 0.0,
             inv_sigma_eps: 0.0,
+            morris: false,
+            nu_art2: 0.0,
+            norm_a: 0.0,
         }
     }
 }
@@ -162,6 +182,7 @@ struct Lanes<const D: usize> {
     nu_t: [f32; LANES],
     k: [f32; LANES],
     eps: [f32; LANES],
+    norm: [f32; LANES],
 }
 
 impl<const D: usize> Default for Lanes<D> {
@@ -177,6 +198,7 @@ impl<const D: usize> Default for Lanes<D> {
             nu_t: [0.0; LANES],
             k: [0.0; LANES],
             eps: [0.0; LANES],
+            norm: [0.0; LANES],
         }
     }
 }
@@ -227,10 +249,14 @@ impl<const D: usize> LaneSums<D> {
     }
 }
 
-/// `(r_ab, r², u_ab · r_ab, F = w'(r)/r)` of one batch, shared by [`terms`] and
+/// `(r_ab, r², u_ab · r_ab, F = w'(r)/r, u_ab)` of one batch, shared by [`terms`] and
 /// [`terms_both`].
 #[inline(always)]
-fn geometry<K: SphKernel, const D: usize>(l: &Lanes<D>, c: &PairConstants<D>) -> ([f32x8; D], f32x8, f32x8, f32x8) {
+#[allow(clippy::type_complexity)]
+fn geometry<K: SphKernel, const D: usize>(
+    l: &Lanes<D>,
+    c: &PairConstants<D>,
+) -> ([f32x8; D], f32x8, f32x8, f32x8, [f32x8; D]) {
     let r: [f32x8; D] = std::array::from_fn(|d| f32x8::from(l.r[d]));
     let u: [f32x8; D] = std::array::from_fn(|d| f32x8::from(l.u[d]));
     let mut r2 = f32x8::ZERO;
@@ -240,7 +266,32 @@ fn geometry<K: SphKernel, const D: usize>(l: &Lanes<D>, c: &PairConstants<D>) ->
         u_dot_r += u[d] * r[d];
     }
     let fw = K::shape_deriv_over_q_x8(r2.sqrt() * f32x8::splat(c.inv_h)) * f32x8::splat(c.grad_norm);
-    (r, r2, u_dot_r, fw)
+    (r, r2, u_dot_r, fw, u)
+}
+
+/// Π_ab of eq. 23 with `ν_a + ν_b = c.nu_art2` (the artificial viscosity beside Morris'
+/// term), one division; zero lanes without it.
+#[inline(always)]
+fn artificial_pi<const D: usize>(l: &Lanes<D>, c: &PairConstants<D>, r2: f32x8, u_dot_r: f32x8) -> f32x8 {
+    if c.nu_art2 == 0.0 {
+        return f32x8::ZERO;
+    }
+    let visc = f32x8::splat(-2.0 * (D as f32 + 2.0) * c.nu_art2);
+    visc * u_dot_r / (f32x8::from(l.rho_sum) * (r2 + f32x8::splat(c.eta2)))
+}
+
+/// Morris et al.'s viscous scalar of one batch without `m_b`:
+/// `2 (ν_a + ν_b)/(ρ_a + ρ_b) · F r²/(r² + η²)` (`physics::momentum::morris_coefficient`),
+/// one division.
+#[inline(always)]
+fn morris_lanes<const D: usize>(l: &Lanes<D>, c: &PairConstants<D>, r2: f32x8, fw: f32x8) -> f32x8 {
+    let v = f32x8::splat(2.0) * f32x8::from(l.nu) * fw * r2 / (f32x8::from(l.rho_sum) * (r2 + f32x8::splat(c.eta2)));
+    if c.norm_a != 0.0 {
+        // renormalised: (c_a + c_b)/2
+        v * (f32x8::splat(0.5) * (f32x8::splat(c.norm_a) + f32x8::from(l.norm)))
+    } else {
+        v
+    }
 }
 
 /// The pair terms of one batch, added to `s` (`wide::f32x8`: SSE on any x86-64).
@@ -250,19 +301,29 @@ fn terms<K: SphKernel, const D: usize, const MOMENTUM: bool, const CONTINUITY: b
     c: &PairConstants<D>,
     s: &mut LaneSums<D>,
 ) {
-    let (r, r2, u_dot_r, fw) = geometry::<K, D>(l, c);
+    let (r, r2, u_dot_r, fw, u) = geometry::<K, D>(l, c);
     let m = f32x8::from(l.m);
     if CONTINUITY {
         // continuity (eq. 20)
         s.drho += m * u_dot_r * fw;
     }
     if MOMENTUM {
-        // momentum (eq. 21-23), Π_ab with one division
-        let visc = f32x8::splat(-2.0 * (D as f32 + 2.0));
-        let pi = visc * f32x8::from(l.nu) * u_dot_r / (f32x8::from(l.rho_sum) * (r2 + f32x8::splat(c.eta2)));
-        let coef = m * (f32x8::splat(c.pa_rho2) + f32x8::from(l.pr2) + pi) * fw;
-        for d in 0..D {
-            s.acc[d] -= coef * r[d];
+        if c.morris {
+            // momentum, Morris et al.'s viscous term along u_ab
+            let visc = m * morris_lanes(l, c, r2, fw);
+            let pi = artificial_pi(l, c, r2, u_dot_r);
+            let coef = m * (f32x8::splat(c.pa_rho2) + f32x8::from(l.pr2) + pi) * fw;
+            for d in 0..D {
+                s.acc[d] += visc * u[d] - coef * r[d];
+            }
+        } else {
+            // momentum (eq. 21-23), Π_ab with one division
+            let visc = f32x8::splat(-2.0 * (D as f32 + 2.0));
+            let pi = visc * f32x8::from(l.nu) * u_dot_r / (f32x8::from(l.rho_sum) * (r2 + f32x8::splat(c.eta2)));
+            let coef = m * (f32x8::splat(c.pa_rho2) + f32x8::from(l.pr2) + pi) * fw;
+            for d in 0..D {
+                s.acc[d] -= coef * r[d];
+            }
         }
         if c.transport != Transport::None {
             // transport of k and ε (eq. 28): (m_b/ρ_b) (ν_T,a + ν_T,b)/σ φ_ab F r²/(r² + η²)
@@ -307,6 +368,9 @@ fn load<const D: usize, const MOMENTUM: bool>(
                 rho[j] = *f.rho.get_unchecked(b) as f64;
                 pr2[j] = *f.pr2.get_unchecked(b) as f32;
                 nu[j] = *f.nu_t.get_unchecked(b) as f32;
+                if c.norm_a != 0.0 {
+                    l.norm[j] = *f.visc_norm.get_unchecked(b) as f32;
+                }
                 if c.transport != Transport::None {
                     l.k[j] = *f.k.get_unchecked(b) as f32;
                     if c.transport == Transport::KEpsilon {
@@ -378,7 +442,7 @@ pub fn fluid_pairs<K: SphKernel, const D: usize, const MOMENTUM: bool, const CON
     fluid: &[u32],
 ) -> PairSums<D> {
     let periodic = grid.periodic.iter().any(Option::is_some);
-    f.assert_lengths(MOMENTUM);
+    f.assert_lengths(MOMENTUM, MOMENTUM && c.norm_a != 0.0);
     let mut s = LaneSums::<D>::new();
     let mut chunks = fluid.chunks_exact(LANES);
     for chunk in &mut chunks {
@@ -408,11 +472,23 @@ fn terms_both<K: SphKernel, const D: usize>(
     m_a: f32x8,
     s: &mut LaneSums<D>,
 ) -> (f32x8, [f32x8; D]) {
-    let (r, r2, u_dot_r, fw) = geometry::<K, D>(l, c);
+    let (r, r2, u_dot_r, fw, u) = geometry::<K, D>(l, c);
     let m = f32x8::from(l.m);
     // continuity (eq. 20)
     let cont = u_dot_r * fw;
     s.drho += m * cont;
+    if c.morris {
+        // momentum, Morris et al.'s viscous term along u_ab (u_ba = −u_ab for b)
+        let visc = morris_lanes(l, c, r2, fw);
+        let pi = artificial_pi(l, c, r2, u_dot_r);
+        let coef = (f32x8::splat(c.pa_rho2) + f32x8::from(l.pr2) + pi) * fw;
+        let (ca, cb) = (m * coef, m_a * coef);
+        let (va, vb) = (m * visc, m_a * visc);
+        for d in 0..D {
+            s.acc[d] += va * u[d] - ca * r[d];
+        }
+        return (m_a * cont, std::array::from_fn(|d| cb * r[d] - vb * u[d]));
+    }
     // momentum (eq. 21-23), Π_ab with one division
     let visc = f32x8::splat(-2.0 * (D as f32 + 2.0));
     let pi = visc * f32x8::from(l.nu) * u_dot_r / (f32x8::from(l.rho_sum) * (r2 + f32x8::splat(c.eta2)));
@@ -438,7 +514,7 @@ pub fn fluid_pairs_both<K: SphKernel, const D: usize>(
     mut to_b: impl FnMut(usize, f32, [f32; D]),
 ) -> PairSums<D> {
     let periodic = grid.periodic.iter().any(Option::is_some);
-    f.assert_lengths(true);
+    f.assert_lengths(true, c.norm_a != 0.0);
     let mut s = LaneSums::<D>::new();
     let m_a = f32x8::splat(m_a);
     for chunk in fluid.chunks(LANES) {
@@ -564,6 +640,7 @@ mod tests {
         nu_t: Vec<f32>,
         k: Vec<f32>,
         eps: Vec<f32>,
+        norm: Vec<f64>,
     }
 
     fn cloud(n: usize, support: f64, seed: u64) -> Cloud {
@@ -577,6 +654,7 @@ mod tests {
             nu_t: vec![2e-4],
             k: vec![3e-3],
             eps: vec![2e-3],
+            norm: vec![1.03],
         };
         for _ in 0..n {
             let rr = support * lcg(&mut s);
@@ -591,6 +669,7 @@ mod tests {
             c.nu_t.push((1e-3 * lcg(&mut s)) as f32);
             c.k.push((5e-3 * lcg(&mut s)) as f32);
             c.eps.push((4e-3 * lcg(&mut s)) as f32);
+            c.norm.push(0.92 + 0.16 * lcg(&mut s));
         }
         c
     }
@@ -605,6 +684,7 @@ mod tests {
             nu_t: &c.nu_t,
             k: &c.k,
             eps: &c.eps,
+            visc_norm: &c.norm,
         }
     }
 
@@ -721,6 +801,95 @@ mod tests {
         check_against_double::<WendlandC2>();
     }
 
+    /// Morris et al.'s viscous term in the lanes (`PairConstants::morris`) against the double
+    /// pair terms (`morris_coefficient` times u_ab, the pressure bracket without Π), and the
+    /// pair-once lanes: `a`'s sums the same, each neighbour's share the pair's force on `a`
+    /// turned with `m_a` for `m_b` (antisymmetric pair forces); plain and renormalised
+    /// (`(c_a + c_b)/2`).
+    fn check_morris_against_double<K: SphKernel>() {
+        use crate::physics::momentum::morris_coefficient;
+        let (h, nu_mol) = (0.0141, 1e-6);
+        let kern = Kernel::<K>::new(h, 2);
+        let grid = CellGrid::<2>::new(kern.support * 1.1, [None, None]);
+        for (n, renormalised) in [(1usize, false), (8, true), (13, false), (40, false), (40, true)] {
+            let mut c = cloud(n, kern.support, 11 + n as u64);
+            // ν_T up to 0.1 m²/s: the viscous force of the order of the pressure force
+            c.nu_t.iter_mut().for_each(|v| *v *= 100.0);
+            let k = PairConstants {
+                morris: true,
+                norm_a: if renormalised { c.norm[0] as f32 } else { 0.0 },
+                transport: Transport::None,
+                ..constants(&c, &kern, nu_mol)
+            };
+            let list: Vec<u32> = (1..=n as u32).collect();
+            let got = fluid_pairs::<K, 2, true, true>(&fields(&c), &k, &grid, &list);
+            let mut shares = Vec::new();
+            let m_a = c.mass[0] as f32;
+            let both = fluid_pairs_both::<K, 2>(&fields(&c), &k, &grid, m_a, &list, |b, _, ab| shares.push((b, ab)));
+            let (mut acc, mut scale, mut visc_scale) = ([0.0f64; 2], 0.0f64, 0.0f64);
+            let (mut expected, mut share_scale) = (Vec::new(), 0.0f64);
+            for b in 1..=n {
+                let r = [c.pos[0][0] - c.pos[0][b], c.pos[1][0] - c.pos[1][b]];
+                let u = [c.vel[0][0] - c.vel[0][b], c.vel[1][0] - c.vel[1][b]];
+                let r2 = r[0] * r[0] + r[1] * r[1];
+                let fw = kern.grad_factor(r2.sqrt());
+                let nu_sum = c.nu_t[0] as f64 + c.nu_t[b] as f64 + 2.0 * nu_mol;
+                let eta2 = 0.01 * h * h;
+                let coef = momentum_coefficient(c.mass[b], c.pr2[0] as f64, c.pr2[b] as f64, 0.0, fw);
+                let mut visc = morris_coefficient(c.mass[b], nu_sum, c.rho[0] + c.rho[b], r2, eta2, fw);
+                if renormalised {
+                    visc *= 0.5 * (c.norm[0] + c.norm[b]);
+                }
+                let mut pair = [0.0; 2];
+                for d in 0..2 {
+                    pair[d] = visc * u[d] - coef * r[d];
+                    acc[d] += pair[d];
+                }
+                scale += (coef * r2.sqrt()).abs() + (visc * u[0].hypot(u[1])).abs();
+                visc_scale += (visc * u[0].hypot(u[1])).abs();
+                // b's share: −(m_a/m_b) × a's pair force
+                let (sb, ab) = shares[b - 1];
+                assert_eq!(sb, b);
+                let ratio = c.mass[0] / c.mass[b];
+                share_scale = share_scale.max(((coef * r2.sqrt()).abs() + (visc * u[0].hypot(u[1])).abs()) * ratio);
+                expected.push((b, ab, [-pair[0] * ratio, -pair[1] * ratio]));
+            }
+            // Each share against the largest (one pair's f32 round-off: F near the edge of the
+            // support is small, and its relative round-off large).
+            for (b, ab, expect) in expected {
+                for d in 0..2 {
+                    assert!(
+                        (ab[d] as f64 - expect[d]).abs() <= 2e-6 * share_scale,
+                        "n={n} b={b}: share[{d}] {} vs {}",
+                        ab[d],
+                        expect[d]
+                    );
+                }
+            }
+            assert!(visc_scale > 0.02 * scale, "n={n}: the viscous term must count");
+            for d in 0..2 {
+                assert!(
+                    (got.acc[d] - acc[d]).abs() <= 2e-6 * scale,
+                    "n={n}: du/dt[{d}] {} vs {}",
+                    got.acc[d],
+                    acc[d]
+                );
+                assert!(
+                    (both.acc[d] - acc[d]).abs() <= 2e-6 * scale,
+                    "n={n}: pair once du/dt[{d}]"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn morris_lanes_match_the_double_pair_terms_for_every_kernel() {
+        check_morris_against_double::<CubicSpline>();
+        check_morris_against_double::<QuarticSpline>();
+        check_morris_against_double::<QuinticSpline>();
+        check_morris_against_double::<WendlandC2>();
+    }
+
     #[test]
     fn kernel_lanes_match_the_double_derivative() {
         fn check<K: SphKernel>() {
@@ -763,6 +932,7 @@ mod tests {
             nu_t: c.nu_t.clone(),
             k: c.k.clone(),
             eps: c.eps.clone(),
+            norm: c.norm.clone(),
         };
         for x in c.pos[0].iter_mut().skip(1) {
             if *x < 0.0 {
