@@ -100,6 +100,11 @@ pub enum Command {
         /// Number of threads (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
+        /// Override a key of every case file, after the size's own overrides (repeatable),
+        /// e.g. `--set numerics.density_diffusion.kind=fourtakas`: the whole library with an
+        /// option. A case that compares variants of that key keeps its variants.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
         /// Also write the report as this Markdown page, its figures copied to a folder named
         /// after it (e.g. `--page docs/validation.md` writes docs/validation/*.png).
         #[arg(long)]
@@ -357,8 +362,9 @@ pub fn main_with(cli: Cli) -> ExitCode {
             list,
             out,
             threads,
+            set,
             page,
-        } => validate_command(quick, &only, list, &out, threads, page.as_deref()),
+        } => validate_command(quick, &only, list, &out, threads, &set, page.as_deref()),
         Command::Check { case: path, set } => {
             let c = match load_case(&path, &set) {
                 Ok(c) => c,
@@ -408,9 +414,16 @@ fn validate_command(
     list: bool,
     out: &Path,
     threads: Option<usize>,
+    set: &[String],
     page: Option<&Path>,
 ) -> ExitCode {
     use crate::validation::{self, Size};
+    for s in set {
+        if !s.contains('=') {
+            eprintln!("error: --set {s}: expected KEY=VALUE, e.g. --set numerics.dx=0.02");
+            return ExitCode::from(2);
+        }
+    }
     let size = if quick { Size::Quick } else { Size::Full };
     let entries = match validation::select(only) {
         Ok(e) => e,
@@ -465,7 +478,7 @@ fn validate_command(
     let n = entries.len();
     for (i, e) in entries.iter().enumerate() {
         eprintln!("[{}/{n}] {} ({})", i + 1, e.name, size.name());
-        match on_pool(|| validation::run_case(e, size, out, &mut StderrReporter)) {
+        match on_pool(|| validation::run_case(e, size, set, out, &mut StderrReporter)) {
             Ok(r) => {
                 let failed = r.rows.iter().filter(|r| !r.pass).count();
                 eprintln!(
@@ -501,6 +514,9 @@ fn validate_command(
     }
     if let Some(t) = threads {
         command.push_str(&format!(" --threads {t}"));
+    }
+    for s in set {
+        command.push_str(&format!(" --set '{s}'"));
     }
     let meta = validation::ReportMeta {
         commit: commit_description(),

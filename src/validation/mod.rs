@@ -418,6 +418,8 @@ pub struct Ctx<'a> {
     pub report_dir: PathBuf,
     /// This case's run folder (`<report>/runs/<name>`).
     pub run_dir: PathBuf,
+    /// Overrides applied to every case file after the size's (`plunge validate --set`).
+    pub sets: Vec<String>,
     particle_steps: f64,
     reporter: &'a mut dyn Reporter,
 }
@@ -442,10 +444,11 @@ impl Observer for RunObserver<'_> {
 }
 
 impl Ctx<'_> {
-    /// The case text of `file` with the size's overrides and `extra` applied (in that order).
+    /// The case text of `file` with the size's overrides, the library-wide overrides
+    /// (`plunge validate --set`) and `extra` applied, in that order.
     pub fn case_text(&self, file: &str, extra: &[String]) -> Result<String, ValidationError> {
         let mut text = self.entry.file(file)?.to_string();
-        for s in self.spec.overrides(self.size).iter().chain(extra) {
+        for s in self.spec.overrides(self.size).iter().chain(&self.sets).chain(extra) {
             text = case::apply_override(&text, s)
                 .map_err(|e| ValidationError::Case(format!("validation/{}/{file}: --set {s}: {e}", self.entry.name)))?;
         }
@@ -564,16 +567,6 @@ impl Ctx<'_> {
     }
 }
 
-/// Options of [`run_library`].
-pub struct Options {
-    /// The size.
-    pub size: Size,
-    /// Only these cases (all when empty).
-    pub only: Vec<String>,
-    /// The report's folder.
-    pub out: PathBuf,
-}
-
 /// The cases `only` selects, or an error naming the unknown one and the valid names.
 pub fn select(only: &[String]) -> Result<Vec<&'static Entry>, String> {
     let lib = library();
@@ -598,6 +591,7 @@ pub fn select(only: &[String]) -> Result<Vec<&'static Entry>, String> {
 pub fn run_case(
     entry: &Entry,
     size: Size,
+    sets: &[String],
     out: &Path,
     reporter: &mut dyn Reporter,
 ) -> Result<CaseReport, ValidationError> {
@@ -616,6 +610,7 @@ pub fn run_case(
         size,
         report_dir: out.to_path_buf(),
         run_dir,
+        sets: sets.to_vec(),
         particle_steps: 0.0,
         reporter,
     };
@@ -650,7 +645,8 @@ pub fn run_case(
         .collect();
     let mut notes = spec.notes.clone();
     notes.extend(measured.notes);
-    let overrides = spec.overrides(size).to_vec();
+    let mut overrides = spec.overrides(size).to_vec();
+    overrides.extend(sets.iter().cloned());
     Ok(CaseReport {
         name: entry.name.into(),
         title: spec.title,

@@ -129,25 +129,32 @@ pub fn run(ctx: &mut Ctx) -> Result<Measured, ValidationError> {
         &["cubic", "quartic", "quintic", "wendland2"]
     };
     let hs: &[&str] = if quick { &["1.5"] } else { &["1.3", "1.5"] };
-    for &kernel in kernels {
-        for &h in hs {
-            let extra = vec![format!("numerics.kernel={kernel}"), format!("numerics.h={h}")];
-            let label = format!("{kernel}, h = {h} dx");
-            ctx.progress(&format!("  poiseuille: {label}"));
-            let (errs, prof) = run_flow(ctx, "case.toml", &extra, poiseuille, F * L * L / (8.0 * NU), transient)?;
-            if let Some(e) = errs.get(3) {
-                record(&mut m, &format!("steady_{kernel}_{h}"), e);
-            }
-            if kernel == "quartic" && h == "1.5" {
-                for (k, e) in ["t0225", "t045", "t1125"].iter().zip(&errs) {
-                    record(&mut m, &format!("transient_{k}"), e);
+    // The default operator (eq. 23) for every kernel and h, then Morris' renormalised form.
+    for (op, prefix) in [("monaghan", ""), ("morris_renormalised", "morris_")] {
+        for &kernel in kernels {
+            for &h in hs {
+                let extra = vec![
+                    format!("numerics.kernel={kernel}"),
+                    format!("numerics.h={h}"),
+                    format!("numerics.viscous_operator={op}"),
+                ];
+                let label = format!("{op}, {kernel}, h = {h} dx");
+                ctx.progress(&format!("  poiseuille: {label}"));
+                let (errs, prof) = run_flow(ctx, "case.toml", &extra, poiseuille, F * L * L / (8.0 * NU), transient)?;
+                if let Some(e) = errs.get(3) {
+                    record(&mut m, &format!("{prefix}steady_{kernel}_{h}"), e);
                 }
+                if kernel == "quartic" && h == "1.5" {
+                    for (k, e) in ["t0225", "t045", "t1125"].iter().zip(&errs) {
+                        record(&mut m, &format!("{prefix}transient_{k}"), e);
+                    }
+                }
+                curves.push(Series {
+                    name: label,
+                    points: prof.iter().map(|&(z, u)| (z, u / (F * L * L / (8.0 * NU)))).collect(),
+                    style: SeriesStyle::Line,
+                });
             }
-            curves.push(Series {
-                name: label,
-                points: prof.iter().map(|&(z, u)| (z, u / (F * L * L / (8.0 * NU)))).collect(),
-                style: SeriesStyle::Line,
-            });
         }
     }
     let t_prof = transient[transient.len() - 1];
