@@ -290,7 +290,7 @@ fn dambreak(dx: f64, t_end: f64) {
     println!("\n![]({})", name.trim_start_matches("docs/"));
 }
 
-/// Still water over the paper's 1:15 beach (`cases/validation/still_beach.toml`: the flume of
+/// Still water over the paper's 1:15 beach (`validation/still_beach/case.toml`: the flume of
 /// `cases/issa_violeau_2008.toml` with the piston held still, constant ν_T = 1e-4 m²/s) at `dx`
 /// for `t_end` s. Max |u| per 5 s window and over the run against 0.01 √(g d), the free surface
 /// at six stations against d (in dx), and near the slope the smallest fluid–fluid spacing
@@ -299,7 +299,7 @@ fn dambreak(dx: f64, t_end: f64) {
 fn beach(dx: f64, t_end: f64) {
     let (g, d): (f64, f64) = (9.81, 0.5);
     let limit = 0.01 * (g * d).sqrt();
-    let base = std::fs::read_to_string("cases/validation/still_beach.toml").expect("cases/validation/still_beach.toml");
+    let base = std::fs::read_to_string("validation/still_beach/case.toml").expect("validation/still_beach/case.toml");
     let base = case::apply_override(&base, &format!("numerics.dx={dx}")).unwrap();
     let base = with_set(case::apply_override(&base, &format!("case.end_time={t_end}")).unwrap());
     println!("\n### Still water over the 1:15 beach (still_beach.toml), dx = {dx} m, {t_end} s\n");

@@ -242,7 +242,7 @@ fn set_threads(threads: Option<usize>) -> Result<(), ExitCode> {
 /// thread. Called from the main thread, each of the hundred or so parallel loops of a step
 /// would put the main thread to sleep until a worker picked the loop up: on a loaded
 /// machine every hand-over waits for the scheduler (measured: a 1-thread run of
-/// `cases/validation/solitary_flat.toml` took 96.6 s of wall time for 9.0 s of CPU time,
+/// `validation/solitary_flat/case.toml` took 96.6 s of wall time for 9.0 s of CPU time,
 /// with 27 000 voluntary context switches in 453 steps).
 fn on_pool<R: Send>(f: impl FnOnce() -> R + Send) -> R {
     rayon::scope(|_| f())

@@ -1,6 +1,7 @@
-//! Every case file shipped in `cases/` parses and builds (the regression test for
-//! `cases/validation/still_beach.toml`, which held its still piston as a second fixed wall on
-//! top of the bottom and was refused by the coincident-wall check it was written before).
+//! Every case file shipped in `cases/` parses and builds (regression: a still-beach case that
+//! held its still piston as a second fixed wall on top of the bottom was refused by the
+//! coincident-wall check). The validation library's case files are checked by
+//! `plunge::validation`'s own tests.
 
 use std::path::{Path, PathBuf};
 
