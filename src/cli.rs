@@ -105,6 +105,10 @@ pub enum Command {
         /// option. A case that compares variants of that key keeps its variants.
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
+        /// Join the reports of earlier runs (their folders, repeatable) into OUT/report.md,
+        /// OUT/report.json (and --page) instead of running: a library split across runs.
+        #[arg(long, value_name = "DIR")]
+        merge: Vec<PathBuf>,
         /// Also write the report as this Markdown page, its figures copied to a folder named
         /// after it (e.g. `--page docs/validation.md` writes docs/validation/*.png).
         #[arg(long)]
@@ -363,8 +367,15 @@ pub fn main_with(cli: Cli) -> ExitCode {
             out,
             threads,
             set,
+            merge,
             page,
-        } => validate_command(quick, &only, list, &out, threads, &set, page.as_deref()),
+        } => {
+            if merge.is_empty() {
+                validate_command(quick, &only, list, &out, threads, &set, page.as_deref())
+            } else {
+                merge_command(&merge, &out, page.as_deref())
+            }
+        }
         Command::Check { case: path, set } => {
             let c = match load_case(&path, &set) {
                 Ok(c) => c,
@@ -545,6 +556,42 @@ fn validate_command(
         "validation: {rows} rows, {} pass, {failed} fail, {:.0} s; report {}",
         rows - failed,
         meta.wall_seconds,
+        md.display()
+    );
+    if failed == 0 {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(4)
+    }
+}
+
+/// `plunge validate --merge DIR...`: 0 every row of the joined reports passes, 4 some fail,
+/// 2 a report that cannot be read.
+fn merge_command(dirs: &[PathBuf], out: &Path, page: Option<&Path>) -> ExitCode {
+    let (meta, reports) = match crate::validation::merge_reports(dirs, out) {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let md = out.join("report.md");
+    let json = out.join("report.json");
+    let written = crate::validation::write_markdown(&md, &meta, &reports, "")
+        .map_err(|e| (md.clone(), e))
+        .and_then(|_| crate::validation::write_json(&json, &meta, &reports).map_err(|e| (json.clone(), e)))
+        .and_then(|_| match page {
+            Some(p) => write_page(p, out, &meta, &reports),
+            None => Ok(()),
+        });
+    if let Err((path, e)) = written {
+        eprintln!("error: writing {}: {e}", path.display());
+        return ExitCode::from(1);
+    }
+    let failed = reports.iter().flat_map(|r| &r.rows).filter(|r| !r.pass).count();
+    eprintln!(
+        "validation: {} cases merged, {failed} failing rows; report {}",
+        reports.len(),
         md.display()
     );
     if failed == 0 {

@@ -19,7 +19,7 @@ mod data;
 mod report;
 
 pub use data::{first_crossing, interp, linear_fit, mean_over, median_over, peak, Table};
-pub use report::{machine_description, write_json, write_markdown, ReportMeta};
+pub use report::{machine_description, merge_reports, write_json, write_markdown, ReportMeta};
 
 use crate::case::{self, schema::Case};
 use crate::run::{self, Observer, Progress, RunError, RunOptions};
@@ -30,7 +30,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// Which size of a case to run.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Size {
     /// Coarse and short: minutes for the whole library (CI).
@@ -178,7 +178,7 @@ impl Spec {
 }
 
 /// One row of the report.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Row {
     /// Case name.
     pub case: String,
@@ -193,12 +193,12 @@ pub struct Row {
     /// Whether the result lies in the band.
     pub pass: bool,
     /// Why a result is missing, or how it was obtained.
-    #[serde(skip_serializing_if = "String::is_empty")]
+    #[serde(default, skip_serializing_if = "String::is_empty")]
     pub note: String,
 }
 
 /// A figure of a case.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Figure {
     /// The PNG, relative to the report's folder.
     pub path: String,
@@ -207,7 +207,7 @@ pub struct Figure {
 }
 
 /// The outcome of one case.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct CaseReport {
     /// Case name.
     pub name: String,

@@ -2,12 +2,12 @@
 //! same rows).
 
 use super::{fmt_num, CaseReport, Row, Size};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::Path;
 
 /// What the report says about the run as a whole.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct ReportMeta {
     /// The commit of the code (`git describe`), or "unknown".
     pub commit: String,
@@ -169,4 +169,56 @@ struct JsonReport<'a> {
 pub fn write_json(path: &Path, meta: &ReportMeta, cases: &[CaseReport]) -> std::io::Result<()> {
     let rows = cases.iter().flat_map(|c| c.rows.iter()).collect();
     crate::io::json::write_json(path, &JsonReport { meta, rows, cases })
+}
+
+#[derive(Deserialize)]
+struct JsonReportIn {
+    #[serde(flatten)]
+    meta: ReportMeta,
+    cases: Vec<CaseReport>,
+}
+
+/// Reads the `report.json` of several validation runs (each a folder) and joins them into one
+/// report: the cases in library order (a case in several runs: the last run's), every figure
+/// copied into `out/figures/`, the runs' commits, machines and commands listed. For a library
+/// split across runs or machines.
+pub fn merge_reports(dirs: &[std::path::PathBuf], out: &Path) -> Result<(ReportMeta, Vec<CaseReport>), String> {
+    let mut metas = Vec::new();
+    let mut cases: Vec<CaseReport> = Vec::new();
+    std::fs::create_dir_all(out.join("figures")).map_err(|e| format!("{}: {e}", out.display()))?;
+    for d in dirs {
+        let path = d.join("report.json");
+        let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let r: JsonReportIn = serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+        for c in r.cases {
+            for f in &c.figures {
+                let (from, to) = (d.join(&f.path), out.join(&f.path));
+                if from != to {
+                    std::fs::copy(&from, &to).map_err(|e| format!("{}: {e}", from.display()))?;
+                }
+            }
+            cases.retain(|k| k.name != c.name);
+            cases.push(c);
+        }
+        metas.push(r.meta);
+    }
+    let Some(first) = metas.first() else {
+        return Err("no report to merge".into());
+    };
+    let order: Vec<&str> = super::library().iter().map(|e| e.name).collect();
+    cases.sort_by_key(|c| order.iter().position(|n| *n == c.name).unwrap_or(usize::MAX));
+    let join = |f: &dyn Fn(&ReportMeta) -> String| {
+        let mut v: Vec<String> = metas.iter().map(f).collect();
+        v.dedup();
+        v.join("; ")
+    };
+    let meta = ReportMeta {
+        commit: join(&|m| m.commit.clone()),
+        machine: join(&|m| m.machine.clone()),
+        size: first.size,
+        threads: first.threads,
+        wall_seconds: metas.iter().map(|m| m.wall_seconds).sum(),
+        command: metas.iter().map(|m| m.command.clone()).collect::<Vec<_>>().join("\n"),
+    };
+    Ok((meta, cases))
 }
