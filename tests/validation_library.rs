@@ -52,6 +52,7 @@ fn every_case_is_tested() {
         "regular_waves",
         "grilli_1994",
         "synolakis_1987",
+        "channel",
         "issa_violeau_2008",
     ];
     for e in validation::library() {
@@ -115,4 +116,9 @@ fn grilli_1994() {
 #[test]
 fn synolakis_1987() {
     quick("synolakis_1987");
+}
+
+#[test]
+fn channel() {
+    quick("channel");
 }

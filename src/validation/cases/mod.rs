@@ -3,6 +3,7 @@
 use super::data::Table;
 use super::Entry;
 
+mod channel;
 mod grilli_1994;
 mod hydrostatic;
 mod issa_violeau;
@@ -79,6 +80,11 @@ pub static LIBRARY: &[Entry] = &[
         name: "synolakis_1987",
         files: files!("synolakis_1987": "case.toml", "reference.toml"),
         run: synolakis_1987::run,
+    },
+    Entry {
+        name: "channel",
+        files: files!("channel": "constant.toml", "mixing_length.toml", "k.toml", "reference.toml"),
+        run: channel::run,
     },
     Entry {
         name: "issa_violeau_2008",
