@@ -133,6 +133,9 @@ fn profile(st: &Stats) -> Vec<(f64, f64)> {
         .collect()
 }
 
+/// A closure's key prefix, case file, label and exact profile.
+type Closure = (&'static str, &'static str, &'static str, fn(f64) -> f64);
+
 /// Runs the three closures and measures their rows.
 pub fn run(ctx: &mut Ctx) -> Result<Measured, ValidationError> {
     let mut m = Measured::default();
@@ -145,7 +148,7 @@ pub fn run(ctx: &mut Ctx) -> Result<Measured, ValidationError> {
     let y1 = 0.5 * DEPTH / LAYERS as f64;
     let k1 = us * us * (1.0 - y1 / DEPTH) / 0.09f64.sqrt();
     let mut curves = Vec::new();
-    let closures: [(&str, &str, &str, fn(f64) -> f64); 3] = [
+    let closures: [Closure; 3] = [
         ("constant", "constant.toml", "constant ν_T", parabola),
         ("mixing_length", "mixing_length.toml", "mixing length", log_law),
         ("k", "k.toml", "k model", log_law),
