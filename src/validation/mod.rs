@@ -379,7 +379,7 @@ impl RunOutcome {
     /// Why a quantity read at time `t` is missing, if the run stopped before it.
     pub fn missing_at(&self, t: f64) -> Option<String> {
         match &self.stopped {
-            Some((msg, at)) if *at < t => Some(format!("run stopped at t = {at:.3} s, before {t} s: {msg}")),
+            Some((msg, at)) if *at < t => Some(format!("run stopped at t = {at:.3} s, before {t:.3} s: {msg}")),
             _ => None,
         }
     }
