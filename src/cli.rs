@@ -483,6 +483,9 @@ fn validate_command(
         return code;
     }
     let nthreads = rayon::current_num_threads();
+    // The commit the runs are made from: read before they start, so that commits made while
+    // a long validation runs do not name code it did not run.
+    let commit = commit_description();
     let start = Instant::now();
     let mut reports = Vec::new();
     let mut rep = StderrReporter;
@@ -530,7 +533,7 @@ fn validate_command(
         command.push_str(&format!(" --set '{s}'"));
     }
     let meta = validation::ReportMeta {
-        commit: commit_description(),
+        commit,
         machine: validation::machine_description(),
         size,
         threads: nthreads,

@@ -634,7 +634,7 @@ times = [1.0]
             &parse_err(&edit(EXAMPLE, "kind = \"pressure\"", "kind = \"presure\"")).to_string(),
             &[
                 "probe[1].kind = \"presure\"",
-                "\"front\", \"pressure\", \"elevation\", \"runup\", \"crest\", \"velocity\", \"profile\", \"line\"",
+                "\"front\", \"pressure\", \"elevation\", \"runup\", \"crest\", \"max_speed\", \"velocity\", \"profile\", \"line\"",
             ],
         );
         assert_has(

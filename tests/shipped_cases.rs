@@ -1,4 +1,4 @@
-//! Every case file shipped in `cases/` parses and builds (regression: a still-beach case that
+//! Every case file shipped in `cases/` and `validation/` parses and builds (regression: a still-beach case that
 //! held its still piston as a second fixed wall on top of the bottom was refused by the
 //! coincident-wall check). The validation library's case files are checked by
 //! `plunge::validation`'s own tests.
@@ -10,7 +10,7 @@ fn case_files(dir: &Path, out: &mut Vec<PathBuf>) {
         let path = entry.unwrap().path();
         if path.is_dir() {
             case_files(&path, out);
-        } else if path.extension().is_some_and(|e| e == "toml") {
+        } else if path.extension().is_some_and(|e| e == "toml") && !path.ends_with("reference.toml") {
             out.push(path);
         }
     }
@@ -19,9 +19,11 @@ fn case_files(dir: &Path, out: &mut Vec<PathBuf>) {
 #[test]
 fn every_shipped_case_parses_and_builds() {
     let mut files = Vec::new();
-    case_files(&Path::new(env!("CARGO_MANIFEST_DIR")).join("cases"), &mut files);
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    case_files(&root.join("cases"), &mut files);
+    case_files(&root.join("validation"), &mut files);
     files.sort();
-    assert!(files.len() >= 10, "found only {} case files", files.len());
+    assert!(files.len() >= 20, "found only {} case files", files.len());
     let mut failures = Vec::new();
     for f in &files {
         match plunge::case::load(f) {
