@@ -540,13 +540,24 @@ fn validate_command(
         wall_seconds: start.elapsed().as_secs_f64(),
         command,
     };
+    write_reports(out, &meta, &reports, page)
+}
+
+/// Writes OUT/report.md, OUT/report.json and the page; prints the tally. 0 every row passes,
+/// 4 some fail, 1 a file that could not be written.
+fn write_reports(
+    out: &Path,
+    meta: &crate::validation::ReportMeta,
+    reports: &[crate::validation::CaseReport],
+    page: Option<&Path>,
+) -> ExitCode {
     let md = out.join("report.md");
     let json = out.join("report.json");
-    let written = validation::write_markdown(&md, &meta, &reports, "")
+    let written = crate::validation::write_markdown(&md, meta, reports, "")
         .map_err(|e| (md.clone(), e))
-        .and_then(|_| validation::write_json(&json, &meta, &reports).map_err(|e| (json.clone(), e)))
+        .and_then(|_| crate::validation::write_json(&json, meta, reports).map_err(|e| (json.clone(), e)))
         .and_then(|_| match page {
-            Some(p) => write_page(p, out, &meta, &reports),
+            Some(p) => write_page(p, out, meta, reports),
             None => Ok(()),
         });
     if let Err((path, e)) = written {
@@ -556,7 +567,8 @@ fn validate_command(
     let rows: usize = reports.iter().map(|r| r.rows.len()).sum();
     let failed: usize = reports.iter().map(|r| r.rows.iter().filter(|r| !r.pass).count()).sum();
     eprintln!(
-        "validation: {rows} rows, {} pass, {failed} fail, {:.0} s; report {}",
+        "validation: {} cases, {rows} rows, {} pass, {failed} fail, {:.0} s; report {}",
+        reports.len(),
         rows - failed,
         meta.wall_seconds,
         md.display()
@@ -578,30 +590,7 @@ fn merge_command(dirs: &[PathBuf], out: &Path, page: Option<&Path>) -> ExitCode 
             return ExitCode::from(2);
         }
     };
-    let md = out.join("report.md");
-    let json = out.join("report.json");
-    let written = crate::validation::write_markdown(&md, &meta, &reports, "")
-        .map_err(|e| (md.clone(), e))
-        .and_then(|_| crate::validation::write_json(&json, &meta, &reports).map_err(|e| (json.clone(), e)))
-        .and_then(|_| match page {
-            Some(p) => write_page(p, out, &meta, &reports),
-            None => Ok(()),
-        });
-    if let Err((path, e)) = written {
-        eprintln!("error: writing {}: {e}", path.display());
-        return ExitCode::from(1);
-    }
-    let failed = reports.iter().flat_map(|r| &r.rows).filter(|r| !r.pass).count();
-    eprintln!(
-        "validation: {} cases merged, {failed} failing rows; report {}",
-        reports.len(),
-        md.display()
-    );
-    if failed == 0 {
-        ExitCode::SUCCESS
-    } else {
-        ExitCode::from(4)
-    }
+    write_reports(out, &meta, &reports, page)
 }
 
 /// Writes the report as the page `page` with its figures in the folder `page` without its
