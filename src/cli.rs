@@ -444,6 +444,8 @@ fn validate_command(
         }
     };
     if list {
+        // Written as one text, ignoring a closed pipe (`plunge validate --list | head`).
+        let mut text = String::new();
         for e in &entries {
             let spec = match e.spec() {
                 Ok(s) => s,
@@ -452,11 +454,7 @@ fn validate_command(
                     return ExitCode::from(1);
                 }
             };
-            println!(
-                "{}: {}
-  checks: {}",
-                e.name, spec.title, spec.checks
-            );
+            text.push_str(&format!("{}: {}\n  checks: {}\n", e.name, spec.title, spec.checks));
             for sz in [Size::Quick, Size::Full] {
                 match validation::estimate(e, sz) {
                     Ok(runs) => {
@@ -465,18 +463,20 @@ fn validate_command(
                             .iter()
                             .map(|(f, n, s)| format!("{f}: {n} particles × {s:.0} steps"))
                             .collect();
-                        println!(
-                            "  {}: {} (about {:.0} CPU-s at {:.0e} particle-steps/s)",
+                        text.push_str(&format!(
+                            "  {}: {} (about {:.0} CPU-s at {:.0e} particle-steps/s)\n",
                             sz.name(),
                             what.join("; "),
                             work / ESTIMATE_RATE,
                             ESTIMATE_RATE
-                        );
+                        ));
                     }
-                    Err(err) => println!("  {}: {err}", sz.name()),
+                    Err(err) => text.push_str(&format!("  {}: {err}\n", sz.name())),
                 }
             }
         }
+        use std::io::Write as _;
+        let _ = std::io::stdout().write_all(text.as_bytes());
         return ExitCode::SUCCESS;
     }
     if let Err(code) = set_threads(threads) {
