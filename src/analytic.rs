@@ -13,6 +13,16 @@ use crate::particles::{Kind, Real};
 use crate::simulation::Simulation;
 use std::f64::consts::PI;
 
+/// The vortex of the validation case `validation/taylor_green`: U = 1 m/s, L = 1 m,
+/// ν = 0.01 m²/s (Re = 100), ρ0 = 1000 kg/m³.
+pub const TAYLOR_GREEN_RE100: TaylorGreen = TaylorGreen {
+    u0: 1.0,
+    length: 1.0,
+    nu: 0.01,
+    rho0: 1000.0,
+    mean_pressure: 0.0,
+};
+
 /// The Taylor–Green vortex in a periodic box `[0, L)²`.
 #[derive(Clone, Copy, Debug)]
 pub struct TaylorGreen {

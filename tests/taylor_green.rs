@@ -3,16 +3,10 @@
 //! by `tests/validation_library.rs`); other resolutions and options: `cargo run --release
 //! --example taylor_green`.
 
-use plunge::analytic::TaylorGreen;
+use plunge::analytic::{TaylorGreen, TAYLOR_GREEN_RE100};
 use std::path::Path;
 
-const TG: TaylorGreen = TaylorGreen {
-    u0: 1.0,
-    length: 1.0,
-    nu: 0.01,
-    rho0: 1000.0,
-    mean_pressure: 0.0,
-};
+const TG: TaylorGreen = TAYLOR_GREEN_RE100;
 
 /// The initial state is the analytic one: the SPH acceleration of the vortex at t = 0
 /// equals −∇p/ρ0 + ν∇²u, ∇p written out by hand here (regression: the pressure's sign was

@@ -1,17 +1,11 @@
 //! Taylor–Green vortex at Re = 100: the decay rate against −8π²/Re.
 
-use crate::analytic::{fit_decay_rate, TaylorGreen};
+use crate::analytic::{fit_decay_rate, TaylorGreen, TAYLOR_GREEN_RE100};
 use crate::io::plot::{Series, SeriesStyle};
 use crate::validation::{Ctx, Measured, Size, ValidationError};
 
 /// The vortex of `case.toml`: U = 1 m/s, L = 1 m, ν = 0.01 m²/s.
-const TG: TaylorGreen = TaylorGreen {
-    u0: 1.0,
-    length: 1.0,
-    nu: 0.01,
-    rho0: 1000.0,
-    mean_pressure: 0.0,
-};
+const TG: TaylorGreen = TAYLOR_GREEN_RE100;
 
 /// The amplitude record `(t, a)` and why the run stopped, if it did.
 type Record = (Vec<(f64, f64)>, Option<String>);
