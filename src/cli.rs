@@ -621,9 +621,9 @@ fn write_page(
 /// rate on the 2-core reference machine (docs/performance.md).
 pub const ESTIMATE_RATE: f64 = 2.0e6;
 
-/// The steps a case takes to its end at its initial time step (an estimate: the adaptive step
-/// changes as the flow does), counting a symplectic step as two evaluations.
-pub fn estimated_steps(c: &case::schema::Case, sim: &crate::simulation::Simulation<2>) -> f64 {
+/// The initial time step (s) of a built case, how it is set (fixed, or the adaptive limit that
+/// binds at t = 0), and the force evaluations per step (2 for the symplectic integrator).
+fn initial_time_step(sim: &crate::simulation::Simulation<2>) -> (f64, String, f64) {
     let p = &sim.params;
     let gmag = (p.gravity[0].powi(2) + p.gravity[1].powi(2)).sqrt();
     let nu = p.momentum_viscosity()
@@ -632,15 +632,25 @@ pub fn estimated_steps(c: &case::schema::Case, sim: &crate::simulation::Simulati
         } else {
             0.0
         };
-    let dt = match p.time_step {
-        case::schema::TimeStep::Fixed(dt) => dt,
-        case::schema::TimeStep::Adaptive => p.limits.step(p.h, p.eos.c0, gmag, nu).0,
+    let (dt, lim) = match p.time_step {
+        case::schema::TimeStep::Fixed(dt) => (dt, "fixed".to_string()),
+        case::schema::TimeStep::Adaptive => {
+            let (dt, l) = p.limits.step(p.h, p.eos.c0, gmag, nu);
+            (dt, format!("adaptive, initially limited by {l:?}"))
+        }
     };
     let evals = if p.integrator == case::schema::Integrator::Symplectic {
         2.0
     } else {
         1.0
     };
+    (dt, lim, evals)
+}
+
+/// The force evaluations a case takes to its end at its initial time step (an estimate: the
+/// adaptive step changes as the flow does), counting a symplectic step as two.
+pub fn estimated_steps(c: &case::schema::Case, sim: &crate::simulation::Simulation<2>) -> f64 {
+    let (dt, _, evals) = initial_time_step(sim);
     (c.end_time / dt).ceil() * evals
 }
 
@@ -706,29 +716,11 @@ pub fn check_report(
 ) -> String {
     let n = sim.particles.len();
     let p = &sim.params;
-    let gmag = (p.gravity[0].powi(2) + p.gravity[1].powi(2)).sqrt();
-    let nu = p.momentum_viscosity()
-        + if matches!(p.turbulence.model, case::schema::TurbulenceModel::Constant) {
-            p.turbulence.eddy_viscosity
-        } else {
-            0.0
-        };
-    let (dt, lim) = match p.time_step {
-        case::schema::TimeStep::Fixed(dt) => (dt, "fixed".to_string()),
-        case::schema::TimeStep::Adaptive => {
-            let (dt, l) = p.limits.step(p.h, p.eos.c0, gmag, nu);
-            (dt, format!("adaptive, initially limited by {l:?}"))
-        }
-    };
-    let evals = if p.integrator == case::schema::Integrator::Symplectic {
-        2.0
-    } else {
-        1.0
-    };
+    let (dt, lim, evals) = initial_time_step(sim);
     let steps = (c.end_time / dt).ceil();
     // Measured throughput on the 2-core reference machine is in docs/performance.md; use a
     // conservative single-evaluation rate for the estimate.
-    let rate = 2.0e6 / evals;
+    let rate = ESTIMATE_RATE / evals;
     let secs = n as f64 * steps / rate;
     let mem = n * BYTES_PER_PARTICLE;
     let est = crate::resources::estimate(c, 0.0);

@@ -2,7 +2,7 @@
 //! and arrival time at five gauges on the slope against the laboratory records.
 
 use super::record;
-use crate::io::plot::{series_png, Series, SeriesStyle};
+use crate::io::plot::{Series, SeriesStyle};
 use crate::validation::data::peak;
 use crate::validation::{Ctx, Measured, ValidationError};
 
@@ -85,13 +85,6 @@ pub fn run(ctx: &mut Ctx) -> Result<Measured, ValidationError> {
             style: SeriesStyle::Line,
         });
     }
-    let (rel, abs) = ctx.figure_path("gauges");
-    match series_png(&abs, "Grilli et al. (1994), H/h0 = 0.2, slope 1:34.7", "t* = t / √(h0/g)", "η / h0", &series) {
-        Ok(()) => m.figure(
-            rel,
-            "Free-surface records at gauge 0 (clock alignment) and gauges g1, g3, g5, g7, g9 on the slope: laboratory (markers) and plunge (lines).",
-        ),
-        Err(e) => m.note(format!("figure not drawn: {e}")),
-    }
+    ctx.plot(&mut m, "gauges", "Grilli et al. (1994), H/h0 = 0.2, slope 1:34.7", "t* = t / √(h0/g)", "η / h0", &series, "Free-surface records at gauge 0 (clock alignment) and gauges g1, g3, g5, g7, g9 on the slope: laboratory (markers) and plunge (lines).")?;
     Ok(m)
 }

@@ -3,7 +3,7 @@
 
 use super::record;
 use crate::case::schema::Motion;
-use crate::io::plot::{series_png, Series, SeriesStyle};
+use crate::io::plot::{Series, SeriesStyle};
 use crate::validation::{Ctx, Measured, ValidationError};
 
 /// Still-water depth d (m) of `validation/regular_waves/case.toml`.
@@ -130,13 +130,6 @@ pub fn run(ctx: &mut Ctx) -> Result<Measured, ValidationError> {
             });
         }
     }
-    let (rel, abs) = ctx.figure_path("gauges");
-    match series_png(&abs, "Regular waves from a piston", "t (s)", "η / S", &series) {
-        Ok(()) => m.figure(
-            rel,
-            "Free-surface records at 3 d, 4 d and 5 d from the piston over the stroke, and linear wavemaker theory's ±H/2S over the 3 d gauge's measuring window.",
-        ),
-        Err(e) => m.note(format!("figure not drawn: {e}")),
-    }
+    ctx.plot(&mut m, "gauges", "Regular waves from a piston", "t (s)", "η / S", &series, "Free-surface records at 3 d, 4 d and 5 d from the piston over the stroke, and linear wavemaker theory's ±H/2S over the 3 d gauge's measuring window.")?;
     Ok(m)
 }

@@ -2,7 +2,7 @@
 //! beach against the Caltech laboratory runup.
 
 use super::record;
-use crate::io::plot::{series_png, Series, SeriesStyle};
+use crate::io::plot::{Series, SeriesStyle};
 use crate::validation::data::peak;
 use crate::validation::{Ctx, Measured, ValidationError, Value};
 
@@ -72,13 +72,6 @@ pub fn run(ctx: &mut Ctx) -> Result<Measured, ValidationError> {
             style: SeriesStyle::Line,
         },
     ];
-    let (rel, abs) = ctx.figure_path("runup");
-    match series_png(&abs, "Synolakis (1987), H/d = 0.3, slope 1:19.85", "t / √(d/g)", "(z_runup − d) / d", &series) {
-        Ok(()) => m.figure(
-            rel,
-            "Highest z of the fluid on the beach above the still-water level against time, and the laboratory maximum runup.",
-        ),
-        Err(e) => m.note(format!("figure not drawn: {e}")),
-    }
+    ctx.plot(&mut m, "runup", "Synolakis (1987), H/d = 0.3, slope 1:19.85", "t / √(d/g)", "(z_runup − d) / d", &series, "Highest z of the fluid on the beach above the still-water level against time, and the laboratory maximum runup.")?;
     Ok(m)
 }
