@@ -57,3 +57,33 @@ polyline = [[0.0, 0.6], [0.0, 0.0], [0.6, 0.0], [0.6, 0.6]]
     assert!((p - expect).abs() < 0.05 * expect, "corner probe {p} Pa vs {expect} Pa");
     assert_eq!(air, 0.0, "a point in the air next to the wall must read dry");
 }
+
+/// The `max_speed` probe is the largest |u| of the fluid particles, walls ignored: one fluid
+/// particle set to (3, 4) m/s reads 5 m/s, and a wall particle set faster does not count.
+#[test]
+fn max_speed_probe_reads_the_fastest_fluid_particle() {
+    let mut sim = build(
+        r#"
+[case]
+name = "speed"
+end_time = 0.1
+[numerics]
+dx = 0.05
+[[fluid]]
+box = { min = [0.0, 0.0], max = [0.5, 0.25] }
+[[wall]]
+polyline = [[0.0, 0.5], [0.0, 0.0], [0.5, 0.0], [0.5, 0.5]]
+"#,
+    );
+    let p = &mut sim.particles;
+    let f = (0..p.len()).find(|&i| p.kind[i] == Kind::Fluid).unwrap();
+    let w = (0..p.len()).find(|&i| p.kind[i] != Kind::Fluid).unwrap();
+    p.vel[0][f] = 3.0;
+    p.vel[1][f] = -4.0;
+    p.vel[0][w] = 10.0;
+    assert!(
+        (probes::max_speed(&sim) - 5.0).abs() < 1e-12,
+        "{}",
+        probes::max_speed(&sim)
+    );
+}
