@@ -730,6 +730,7 @@ pub fn check_report(
         "case {name}: ok\n\
          particles: {n} ({f} fluid, {e} edge, {d} dummy); {dropped} fluid lattice points dropped at walls\n\
          walls: fluid side {sides}\n\
+         {joins}\
          dx = {dx} m, h = {h:.5} m, kernel {kernel:?}, support {sup:.5} m\n\
          sound speed: {c0:.3} m/s{cdef}\n\
          {visc}\
@@ -743,6 +744,7 @@ pub fn check_report(
         d = rep.dummy,
         dropped = rep.dropped_near_walls,
         sides = rep.wall_sides.join(", "),
+        joins = rep.wall_joins.iter().map(|j| format!("{j}\n")).collect::<String>(),
         dx = p.dx,
         h = p.h,
         kernel = p.kernel,

@@ -4,7 +4,7 @@
 //! Errors here are about the case's *geometry* (a fluid block that ends up empty or lies
 //! outside every wall); they name the key like the parser's errors do.
 
-use crate::case::schema::{Case, FluidSide, Motion, Shape, TurbulenceModel};
+use crate::case::schema::{Case, Motion, Shape, TurbulenceModel};
 use crate::geometry::{self, WallLine, P2};
 use crate::particles::{Kind, Particles, Real, TurbReal, WallTable};
 use crate::physics::density_diffusion::DensityDiffusion;
@@ -56,6 +56,89 @@ pub struct SetupReport {
     /// Largest speed the case can reach (m/s): free fall over `fluid_height`, the fluid's
     /// initial velocities, the wall motions. The default sound speed is 10 × this.
     pub speed_scale: f64,
+    /// The moving walls whose end lies on a fixed wall, extended past it ([`WallJoin`]).
+    pub wall_joins: Vec<WallJoin>,
+}
+
+/// A moving wall whose end lies on a fixed wall (a piston standing on the bed): setup extends
+/// its end segment through the fixed wall by `length`, so that the moving wall's particles
+/// reach below the fixed wall's line as deep as the kernel sees from the corner. Without it
+/// the fluid particle in the corner between the moving and the fixed wall has no moving-wall
+/// particle below it, is squeezed between the two walls and pushed through the fixed one.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct WallJoin {
+    /// Index of the moving `[[wall]]`.
+    pub moving: usize,
+    /// Index of the fixed `[[wall]]` its end lies on.
+    pub fixed: usize,
+    /// The end's position `[x, z]` as written in the case (m).
+    pub at: [f64; 2],
+    /// How far the end segment was extended past it (m).
+    pub length: f64,
+}
+
+impl std::fmt::Display for WallJoin {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "wall[{}] (moving) ends on wall[{}] at [{}, {}] m: its end segment extended {:.4} m through wall[{}]",
+            self.moving, self.fixed, self.at[0], self.at[1], self.length, self.fixed
+        )
+    }
+}
+
+/// Extends the ends of moving walls that lie on a fixed wall ([`WallJoin`]). `sides[w]` is wall
+/// `w`'s resolved fluid side (left of travel), `support` the kernel support (m). An end is on a
+/// fixed wall when it lies within `dx/2` of that wall's line and its end segment points into
+/// the wall's solid side (within 60° of its inward normal). The end is moved `length` further
+/// along its segment, `length` the kernel support or the fixed wall's thickness (edge and
+/// dummy layers, `(layers + 1) dx`), whichever is larger, rounded up to a whole `dx` so that
+/// the moving wall's particles stay on the lattice. Returns every wall's polyline (extended
+/// where a join was found) and the joins.
+pub fn join_moving_walls(case: &Case, sides: &[bool], support: f64) -> (Vec<Vec<P2>>, Vec<WallJoin>) {
+    let dx = case.numerics.dx;
+    let mut polylines: Vec<Vec<P2>> = case.walls.iter().map(|w| w.polyline.clone()).collect();
+    let mut joins = Vec::new();
+    let fixed: Vec<(usize, WallLine)> = case
+        .walls
+        .iter()
+        .enumerate()
+        .filter(|(_, w)| matches!(w.motion, Motion::Fixed))
+        .map(|(i, w)| (i, WallLine::new(&w.polyline, sides[i])))
+        .collect();
+    for (iw, w) in case.walls.iter().enumerate() {
+        if matches!(w.motion, Motion::Fixed) || geometry::is_closed(&w.polyline) {
+            continue;
+        }
+        let n = w.polyline.len();
+        for end in [0, n - 1] {
+            let (p, q) = if end == 0 {
+                (w.polyline[0], w.polyline[1])
+            } else {
+                (w.polyline[n - 1], w.polyline[n - 2])
+            };
+            let e = [p[0] - q[0], p[1] - q[1]];
+            let le = (e[0] * e[0] + e[1] * e[1]).sqrt();
+            let e = [e[0] / le, e[1] / le];
+            let hit = fixed.iter().find_map(|(jf, line)| {
+                let (dist, s) = line.nearest(p);
+                let nf = line.normals[s];
+                (dist.abs() <= 0.5 * dx * (1.0 + 1e-9) && e[0] * nf[0] + e[1] * nf[1] < -0.5).then_some(*jf)
+            });
+            if let Some(jf) = hit {
+                let thick = (case.walls[jf].layers as f64 + 1.0) * dx;
+                let length = (support.max(thick) / dx - 1e-9).ceil() * dx;
+                polylines[iw][end] = [p[0] + length * e[0], p[1] + length * e[1]];
+                joins.push(WallJoin {
+                    moving: iw,
+                    fixed: jf,
+                    at: p,
+                    length,
+                });
+            }
+        }
+    }
+    (polylines, joins)
 }
 
 /// The fluid blocks as polygons.
@@ -105,17 +188,33 @@ pub fn build(case: &Case) -> Result<(Simulation<2>, SetupReport), SetupError> {
     let mut report = SetupReport::default();
     crate::geometry_checks::check_walls(case)?;
 
-    // Walls.
+    // Walls: moving walls that end on a fixed one are extended through it first.
+    let sides: Vec<bool> = case
+        .walls
+        .iter()
+        .map(|w| geometry::resolve_side(&w.polyline, w.fluid_side, dx, &polys))
+        .collect();
+    let support = crate::kernel::support_factor(case.numerics.kernel) * case.numerics.h * dx;
+    let (polylines, joins) = join_moving_walls(case, &sides, support);
+    report.wall_joins = joins;
     let mut lines = Vec::new();
     let mut wall_pts = Vec::new();
+    // The lowest wall particle of the walls as written (the extensions of joined walls lie
+    // behind a fixed wall, where no fluid goes): the bottom of the free fall of the speed scale.
+    let mut wall_zmin = f64::INFINITY;
     for (iw, w) in case.walls.iter().enumerate() {
-        let left = geometry::resolve_side(&w.polyline, w.fluid_side, dx, &polys);
+        let left = sides[iw];
         report.wall_sides.push(if left { "left" } else { "right" }.to_string());
-        if w.fluid_side == FluidSide::Auto {
-            // nothing else to do: recorded above
+        lines.push(WallLine::new(&polylines[iw], left));
+        if polylines[iw] != w.polyline {
+            for p in geometry::wall_particles(&w.polyline, left, w.layers, dx) {
+                wall_zmin = wall_zmin.min(p.pos[1]);
+            }
         }
-        lines.push(WallLine::new(&w.polyline, left));
-        for p in geometry::wall_particles(&w.polyline, left, w.layers, dx) {
+        for p in geometry::wall_particles(&polylines[iw], left, w.layers, dx) {
+            if polylines[iw] == w.polyline {
+                wall_zmin = wall_zmin.min(p.pos[1]);
+            }
             wall_pts.push((iw, p));
         }
     }
@@ -219,11 +318,7 @@ pub fn build(case: &Case) -> Result<(Simulation<2>, SetupReport), SetupError> {
         }
     }
     // Sound speed: 10 × the largest speed of the case.
-    let zmin = wall_pts
-        .iter()
-        .map(|(_, p)| p.pos[1])
-        .chain(fluid_pts.iter().map(|(_, p)| p[1]))
-        .fold(f64::INFINITY, f64::min);
+    let zmin = fluid_pts.iter().map(|(_, p)| p[1]).fold(wall_zmin, f64::min);
     let zmax = fluid_pts.iter().map(|(_, p)| p[1]).fold(f64::NEG_INFINITY, f64::max) + 0.5 * dx;
     let mut vmax = (2.0 * gmag * (zmax - zmin).max(0.0)).sqrt();
     for f in &case.fluids {

@@ -139,6 +139,72 @@ polyline = [[-0.2, 0.0], [1.2, 0.0], [1.2, 0.4]]
     assert!(dv.abs() < 0.01, "volume change {dv}");
 }
 
+/// A piston written from the bed up, `polyline = [[0, 0], [0, 0.25]]`, over a bed that starts
+/// behind it: setup extends the piston through the bed by the kernel support (rounded up to a
+/// whole dx), `plunge check`'s report names the join, and the piston's particles reach below
+/// the corner as deep as the kernel sees from it. Without the extension the fluid particle in
+/// the corner had no piston particle below it and was squeezed through the bed (+10 % density
+/// at z = −0.6 mm, t = 0.67 s, at dx = 5 mm).
+#[test]
+fn piston_standing_on_the_bed_is_extended_through_it() {
+    let text = r#"
+[case]
+name = "piston_on_bed"
+end_time = 0.75
+[numerics]
+dx = 0.005
+h = 1.3
+[turbulence]
+model = "constant"
+eddy_viscosity = 1e-6
+[[fluid]]
+box = { min = [0.0, 0.0], max = [0.3, 0.1] }
+[[wall]]
+polyline = [[0.0, 0.0], [0.0, 0.25]]
+motion = { kind = "solitary_piston", height = 0.03, depth = 0.1 }
+[[wall]]
+polyline = [[-0.03, 0.0], [0.3, 0.0], [0.3, 0.25]]
+"#;
+    let (mut sim, rep) = build(text);
+    let dx = 0.005;
+    let support = sim.params.support();
+    assert_eq!(rep.wall_joins.len(), 1, "one join: {:?}", rep.wall_joins);
+    let j = &rep.wall_joins[0];
+    assert_eq!((j.moving, j.fixed, j.at), (0, 1, [0.0, 0.0]));
+    assert!(
+        j.length >= support && j.length < support + dx,
+        "extension {} m, support {support} m",
+        j.length
+    );
+    assert!(j.to_string().contains("wall[0] (moving) ends on wall[1]"), "{j}");
+    // The fixed bed keeps its particles; the piston's edge layer reaches below the corner.
+    let p = &sim.particles;
+    let piston_low = (0..p.len())
+        .filter(|&i| p.kind[i] == Kind::Edge && sim.walls.wall[p.id[i] as usize] == 0)
+        .map(|i| p.pos[1][i])
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        piston_low < 0.5 * dx - support,
+        "the piston's lowest edge particle is at z = {piston_low} m"
+    );
+    // Through the corner (most of the stroke is done by 0.75 s): no fluid particle is pushed
+    // below the bed.
+    let mut lowest = f64::INFINITY;
+    while sim.time < 0.75 {
+        sim.advance().expect("the corner stays stable");
+        let p = &sim.particles;
+        for i in (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid) {
+            lowest = lowest.min(p.pos[1][i]);
+        }
+        assert!(
+            lowest > 0.0,
+            "t = {:.3} s: a fluid particle at z = {lowest} m, below the bed",
+            sim.time
+        );
+    }
+    println!("lowest fluid particle over the stroke: z = {lowest:.5} m");
+}
+
 /// The beach of the paper's case at dx = 0.05 m: the fluid follows the 1:15 slope, no fluid
 /// particle lies closer than dx/2 to the beach line or below it, the wall layers lie along the
 /// slope's normal (no staircase), and the particle count is the polygon's area over dx².
