@@ -11,6 +11,7 @@
 //!                            kind u8×n, id u32×n
 //! integrator state:          verlet steps since its Euler step u64, n−1 flag u8,
 //!                            if 1: vel_prev[d] Real×n per d, rho_prev Real×n
+//! watch state:               density excursion in progress (see `put_excursion`)
 //! wall table (by id):        anchor f64×D×nw, normal f64×D×nw, wall u16×nw, depth f64×nw
 //! output cursors, run statistics (see `encode_state`)
 //! CRC32 (IEEE) u32 of every byte before it
@@ -32,14 +33,16 @@ use crate::particles::{Kind, Particles, Real, WallTable};
 use crate::physics::time_step::Limiter;
 use crate::schedule::{OutputCursors, RunState, RunStats};
 use crate::simulation::{Simulation, StepInfo, VERLET_EULER_EVERY};
+use crate::watch::DensityExcursion;
 use std::path::{Path, PathBuf};
 
 /// First eight bytes of every checkpoint.
 pub const MAGIC: [u8; 8] = *b"PLUNGECK";
 
 /// Version of the layout; a file of another version is refused. Version 2 added the `verlet`
-/// integrator's state and the largest fluid speed of the run statistics.
-pub const FORMAT_VERSION: u32 = 2;
+/// integrator's state and the largest fluid speed of the run statistics; version 3 the watch's
+/// density excursion in progress and the tolerated excursions of the run statistics.
+pub const FORMAT_VERSION: u32 = 3;
 
 /// How many checkpoints are kept in `checkpoints/` (the newest ones).
 pub const KEEP: usize = 2;
@@ -109,8 +112,8 @@ pub enum CheckpointError {
     /// Written for another case (or after `case.toml` was edited).
     #[error(
         "{}: written for another case (case hash {found:016x}, this case.toml gives {expected:016x}): \
-         only end_time, checkpoint_every, checkpoint_times and numerics.max_density_deviation may change \
-         between a run and its resume",
+         only end_time, checkpoint_every, checkpoint_times and the watch's numerics.max_density_deviation, \
+         density_band_window and density_hard_limit may change between a run and its resume",
         path.display()
     )]
     ForeignCase {
@@ -143,11 +146,14 @@ pub struct Checkpoint<const D: usize> {
     /// Steps the `verlet` integrator took since its last Euler step (its n−1 state is in
     /// `particles.vel_prev` and `particles.rho_prev`, empty when none is kept).
     pub verlet_count: u64,
+    /// The watch's density excursion in progress (`None`: the last step ended inside the band).
+    pub excursion: Option<DensityExcursion>,
 }
 
 /// 64-bit FNV-1a hash of the case as run, ignoring the keys that may change between a run and
 /// its resume (`end_time`, `checkpoint_every`, `checkpoint_times`, and the watch's
-/// `numerics.max_density_deviation`, which changes when a run stops, not its state).
+/// `numerics.max_density_deviation`, `density_band_window` and `density_hard_limit`, which
+/// change when a run stops, not its state).
 pub fn case_hash(case: &Case) -> u64 {
     let mut c = case.clone();
     c.end_time = 1.0;
@@ -156,6 +162,8 @@ pub fn case_hash(case: &Case) -> u64 {
     // The watch's density band decides when a run stops, not what it computes: a run
     // stopped by it may go on from its last checkpoint with a wider band.
     c.numerics.max_density_deviation = 0.1;
+    c.numerics.density_band_window = crate::watch::DEFAULT_DENSITY_BAND_WINDOW;
+    c.numerics.density_hard_limit = None;
     let text = crate::case::to_toml(&c);
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for b in text.bytes() {
@@ -255,6 +263,8 @@ pub fn encode<const D: usize>(sim: &Simulation<D>, state: &RunState, case_hash: 
         }
         put_slice(&mut out, &p.rho_prev);
     }
+    // Watch state: the density excursion in progress decides when the run stops.
+    put_excursion(&mut out, sim.excursion.as_ref());
     for a in &w.anchor {
         put_slice(&mut out, a);
     }
@@ -296,6 +306,47 @@ fn encode_state(out: &mut Vec<u8>, s: &RunState) {
     }
     t.removed.put(out);
     t.wall_seconds_before.put(out);
+    t.density_excursions.put(out);
+    put_excursion(out, t.worst_excursion.as_ref());
+}
+
+/// A density excursion: flag u8 (0 none, 1 present), then since f64, until f64, steps u64,
+/// worst deviation f64, its time f64, its particle id u32.
+fn put_excursion(out: &mut Vec<u8>, e: Option<&DensityExcursion>) {
+    (e.is_some() as u8).put(out);
+    if let Some(e) = e {
+        e.since.put(out);
+        e.until.put(out);
+        e.steps.put(out);
+        e.worst.put(out);
+        e.worst_time.put(out);
+        e.worst_id.put(out);
+    }
+}
+
+fn get_excursion(r: &mut Dec, what: &str) -> DecResult<Option<DensityExcursion>> {
+    match r.get::<u8>(&format!("{what} flag"))? {
+        0 => Ok(None),
+        1 => {
+            let e = DensityExcursion {
+                since: r.get(&format!("{what} start"))?,
+                until: r.get(&format!("{what} end"))?,
+                steps: r.get(&format!("{what} steps"))?,
+                worst: r.get(&format!("{what} worst deviation"))?,
+                worst_time: r.get(&format!("{what} worst time"))?,
+                worst_id: r.get(&format!("{what} worst particle"))?,
+            };
+            let finite = e.since.is_finite() && e.until.is_finite() && e.worst.is_finite() && e.worst_time.is_finite();
+            if !(finite && e.since <= e.until && e.steps >= 1) {
+                return Err(format!(
+                    "{what}: start {} s, end {} s, {} steps, worst {} is not a finite excursion of at least one step",
+                    e.since, e.until, e.steps, e.worst
+                ));
+            }
+            Ok(Some(e))
+        }
+        x => Err(format!("{what} flag {x} is neither 0 nor 1")),
+    }
 }
 
 /// A bounds-checked reader over the bytes of a checkpoint.
@@ -468,6 +519,7 @@ fn decode_body<const D: usize>(body: &[u8]) -> DecResult<Checkpoint<D>> {
         }
         x => return Err(format!("n-1 state flag {x} is neither 0 nor 1")),
     }
+    let excursion = get_excursion(&mut r, "density excursion")?;
     let mut walls = WallTable::<D>::default();
     let flat: Vec<f64> = r.vec(nw * D, "wall anchors")?;
     walls.anchor = flat.chunks_exact(D).map(|c| std::array::from_fn(|d| c[d])).collect();
@@ -562,11 +614,13 @@ fn decode_body<const D: usize>(body: &[u8]) -> DecResult<Checkpoint<D>> {
             max_speed,
             max_density_deviation,
             removed: 0,
+            excursion_ended: None,
         },
         particles,
         walls,
         state,
         verlet_count,
+        excursion,
     })
 }
 
@@ -598,6 +652,8 @@ fn decode_state(r: &mut Dec) -> DecResult<RunState> {
     }
     let removed: u64 = r.get("removed count")?;
     let wall_seconds_before: f64 = r.get("wall seconds")?;
+    let density_excursions: u64 = r.get("density excursion count")?;
+    let worst_excursion = get_excursion(r, "worst density excursion")?;
     Ok(RunState {
         cursors: OutputCursors {
             next_probe,
@@ -615,6 +671,8 @@ fn decode_state(r: &mut Dec) -> DecResult<RunState> {
             max_speed: f[5],
             removed,
             wall_seconds_before,
+            density_excursions,
+            worst_excursion,
         },
     })
 }
@@ -741,6 +799,7 @@ pub fn restore<const D: usize>(
     sim.step = ck.step;
     sim.last = ck.last;
     sim.verlet_count = ck.verlet_count;
+    sim.excursion = ck.excursion;
     Ok(ck.state)
 }
 

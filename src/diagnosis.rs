@@ -1,8 +1,10 @@
 //! What went wrong when a run became unstable: which check of the watch fired
 //! (`crate::watch`), which particles (ids, positions, velocities, densities), where and when,
-//! and the likely cause: fluid that left the walls (a splash over an open tank's wall, falling
-//! freely ever faster), a time step too large, a sound speed too low for the flow speed, or the
-//! resolution. Written to the terminal and to `diagnosis.json` in the output folder
+//! and the likely cause, judged from what the run measured: fluid behind a wall line (it
+//! crossed a wall), fluid that left the walls (a splash over an open tank's wall, falling freely
+//! ever faster), a time step too large, a measured flow speed too high for the sound speed, or
+//! the resolution. A sound speed the setup's own speed estimate finds low is a setup warning,
+//! not a cause. Written to the terminal and to `diagnosis.json` in the output folder
 //! (fields in `docs/reliability.md`); the run then exits with status 3.
 
 use crate::io;
@@ -69,10 +71,24 @@ pub struct FlowNumbers {
     pub particles_over_depth: f64,
 }
 
+/// A fluid particle behind a wall line: it crossed the wall.
+#[derive(Clone, Debug, Serialize)]
+pub struct BehindWall {
+    /// Persistent id of the fluid particle.
+    pub id: u32,
+    /// The wall, as the case names it: `wall[i]`, the i-th `[[wall]]` table (from 0).
+    pub wall: String,
+    /// Position `[x, z]` of the particle (m).
+    pub position: [f64; 2],
+    /// How far behind the wall line it is, along the wall's normal (m, > 0).
+    pub distance: f64,
+}
+
 /// A likely cause.
 #[derive(Clone, Debug, Serialize)]
 pub struct Cause {
-    /// `left_the_walls`, `time_step_too_large`, `sound_speed_too_low` or `resolution`.
+    /// `crossed_a_wall`, `left_the_walls`, `time_step_too_large`, `sound_speed_too_low` or
+    /// `resolution`.
     pub cause: &'static str,
     /// The numbers behind it and what to change.
     pub explanation: String,
@@ -97,6 +113,13 @@ pub struct Diagnosis {
     pub flow: FlowNumbers,
     /// Likely causes, most likely first (at least one).
     pub likely_causes: Vec<Cause>,
+    /// Fluid particles found behind a wall line at detection (at most
+    /// [`crate::watch::MAX_REPORTED`], the farthest behind first; all fluid particles are
+    /// searched).
+    pub behind_walls: Vec<BehindWall>,
+    /// Problems of the setup that may matter but were not measured to cause this (e.g. a
+    /// sound speed below 10 × the case's speed scale while the flow stayed slow).
+    pub setup_warnings: Vec<String>,
     /// The newest checkpoint on disk, if any (it holds the last good state).
     pub last_checkpoint: Option<String>,
 }
@@ -150,6 +173,11 @@ pub fn diagnose(
     }
     let flow = flow_numbers(sim, report, max_speed, *dt);
     let mut likely_causes = Vec::new();
+    let behind_walls = behind_walls(sim);
+    let setup_warnings = setup_warnings(&flow);
+    if let Some(c) = crossed_a_wall(sim, &behind_walls) {
+        likely_causes.push(c);
+    }
     if let Some(c) = left_the_walls(sim, &particles) {
         likely_causes.push(c);
     }
@@ -163,8 +191,139 @@ pub fn diagnose(
         region,
         flow,
         likely_causes,
+        behind_walls,
+        setup_warnings,
         last_checkpoint,
     }
+}
+
+/// The setup's speed scale says the sound speed is low (c0 < 10 × speed scale, which only a
+/// `physics.sound_speed` given by the user can be), while the measured flow stayed below
+/// c0/10: a warning about the setup, not a cause of this instability.
+fn setup_warnings(f: &FlowNumbers) -> Vec<String> {
+    let mut v = Vec::new();
+    // (A relative 1e-9 so that the default c0 = 10 × speed_scale never trips it by rounding.)
+    if f.speed_scale > f.sound_speed_over_10 * (1.0 + 1e-9) && f.max_speed <= f.sound_speed_over_10 {
+        v.push(format!(
+            "physics.sound_speed = {:.3} m/s is below 10 × the case's speed scale {:.3} m/s (free fall over the \
+             fluid height, initial velocities, wall motions): if the flow gets that fast it will no longer be weakly \
+             compressible; the run measured at most {:.3} m/s, below c0/10 = {:.3} m/s",
+            f.sound_speed, f.speed_scale, f.max_speed, f.sound_speed_over_10
+        ));
+    }
+    v
+}
+
+/// The fluid particles behind a wall line, the farthest behind first (at most
+/// [`crate::watch::MAX_REPORTED`]). A fluid particle is behind wall `w` when, for the edge
+/// particle of `w` nearest to it (within one support plus the wall's thickness), its distance
+/// in front of the wall line along that particle's normal (the line lies `depth` = dx/2 in
+/// front of the edge particle) is below −dx/2, and it lies within the extent of the wall there
+/// (its offset along the wall from that edge particle is at most 0.75 dx, so a particle beside
+/// a wall's open end is not taken for one behind it). Searched over every fluid particle with
+/// a finite position, through a hash of the edge particles by cell: run once, at diagnosis.
+fn behind_walls(sim: &Simulation<2>) -> Vec<BehindWall> {
+    use std::collections::HashMap;
+    let p = &sim.particles;
+    let w = &sim.walls;
+    let dx = sim.params.dx;
+    let thickness = w.depth.iter().copied().fold(0.0, f64::max) + 0.5 * dx;
+    let reach = sim.params.support() + thickness;
+    let cell = |x: [f64; 2]| ((x[0] / reach).floor() as i64, (x[1] / reach).floor() as i64);
+    let mut edges: HashMap<(i64, i64), Vec<usize>> = HashMap::new();
+    for i in 0..p.len() {
+        let id = p.id[i] as usize;
+        if p.kind[i] == Kind::Edge && id < w.len() && p.pos[0][i].is_finite() && p.pos[1][i].is_finite() {
+            edges.entry(cell([p.pos[0][i], p.pos[1][i]])).or_default().push(i);
+        }
+    }
+    let mut found: Vec<BehindWall> = Vec::new();
+    for a in (0..p.len()).filter(|&a| p.kind[a] == Kind::Fluid) {
+        let x = [p.pos[0][a], p.pos[1][a]];
+        if !(x[0].is_finite() && x[1].is_finite()) {
+            continue;
+        }
+        let (cx, cz) = cell(x);
+        // The nearest edge particle of each wall: (wall, squared distance, particle index).
+        let mut nearest: Vec<(u16, f64, usize)> = Vec::new();
+        for (i, j) in (-1..=1).flat_map(|i| (-1..=1).map(move |j| (i, j))) {
+            for &e in edges.get(&(cx + i, cz + j)).map_or(&[][..], |v| v.as_slice()) {
+                let r2 = (x[0] - p.pos[0][e]).powi(2) + (x[1] - p.pos[1][e]).powi(2);
+                let wall = w.wall[p.id[e] as usize];
+                match nearest.iter_mut().find(|n| n.0 == wall) {
+                    Some(n) if r2 < n.1 || (r2 == n.1 && p.id[e] < p.id[n.2]) => *n = (wall, r2, e),
+                    Some(_) => {}
+                    None => nearest.push((wall, r2, e)),
+                }
+            }
+        }
+        for &(wall, r2, e) in &nearest {
+            if r2 > reach * reach {
+                continue;
+            }
+            let id = p.id[e] as usize;
+            let n = w.normal[id];
+            let r = [x[0] - p.pos[0][e], x[1] - p.pos[1][e]];
+            let in_front = r[0] * n[0] + r[1] * n[1] - w.depth[id];
+            let along = (-r[0] * n[1] + r[1] * n[0]).abs();
+            if in_front < -0.5 * dx && along <= 0.75 * dx {
+                found.push(BehindWall {
+                    id: p.id[a],
+                    wall: format!("wall[{wall}]"),
+                    position: x,
+                    distance: -in_front,
+                });
+            }
+        }
+    }
+    found.sort_by(|a, b| b.distance.total_cmp(&a.distance).then(a.id.cmp(&b.id)));
+    found.truncate(crate::watch::MAX_REPORTED);
+    found
+}
+
+/// Fluid behind a wall line has crossed the wall: leaked through it, or been pushed through
+/// (by a moving wall in the corner where it meets another, say). There it sits among the
+/// wall's dummy particles, whose pressure throws it about: the run fails there, whatever check
+/// fires. Named first when found.
+fn crossed_a_wall(sim: &Simulation<2>, behind: &[BehindWall]) -> Option<Cause> {
+    let first = behind.first()?;
+    let mut walls: Vec<&str> = behind.iter().map(|b| b.wall.as_str()).collect();
+    walls.sort_unstable();
+    walls.dedup();
+    let moving = walls.iter().any(|name| {
+        name.trim_start_matches("wall[")
+            .trim_end_matches(']')
+            .parse::<usize>()
+            .ok()
+            .and_then(|i| sim.motions.get(i))
+            .is_some_and(|m| !m.is_fixed())
+    });
+    let list: Vec<String> = behind
+        .iter()
+        .map(|b| {
+            format!(
+                "particle {} at [{:.4}, {:.4}] m, {:.4} m behind {}",
+                b.id, b.position[0], b.position[1], b.distance, b.wall
+            )
+        })
+        .collect();
+    Some(Cause {
+        cause: "crossed_a_wall",
+        explanation: format!(
+            "{} fluid particle(s) found behind the wall line of {} ({}; the farthest {:.2} dx): fluid crossed the \
+             wall (dx = {} m), {}; refine dx there, add wall layers, or check the wall's geometry and motion",
+            behind.len(),
+            walls.join(", "),
+            list.join("; "),
+            first.distance / sim.params.dx,
+            sim.params.dx,
+            if moving {
+                "pushed through by a moving wall, e.g. in the corner where a piston meets the bed"
+            } else {
+                "leaked through it or went round its end"
+            }
+        ),
+    })
 }
 
 fn flow_numbers(sim: &Simulation<2>, report: &SetupReport, max_speed: f64, dt: f64) -> FlowNumbers {
@@ -260,8 +419,8 @@ fn left_the_walls(sim: &Simulation<2>, reported: &[ParticleReport]) -> Option<Ca
     })
 }
 
-/// The likely causes, most likely first: a fixed step above the CFL bound; a flow faster
-/// than c0/10 (measured, or as setup expects it); an adaptive step that let a particle outrun
+/// The likely causes, most likely first: a fixed step above the CFL bound; a measured flow
+/// faster than c0/10; an adaptive step that let a particle outrun
 /// the neighbour margin; else (or with fewer than 10 particles over the depth) resolution.
 fn causes(sim: &Simulation<2>, check: Check, f: &FlowNumbers) -> Vec<Cause> {
     let mut v = Vec::new();
@@ -281,21 +440,31 @@ fn causes(sim: &Simulation<2>, check: Check, f: &FlowNumbers) -> Vec<Cause> {
             ),
         });
     }
-    let speed = f.max_speed.max(f.speed_scale);
-    // (A relative 1e-9 so that the default c0 = 10 × speed_scale never trips it by rounding.)
-    if speed > f.sound_speed_over_10 * (1.0 + 1e-9) {
+    // Judged on the measured speed only: the setup's speed scale is an estimate of what the
+    // flow might reach, and a slow flow is weakly compressible whatever it says (a low scale
+    // with slow flow is a setup warning, [`setup_warnings`]).
+    if f.max_speed > f.sound_speed_over_10 {
         v.push(Cause {
             cause: "sound_speed_too_low",
             explanation: format!(
-                "the flow reaches {:.3} m/s (largest |u| so far {:.3} m/s, speed scale of the case {:.3} m/s), more \
-                 than c0/10 = {:.3} m/s for c0 = {:.3} m/s: the fluid is no longer weakly compressible (density \
-                 varies by ~(u/c0)²); set physics.sound_speed ≥ {:.1} m/s or leave it out (default 10 × the speed scale)",
-                speed,
+                "the flow reached {:.3} m/s (largest fluid |u| over the healthy steps), more than c0/10 = {:.3} m/s \
+                 for c0 = {:.3} m/s: the fluid is no longer weakly compressible (density varies by ~(u/c0)²); set \
+                 physics.sound_speed ≥ {:.1} m/s{}",
                 f.max_speed,
-                f.speed_scale,
                 f.sound_speed_over_10,
                 f.sound_speed,
-                10.0 * speed
+                10.0 * f.max_speed,
+                if f.speed_scale >= f.max_speed {
+                    format!(
+                        " or leave it out (default 10 × the case's speed scale {:.3} m/s)",
+                        f.speed_scale
+                    )
+                } else {
+                    format!(
+                        " (the default, 10 × the case's speed scale {:.3} m/s, would be too low for this flow too)",
+                        f.speed_scale
+                    )
+                }
             ),
         });
     }
@@ -358,6 +527,9 @@ pub fn render(d: &Diagnosis) -> String {
     s.push_str("likely cause:\n");
     for c in &d.likely_causes {
         s.push_str(&format!("  {}: {}\n", c.cause, c.explanation));
+    }
+    for w in &d.setup_warnings {
+        s.push_str(&format!("setup warning: {w}\n"));
     }
     if let Some(c) = &d.last_checkpoint {
         s.push_str(&format!("last good checkpoint: {c}\n"));

@@ -13,6 +13,7 @@ use crate::probes;
 use crate::schedule::{OutputCursors, RunState, RunStats};
 use crate::setup::{self, SetupReport};
 use crate::simulation::{SimError, Simulation};
+use crate::watch::DensityExcursion;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -84,8 +85,72 @@ pub struct Summary {
     pub dt_max: f64,
     /// Fluid particles removed for leaving `[domain] bounds` (`remove_outside = true`).
     pub removed_particles: u64,
+    /// Density excursions the watch tolerated: stretches of steps with a fluid density outside
+    /// ρ0 (1 ± `numerics.max_density_deviation`) shorter than `numerics.density_band_window`
+    /// (one still outside the band at the end of a completed run included).
+    pub density_excursions: u64,
+    /// The tolerated excursion with the largest |ρ − ρ0|/ρ0, if any.
+    pub worst_density_excursion: Option<ExcursionSummary>,
     /// How the run ended: "completed" or the instability message.
     pub status: String,
+}
+
+/// A density excursion the watch tolerated, as `summary.json` reports it.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct ExcursionSummary {
+    /// Worst (ρ − ρ0)/ρ0 of a fluid particle over it (signed, dimensionless).
+    pub deviation: f64,
+    /// Id of that particle.
+    pub particle: u32,
+    /// When it was reached (s).
+    pub time: f64,
+    /// Time of the last step inside the band before it (s).
+    pub start: f64,
+    /// How long the densities stayed outside the band (s).
+    pub duration: f64,
+    /// The same in acoustic times h/c0 (dimensionless), to compare with the window.
+    pub acoustic_times: f64,
+    /// Steps that ended outside the band.
+    pub steps: u64,
+}
+
+impl ExcursionSummary {
+    /// The summary of excursion `e` in a run of smoothing length `h` (m) and sound speed `c0`
+    /// (m/s).
+    pub fn new(e: &DensityExcursion, h: f64, c0: f64) -> Self {
+        ExcursionSummary {
+            deviation: e.worst,
+            particle: e.worst_id,
+            time: e.worst_time,
+            start: e.since,
+            duration: e.duration(),
+            acoustic_times: e.duration() * c0 / h,
+            steps: e.steps,
+        }
+    }
+}
+
+/// At most this many tolerated density excursions are reported on the terminal (all are
+/// counted in `summary.json`).
+pub const MAX_EXCURSION_WARNINGS: u64 = 10;
+
+/// The one-line warning for a tolerated density excursion `e` of `sim`'s run.
+pub fn excursion_warning(sim: &Simulation<2>, e: &DensityExcursion) -> String {
+    let (h, c0) = (sim.params.h, sim.params.eos.c0);
+    let lim = &sim.watch_limits;
+    format!(
+        "warning: a fluid density was outside the ±{:.1} % band for {} step(s) from t = {:.6} s ({:.3e} s = {:.1} h/c0): \
+         worst {:+.1} % (particle {} at t = {:.6} s); tolerated, back inside within numerics.density_band_window = {} h/c0",
+        100.0 * lim.max_density_deviation,
+        e.steps,
+        e.since,
+        e.duration(),
+        e.duration() * c0 / h,
+        100.0 * e.worst,
+        e.worst_id,
+        e.worst_time,
+        lim.density_band_window
+    )
 }
 
 /// Particle counts.
@@ -670,6 +735,17 @@ fn time_loop(
                 st.dt_max = st.dt_max.max(info.dt);
                 st.max_speed = st.max_speed.max(info.max_speed);
                 st.removed += info.removed as u64;
+                if let Some(e) = &info.excursion_ended {
+                    st.add_excursion(e);
+                    match st.density_excursions {
+                        n if n <= MAX_EXCURSION_WARNINGS => obs.message(&excursion_warning(sim, e)),
+                        n if n == MAX_EXCURSION_WARNINGS + 1 => obs.message(&format!(
+                            "warning: more than {MAX_EXCURSION_WARNINGS} density excursions; the others are counted \
+                             in summary.json only"
+                        )),
+                        _ => {}
+                    }
+                }
             }
             Err(e) => {
                 status = e.to_string();
@@ -698,7 +774,14 @@ fn time_loop(
         checkpoint_path = Some(write_checkpoint(sim, &state, &mut o, out, hash, wall)?);
     }
     let n = sim.particles.len();
-    let st = &state.stats;
+    let mut stats = state.stats.clone();
+    if failure.is_none() {
+        // An excursion still in progress at the end was tolerated too.
+        if let Some(e) = sim.density_excursion() {
+            stats.add_excursion(&e);
+        }
+    }
+    let st = &stats;
     let summary = Summary {
         name: case.name.clone(),
         particles: Counts {
@@ -718,6 +801,10 @@ fn time_loop(
         dt_min: if st.dt_min.is_finite() { st.dt_min } else { 0.0 },
         dt_max: st.dt_max,
         removed_particles: st.removed,
+        density_excursions: st.density_excursions,
+        worst_density_excursion: st
+            .worst_excursion
+            .map(|e| ExcursionSummary::new(&e, sim.params.h, sim.params.eos.c0)),
         status,
     };
     let spath = out.join("summary.json");

@@ -7,6 +7,7 @@
 //! `checkpoint::encode_cursors` / `decode_cursors` (bump `checkpoint::FORMAT_VERSION`).
 
 use crate::case::schema::{Case, ProbeKind};
+use crate::watch::DensityExcursion;
 
 /// Progress of each output schedule (times in simulated seconds).
 #[derive(Clone, Debug, PartialEq)]
@@ -78,6 +79,11 @@ pub struct RunStats {
     pub removed: u64,
     /// Wall-clock seconds spent in earlier sessions of this run (before the last resume).
     pub wall_seconds_before: f64,
+    /// Density excursions outside the watch's band that ended inside its window (tolerated)
+    /// so far.
+    pub density_excursions: u64,
+    /// The tolerated excursion with the largest |ρ − ρ0|/ρ0 so far (the first on a tie).
+    pub worst_excursion: Option<DensityExcursion>,
 }
 
 impl RunStats {
@@ -92,6 +98,16 @@ impl RunStats {
             max_speed: 0.0,
             removed: 0,
             wall_seconds_before: 0.0,
+            density_excursions: 0,
+            worst_excursion: None,
+        }
+    }
+
+    /// Counts a tolerated density excursion `e` and keeps it if it is the worst so far.
+    pub fn add_excursion(&mut self, e: &DensityExcursion) {
+        self.density_excursions += 1;
+        if self.worst_excursion.is_none_or(|w| e.worst.abs() > w.worst.abs()) {
+            self.worst_excursion = Some(*e);
         }
     }
 }

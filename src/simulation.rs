@@ -31,7 +31,7 @@ use crate::physics::shifting::Shifting;
 use crate::physics::time_step::{Limiter, StepLimits};
 use crate::physics::turbulence::{self, TurbulenceParams, TurbulenceState};
 use crate::physics::wall_functions::no_slip_factor;
-use crate::watch::{Check, ListState, WatchLimits};
+use crate::watch::{Check, DensityExcursion, ListState, WatchLimits};
 use crate::with_kernel;
 use rayon::prelude::*;
 use std::sync::Mutex;
@@ -146,6 +146,9 @@ pub struct StepInfo {
     pub max_density_deviation: f64,
     /// Fluid particles removed in this step for leaving `[domain] bounds` (`remove_outside`).
     pub removed: usize,
+    /// A density excursion outside the band that this step ended (the densities are back
+    /// inside within the window, `crate::watch`): tolerated, for the run's statistics.
+    pub excursion_ended: Option<DensityExcursion>,
 }
 
 /// The neighbour list is rebuilt at least at every step whose count is a multiple of this
@@ -252,6 +255,9 @@ pub struct Simulation<const D: usize> {
     pub(crate) verlet_count: u64,
     /// Limits of the instability watch (`crate::watch`).
     pub watch_limits: WatchLimits<D>,
+    /// The watch's density excursion in progress (`None` when the last step ended with every
+    /// fluid density inside the band); decides when the run stops, so it is checkpointed.
+    pub(crate) excursion: Option<DensityExcursion>,
 }
 
 /// `p/ρ²` of every particle (eq. 21 with the equation of state, eq. 24), into a reused
@@ -393,6 +399,7 @@ impl<const D: usize> Simulation<D> {
             wall_kinematics: Vec::new(),
             verlet_count: 0,
             watch_limits: WatchLimits::default(),
+            excursion: None,
             wall_density_floor: false,
             pair_precision: PairPrecision::Single,
             viscous_operator: ViscousOperator::Monaghan,
@@ -1235,11 +1242,12 @@ impl<const D: usize> Simulation<D> {
             }
             self.shift_particles(dt);
         }
-        let info = self.watch(dt, lim).map(|(info, mut ls)| {
+        let info = self.watch(dt, lim).map(|(info, mut ls, excursion)| {
             if self.repair_neighbours(ls.excess) {
                 ls.excess = 0.0;
             }
             self.list_state = Some(ls);
+            self.excursion = excursion;
             info
         });
         // Integration: everything since the evaluation, less the evaluations nested in it.

@@ -212,28 +212,24 @@ fn damaged_truncated_and_foreign_files_are_refused_clearly() {
     // Not a checkpoint at all.
     let e = checkpoint::decode::<2>(b"[case]\nname = \"x\"\n", p).unwrap_err();
     assert!(matches!(e, CheckpointError::NotACheckpoint { .. }), "{e}");
-    // Another format version, and format 1 (without the verlet state).
+    // Another format version, format 1 (without the verlet state) and format 2 (without the
+    // watch's density excursion).
     let mut v2 = good.clone();
     v2[8] = 99;
     let e = checkpoint::decode::<2>(&v2, p).unwrap_err();
     assert!(matches!(e, CheckpointError::Version { found: 99, .. }), "{e}");
-    v2[8] = 1;
-    let e = checkpoint::decode::<2>(&v2, p).unwrap_err();
-    assert!(
-        matches!(
-            e,
-            CheckpointError::Version {
-                found: 1,
-                expected: 2,
-                ..
-            }
-        ),
-        "{e}"
-    );
-    assert!(
-        e.to_string().contains("version 1") && e.to_string().contains("version 2"),
-        "{e}"
-    );
+    for old in [1u8, 2] {
+        v2[8] = old;
+        let e = checkpoint::decode::<2>(&v2, p).unwrap_err();
+        assert!(
+            matches!(e, CheckpointError::Version { found, expected: 3, .. } if found == old as u32),
+            "{e}"
+        );
+        assert!(
+            e.to_string().contains(&format!("version {old}")) && e.to_string().contains("version 3"),
+            "{e}"
+        );
+    }
     // Another case.
     let dir = tempfile::tempdir().unwrap();
     let f = dir.path().join("ckpt_0000000003.bin");
@@ -247,6 +243,8 @@ fn damaged_truncated_and_foreign_files_are_refused_clearly() {
     longer.end_time = 5.0;
     longer.checkpoint_every = 30.0;
     longer.numerics.max_density_deviation = 0.3;
+    longer.numerics.density_band_window = 0.0;
+    longer.numerics.density_hard_limit = Some(0.6);
     assert!(checkpoint::read_for_case::<2>(&f, checkpoint::case_hash(&longer)).is_ok());
     // The band is not ignored otherwise: a physics key still makes it foreign.
     let mut viscous = longer.clone();
@@ -348,4 +346,52 @@ fn encoded_verlet_cached() -> &'static (case::Case, Vec<u8>) {
         let b = checkpoint::encode(&sim, &state(&c, &sim), checkpoint::case_hash(&c));
         (c, b)
     })
+}
+
+/// The watch's density excursion in progress is part of the state: a run checkpointed in the
+/// middle of one and resumed stops at the very step the uninterrupted run stops at (a resume
+/// that forgot it would start the window again and stop later).
+#[test]
+fn a_density_excursion_in_progress_survives_a_checkpoint() {
+    let text = CASE.replace("[numerics]\n", "[numerics]\ndensity_band_window = 4\nrebuild_every_step = true\n");
+    let c = case::parse(&text, Path::new("ckpt.toml")).unwrap();
+    let (mut sim, _) = setup::build(&c).unwrap();
+    sim.rebuild_neighbours();
+    sim.evaluate();
+    let p = &sim.particles;
+    let id = (0..p.len())
+        .filter(|&i| !p.kind[i].is_wall())
+        .map(|i| (((p.pos[0][i] - 0.2).powi(2) + (p.pos[1][i] - 0.3).powi(2)), p.id[i]))
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .unwrap()
+        .1;
+    // Holds the particle at +12 % before each step, until the watch stops the run.
+    let force = |sim: &mut Simulation<2>| -> Result<(), plunge::simulation::SimError> {
+        let i = sim.particles.id.iter().position(|&x| x == id).unwrap();
+        sim.particles.rho[i] = 1.12 * sim.params.eos.rho0;
+        sim.advance().map(|_| ())
+    };
+    for _ in 0..5 {
+        force(&mut sim).unwrap();
+    }
+    let during = sim.density_excursion().expect("an excursion in progress");
+    assert_eq!(during.steps, 5);
+    let mut st = state(&c, &sim);
+    st.stats.density_excursions = 2;
+    let bytes = checkpoint::encode(&sim, &st, checkpoint::case_hash(&c));
+    let stop = |sim: &mut Simulation<2>| loop {
+        if let Err(e) = force(sim) {
+            return (sim.step, e.to_string());
+        }
+        assert!(sim.step < 10_000, "never stopped");
+    };
+    let straight = stop(&mut sim);
+    let (mut resumed, _) = setup::build(&c).unwrap();
+    let ck = checkpoint::decode::<2>(&bytes, Path::new("x.bin")).unwrap();
+    assert_eq!(ck.state, st);
+    checkpoint::restore(&mut resumed, ck, Path::new("x.bin")).unwrap();
+    assert_eq!(resumed.density_excursion(), Some(during));
+    resumed.rebuild_neighbours();
+    resumed.evaluate();
+    assert_eq!(stop(&mut resumed), straight);
 }

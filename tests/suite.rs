@@ -46,3 +46,5 @@ mod validation_library;
 mod validation_quick;
 #[path = "validation_turbulence.rs"]
 mod validation_turbulence;
+#[path = "watch.rs"]
+mod watch;

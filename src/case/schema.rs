@@ -115,9 +115,18 @@ pub struct Numerics {
     /// Smallest acceptable adaptive time step, s (> 0): below it the run stops as unstable.
     /// Default 1e-9 s.
     pub min_time_step: f64,
-    /// Largest acceptable |ρ − ρ0|/ρ0 of a fluid particle (0 < · ≤ 1): beyond it the run stops
-    /// as unstable (`crate::watch`). Default 0.1.
+    /// The watch's density band: largest |ρ − ρ0|/ρ0 of a fluid particle (0 < · ≤ 1) a step
+    /// may end with and count as healthy. A run whose worst fluid density stays outside it for
+    /// longer than `density_band_window` stops as unstable (`crate::watch`). Default 0.1.
     pub max_density_deviation: f64,
+    /// How long the worst fluid density may stay outside the band, in acoustic times h/c0
+    /// (h the smoothing length in m, c0 the sound speed in m/s; ≥ 0). 0 stops a run at the
+    /// first step outside. Default 30.
+    pub density_band_window: f64,
+    /// |ρ − ρ0|/ρ0 beyond which a run stops at once (> `max_density_deviation`). `None` (the
+    /// default): 3 × `max_density_deviation`, see [`Numerics::density_hard_limit`].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub density_hard_limit: Option<f64>,
     /// Density diffusion term in the continuity equation. Default none.
     pub density_diffusion: DensityDiffusion,
     /// Particle shifting. Default none.
@@ -147,6 +156,13 @@ impl Numerics {
     /// The smoothing length h in metres (`h * dx`).
     pub fn smoothing_length(&self) -> f64 {
         self.h * self.dx
+    }
+
+    /// The watch's hard density limit |ρ − ρ0|/ρ0 (dimensionless): the key if given, else
+    /// 3 × `max_density_deviation`.
+    pub fn density_hard_limit(&self) -> f64 {
+        self.density_hard_limit
+            .unwrap_or(crate::watch::DEFAULT_HARD_LIMIT_FACTOR * self.max_density_deviation)
     }
 }
 

@@ -42,6 +42,8 @@ const NUMERICS_KEYS: &[&str] = &[
     "viscous_factor",
     "min_time_step",
     "max_density_deviation",
+    "density_band_window",
+    "density_hard_limit",
     "density_diffusion",
     "shifting",
     "wall_density_floor",
@@ -369,8 +371,30 @@ fn numerics(t: &Tbl) -> Result<Numerics, CaseError> {
         "max_density_deviation",
         0.1,
         Lim::PosUpTo(1.0),
-        "the largest |ρ − ρ0|/ρ0 of a fluid particle before the run stops as unstable, 0 < · ≤ 1 (default 0.1)",
+        "the density band: the largest |ρ − ρ0|/ρ0 of a fluid particle a healthy step ends with, 0 < · ≤ 1 \
+         (default 0.1)",
     )?;
+    let density_band_window = t.num_or(
+        "density_band_window",
+        crate::watch::DEFAULT_DENSITY_BAND_WINDOW,
+        Lim::NonNeg,
+        "how long the worst fluid density may stay outside the band, in acoustic times h/c0, a number ≥ 0 \
+         (default 30; 0 stops at the first step outside)",
+    )?;
+    let density_hard_limit = match t.get("density_hard_limit") {
+        None => None,
+        Some(n) => {
+            let what = format!(
+                "the |ρ − ρ0|/ρ0 beyond which a run stops at once, a number above numerics.max_density_deviation \
+                 = {max_density_deviation} (default 3 × it)"
+            );
+            let x = super::check::number(t.ctx, "numerics.density_hard_limit", n, Lim::Pos, &what)?;
+            if x <= max_density_deviation {
+                return Err(t.ctx.invalid("numerics.density_hard_limit", n, format!("must be {what}")));
+            }
+            Some(x)
+        }
+    };
 
     let dd = t.sub(
         "density_diffusion",
@@ -481,6 +505,8 @@ fn numerics(t: &Tbl) -> Result<Numerics, CaseError> {
         viscous_factor,
         min_time_step,
         max_density_deviation,
+        density_band_window,
+        density_hard_limit,
         density_diffusion,
         shifting,
         wall_density_floor,
