@@ -84,17 +84,43 @@ fn outputs_survive(out: &Path, d: &serde_json::Value) {
     assert_eq!(d["last_checkpoint"], cps[0].1.display().to_string(), "{d}");
 }
 
+/// c0 = 3 m/s for a 0.6 m column: the hydrostatic compression alone is ~28 % (far outside the
+/// ±10 % band, inside the hard limit of 30 %) and the free-fall speed sqrt(2 g H) ≈ 3.6 m/s is
+/// 12 × c0/10. With the default window the watch tolerates the compression while the column
+/// collapses, and the run stops once the measured flow speed has passed c0/10 many times over
+/// (here on the neighbour margin): the diagnosis names the sound speed from that speed.
 #[test]
-fn sound_speed_far_too_low_stops_at_once_naming_the_sound_speed() {
-    // c0 = 3 m/s for a 0.6 m column: the hydrostatic compression alone is ~28 % (far outside
-    // the ±10 % band) and the free-fall speed sqrt(2 g H) ≈ 3.6 m/s is 12 × c0/10.
+fn sound_speed_far_too_low_is_named_from_the_measured_speed() {
     let (code, err, out, _tmp) = run("c0", &with("", "sound_speed = 3.0"));
+    assert_eq!(code, 3, "{err}");
+    let d = diagnosis(&out);
+    assert_eq!(d["likely_causes"][0]["cause"], "sound_speed_too_low", "{d}");
+    assert_eq!(d["flow"]["sound_speed"], 3.0, "{d}");
+    assert!(d["flow"]["max_speed"].as_f64().unwrap() > 0.3, "{d}");
+    assert!(d["step"].as_u64().unwrap() <= 100, "stopped late: {d}");
+    assert!(
+        err.contains("sound_speed_too_low") && err.contains("physics.sound_speed") && err.contains("diagnosis.json"),
+        "{err}"
+    );
+    outputs_survive(&out, &d);
+}
+
+/// The same case with `numerics.density_band_window = 0` (stop at the first step outside the
+/// band) stops at once on the density band, the densest particles at the bottom. No speed was
+/// measured yet, so the sound speed is not named as the cause: the setup warning says that c0
+/// is below 10 × the case's speed scale.
+#[test]
+fn sound_speed_far_too_low_with_window_zero_stops_at_once_with_a_setup_warning() {
+    let (code, err, out, _tmp) = run("c0_window0", &with("density_band_window = 0", "sound_speed = 3.0"));
     assert_eq!(code, 3, "{err}");
     let d = diagnosis(&out);
     assert_eq!(d["check"], "density_band", "{d}");
     assert!(d["step"].as_u64().unwrap() <= 3, "stopped late: {d}");
-    assert_eq!(d["likely_causes"][0]["cause"], "sound_speed_too_low", "{d}");
     assert_eq!(d["flow"]["sound_speed"], 3.0, "{d}");
+    let causes = d["likely_causes"].as_array().unwrap();
+    assert!(causes.iter().all(|c| c["cause"] != "sound_speed_too_low"), "{d}");
+    let warning = d["setup_warnings"][0].as_str().unwrap();
+    assert!(warning.contains("physics.sound_speed"), "{d}");
     let p = &d["particles"][0];
     assert!(p["id"].is_u64() && p["kind"] == "fluid", "{d}");
     assert!(p["density"].as_f64().unwrap() > 1100.0, "{d}");
@@ -103,10 +129,7 @@ fn sound_speed_far_too_low_stops_at_once_naming_the_sound_speed() {
         "the densest particle is not at the bottom: {d}"
     );
     assert!(d["region"]["min"][0].is_f64(), "{d}");
-    assert!(
-        err.contains("sound_speed_too_low") && err.contains("physics.sound_speed") && err.contains("diagnosis.json"),
-        "{err}"
-    );
+    assert!(err.contains("setup warning") && err.contains("diagnosis.json"), "{err}");
     outputs_survive(&out, &d);
 }
 
