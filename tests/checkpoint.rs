@@ -353,7 +353,10 @@ fn encoded_verlet_cached() -> &'static (case::Case, Vec<u8>) {
 /// that forgot it would start the window again and stop later).
 #[test]
 fn a_density_excursion_in_progress_survives_a_checkpoint() {
-    let text = CASE.replace("[numerics]\n", "[numerics]\ndensity_band_window = 4\nrebuild_every_step = true\n");
+    let text = CASE.replace(
+        "[numerics]\n",
+        "[numerics]\ndensity_band_window = 4\nrebuild_every_step = true\n",
+    );
     let c = case::parse(&text, Path::new("ckpt.toml")).unwrap();
     let (mut sim, _) = setup::build(&c).unwrap();
     sim.rebuild_neighbours();

@@ -107,7 +107,9 @@ fn a_density_excursion_that_persists_past_the_window_stops_the_run() {
     let t0 = sim.time;
     let (e, steps) = force_until_stopped(&mut sim, id, 1.12, 1000);
     assert_eq!(check_of(&e), Check::DensityBand, "{e}");
-    let SimError::Unstable { time, particles, what, .. } = &e;
+    let SimError::Unstable {
+        time, particles, what, ..
+    } = &e;
     assert!(steps > 1, "stopped at once: {e}");
     // Stopped at the first step past the window, not before.
     let window = 5.0 * acoustic(&sim);
@@ -122,9 +124,13 @@ fn a_density_beyond_the_hard_limit_stops_the_run_at_once() {
     let (mut sim, _) = tank("");
     let id = fluid_near(&sim, [0.2, 0.1]);
     set_density(&mut sim, id, 1.4);
-    let e = sim.advance().expect_err("40 % is beyond the default hard limit of 30 %");
+    let e = sim
+        .advance()
+        .expect_err("40 % is beyond the default hard limit of 30 %");
     assert_eq!(check_of(&e), Check::DensityBand, "{e}");
-    let SimError::Unstable { step, particles, what, .. } = &e;
+    let SimError::Unstable {
+        step, particles, what, ..
+    } = &e;
     assert_eq!(*step, 1);
     assert_eq!(particles[0], id);
     assert!(what.contains("density_hard_limit"), "{what}");
@@ -180,7 +186,11 @@ fn sound_speed_cause_is_named_from_the_measured_speed() {
         slow.likely_causes
     );
     assert_eq!(slow.setup_warnings.len(), 1, "{:?}", slow.setup_warnings);
-    assert!(slow.setup_warnings[0].contains("physics.sound_speed"), "{:?}", slow.setup_warnings);
+    assert!(
+        slow.setup_warnings[0].contains("physics.sound_speed"),
+        "{:?}",
+        slow.setup_warnings
+    );
     assert!(diagnosis::render(&slow).contains("setup warning"));
     // A measured speed above c0/10 is the cause, with its number.
     let fast = diagnosis::diagnose(&sim, &err, &report, 1.627, None);
@@ -233,14 +243,20 @@ fn a_fluid_particle_behind_the_bed_is_diagnosed_as_having_crossed_a_wall() {
     assert!((b.distance - 1.5 * dx).abs() < 1e-9, "{b:?}");
     assert_eq!(d.likely_causes[0].cause, "crossed_a_wall", "{:?}", d.likely_causes);
     let why = &d.likely_causes[0].explanation;
-    assert!(why.contains("wall[1]") && why.contains(&format!("particle {id}")), "{why}");
+    assert!(
+        why.contains("wall[1]") && why.contains(&format!("particle {id}")),
+        "{why}"
+    );
     // A second one behind the left wall: both walls named, the farthest first.
     let id2 = fluid_near(&sim, [0.0, 0.1]);
     let j = index(&sim, id2);
     sim.particles.pos[0][j] = -2.0 * dx;
     let d = diagnosis::diagnose(&sim, &err, &report, 0.0, None);
     assert_eq!(d.behind_walls.len(), 2, "{:?}", d.behind_walls);
-    assert_eq!((d.behind_walls[0].id, d.behind_walls[0].wall.as_str()), (id2, "wall[0]"));
+    assert_eq!(
+        (d.behind_walls[0].id, d.behind_walls[0].wall.as_str()),
+        (id2, "wall[0]")
+    );
     let why = &d.likely_causes[0].explanation;
     assert!(why.contains("wall[0], wall[1]"), "{why}");
 }

@@ -390,7 +390,9 @@ fn numerics(t: &Tbl) -> Result<Numerics, CaseError> {
             );
             let x = super::check::number(t.ctx, "numerics.density_hard_limit", n, Lim::Pos, &what)?;
             if x <= max_density_deviation {
-                return Err(t.ctx.invalid("numerics.density_hard_limit", n, format!("must be {what}")));
+                return Err(t
+                    .ctx
+                    .invalid("numerics.density_hard_limit", n, format!("must be {what}")));
             }
             Some(x)
         }
