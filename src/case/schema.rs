@@ -93,6 +93,9 @@ pub struct Physics {
 /// Discretisation and time stepping (`[numerics]`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Numerics {
+    /// The scheme whose defaults the keys below take when the case leaves them out
+    /// ([`Scheme`]). Default `"robust"`.
+    pub scheme: Scheme,
     /// Initial particle spacing, m (> 0). Required.
     pub dx: f64,
     /// Smoothing length as a ratio h/dx (dimensionless, 1.0 ..= 3.0). Default 1.5 (the quartic
@@ -191,6 +194,57 @@ pub enum PairPrecision {
     Single,
     /// Every pair term in `f64` (`"double"`).
     Double,
+}
+
+/// The numerical scheme (`numerics.scheme`): the defaults of the smoothing length, the density
+/// diffusion, the wall density floor and the viscous operator. A key the case gives overrides
+/// its scheme's default.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Scheme {
+    /// plunge's default (`"robust"`), chosen on the whole validation library
+    /// (docs/validation.md): [`Scheme::ROBUST_H`] dx, Fourtakas et al. 2019 density diffusion
+    /// (δ = 0.1), the wall density floor ρ ≥ ρ0, and Morris' renormalised viscous operator.
+    Robust,
+    /// Issa & Violeau's scheme as the paper writes it (`"paper"`): continuity without
+    /// diffusion (eq. 20), the walls' density by continuity, unbounded (section 5), eq. 23's
+    /// viscous term, with h = 1.5 dx. Time stepping keeps `numerics.integrator`'s default
+    /// (symplectic); the paper's first-order stepping is `integrator = "euler"`.
+    Paper,
+}
+
+impl Scheme {
+    /// The robust scheme's smoothing length, h/dx.
+    pub const ROBUST_H: f64 = 1.5;
+
+    /// Default h/dx.
+    pub fn h(self) -> f64 {
+        match self {
+            Scheme::Robust => Self::ROBUST_H,
+            Scheme::Paper => 1.5,
+        }
+    }
+
+    /// Default density diffusion term.
+    pub fn density_diffusion(self) -> DiffusionKind {
+        match self {
+            Scheme::Robust => DiffusionKind::Fourtakas,
+            Scheme::Paper => DiffusionKind::None,
+        }
+    }
+
+    /// Default of `numerics.wall_density_floor`.
+    pub fn wall_density_floor(self) -> bool {
+        matches!(self, Scheme::Robust)
+    }
+
+    /// Default viscous operator.
+    pub fn viscous_operator(self) -> ViscousOperator {
+        match self {
+            Scheme::Robust => ViscousOperator::MorrisRenormalised,
+            Scheme::Paper => ViscousOperator::Monaghan,
+        }
+    }
 }
 
 /// The SPH form of the viscous term of the momentum equation (`numerics.viscous_operator`,

@@ -32,6 +32,7 @@ const CASE_KEYS: &[&str] = &[
 ];
 const PHYSICS_KEYS: &[&str] = &["density", "gravity", "sound_speed", "gamma", "viscosity"];
 const NUMERICS_KEYS: &[&str] = &[
+    "scheme",
     "dx",
     "h",
     "kernel",
@@ -307,6 +308,12 @@ fn physics(t: &Tbl) -> Result<Physics, CaseError> {
 }
 
 fn numerics(t: &Tbl) -> Result<Numerics, CaseError> {
+    let scheme = t.choice_or(
+        "scheme",
+        Scheme::Robust,
+        &[("robust", Scheme::Robust), ("paper", Scheme::Paper)],
+        "scheme",
+    )?;
     let dx = t.num_req(
         "dx",
         Lim::Pos,
@@ -314,7 +321,7 @@ fn numerics(t: &Tbl) -> Result<Numerics, CaseError> {
     )?;
     let h = t.num_or(
         "h",
-        1.5,
+        scheme.h(),
         Lim::Incl(1.0, 3.0),
         "the ratio h/dx of the smoothing length to the particle spacing, between 1.0 and 3.0",
     )?;
@@ -406,7 +413,7 @@ fn numerics(t: &Tbl) -> Result<Numerics, CaseError> {
     let density_diffusion = DensityDiffusion {
         kind: dd.choice_or(
             "kind",
-            DiffusionKind::None,
+            scheme.density_diffusion(),
             &[
                 ("none", DiffusionKind::None),
                 ("molteni_colagrossi", DiffusionKind::MolteniColagrossi),
@@ -461,7 +468,7 @@ fn numerics(t: &Tbl) -> Result<Numerics, CaseError> {
     };
     let wall_density_floor = t.bool_or(
         "wall_density_floor",
-        false,
+        scheme.wall_density_floor(),
         "keep the wall particles' density ≥ ρ0 (no suction at walls)",
     )?;
     let artificial_viscosity = t.num_or(
@@ -478,7 +485,7 @@ fn numerics(t: &Tbl) -> Result<Numerics, CaseError> {
     )?;
     let viscous_operator = t.choice_or(
         "viscous_operator",
-        ViscousOperator::Monaghan,
+        scheme.viscous_operator(),
         &[
             ("monaghan", ViscousOperator::Monaghan),
             ("morris", ViscousOperator::Morris),
@@ -497,6 +504,7 @@ fn numerics(t: &Tbl) -> Result<Numerics, CaseError> {
         "evaluate each fluid pair once for both particles (true) or once per particle (false)",
     )?;
     Ok(Numerics {
+        scheme,
         dx,
         h,
         kernel,
