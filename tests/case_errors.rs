@@ -514,6 +514,26 @@ times = [1.0]
         assert_has(&e.to_string(), &[":12:"]);
     }
 
+    /// The syntax error shows the offending line, numbered, and a caret under the column
+    /// that line:column names.
+    #[test]
+    fn toml_syntax_error_shows_the_line_and_a_caret() {
+        let text = "[case]\nname = \"x\"\n[numerics\ndx = 0.01\n";
+        let e = parse_err(text);
+        assert_eq!(e.kind, CaseErrorKind::Syntax);
+        let (line, col) = e.line_col.expect("a syntax error has a position");
+        assert_eq!(line, 3);
+        let shown = e.to_string();
+        let lines: Vec<&str> = shown.lines().collect();
+        assert!(lines[0].starts_with(&format!("error: cases/dam_break.toml:3:{col}: invalid TOML")), "{shown}");
+        assert_eq!(lines.get(2), Some(&"3 | [numerics"), "{shown}");
+        let caret = lines.get(3).expect("a caret line");
+        let at = caret.find('^').expect("a caret");
+        // "3 | " precedes the line's text; the caret sits under character `col`.
+        assert_eq!(at, "3 | ".len() + col - 1, "{shown}");
+        assert_eq!(lines.len(), 4, "{shown}");
+    }
+
     #[test]
     fn the_message_of_the_brief() {
         // dx on line 12, its value at column 6.

@@ -72,6 +72,19 @@ fn bad_inputs_exit_2_with_the_key_named() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("/definitely/not/here.toml"));
 }
 
+/// A TOML syntax error: exit status 2, the file named, the offending line shown with a caret
+/// under the column.
+#[test]
+fn toml_syntax_error_shows_the_line_and_a_caret() {
+    let (code, err) = check("[case]\nname = \"x\"\n[numerics\ndx = 0.01\n", "syntax_snippet");
+    assert_eq!(code, 2, "exit status {code}, stderr: {err}");
+    assert!(err.contains("case.toml:3:"), "the file and line are not named: {err}");
+    assert!(err.contains("invalid TOML"), "{err}");
+    let line = err.lines().position(|l| l == "3 | [numerics").unwrap_or_else(|| panic!("no source line: {err}"));
+    let caret = err.lines().nth(line + 1).unwrap_or("");
+    assert!(caret.starts_with("  | ") && caret.trim_end().ends_with('^'), "no caret: {err}");
+}
+
 #[test]
 fn a_run_writes_every_output() {
     let d = dir("run");

@@ -64,6 +64,7 @@ impl<'a> Ctx<'a> {
             key,
             value,
             message,
+            source_line: None,
         })
     }
 

@@ -32,7 +32,8 @@ pub enum CaseErrorKind {
 ///
 /// `Display` gives one line, e.g.
 /// `error: cases/dam_break.toml:12:6: numerics.dx = -0.01: must be a positive length in metres
-/// (the initial particle spacing)`.
+/// (the initial particle spacing)`; a TOML syntax error adds the offending line of the file
+/// and a caret under the column ([`CaseErrorDetails::source_line`]).
 ///
 /// The details are boxed to keep `Result<_, CaseError>` small; read them through `Deref`
 /// (`err.kind`, `err.key`, …) or [`CaseError::details`].
@@ -58,6 +59,15 @@ pub struct CaseErrorDetails {
     pub value: Option<String>,
     /// What is wrong and what would be valid, e.g. `must be a positive length in metres`.
     pub message: String,
+    /// The offending line of the file with a caret under the column, printed on the lines
+    /// after the message (TOML syntax errors), e.g.
+    ///
+    /// ```text
+    ///   |
+    /// 3 | [numerics
+    ///   |          ^
+    /// ```
+    pub source_line: Option<String>,
 }
 
 impl CaseError {
@@ -81,7 +91,15 @@ impl CaseError {
             key: None,
             value: None,
             message: format!("cannot read the case file: {error}"),
+            source_line: None,
         })
+    }
+
+    /// The same error with the offending line of `text` and a caret under `span` shown after
+    /// the message ([`CaseErrorDetails::source_line`]).
+    pub(crate) fn with_source_line(mut self, text: &str, span: &Range<usize>) -> Self {
+        self.0.source_line = Some(source_line(text, span));
+        self
     }
 
     /// The same error, attributed to the case file `path` (for `--set` errors, which
@@ -130,6 +148,40 @@ impl fmt::Display for CaseErrorDetails {
                 _ => {}
             }
         }
-        f.write_str(&self.message)
+        f.write_str(&self.message)?;
+        if let Some(lines) = &self.source_line {
+            write!(f, "\n{lines}")?;
+        }
+        Ok(())
     }
+}
+
+/// The line of `text` holding byte `span.start`, numbered, with carets under the span (one at
+/// least, none past the line's end), as the TOML parser's own messages show it:
+///
+/// ```text
+///   |
+/// 3 | [numerics
+///   |          ^
+/// ```
+/// Tabs are shown as single spaces so that the caret stays under its character.
+pub(crate) fn source_line(text: &str, span: &Range<usize>) -> String {
+    let mut start = span.start.min(text.len());
+    while !text.is_char_boundary(start) {
+        start -= 1;
+    }
+    let line_start = text[..start].rfind('\n').map_or(0, |i| i + 1);
+    let line_end = text[start..].find('\n').map_or(text.len(), |i| start + i);
+    let line = text[line_start..line_end].trim_end_matches('\r').replace('\t', " ");
+    let number = text[..line_start].matches('\n').count() + 1;
+    let col = text[line_start..start].chars().count();
+    let end = span.end.clamp(start, line_end);
+    let width = text.get(start..end).map_or(1, |s| s.chars().count()).max(1);
+    let width = width.min(line.chars().count().saturating_sub(col).max(1));
+    let gutter = " ".repeat(number.to_string().len());
+    format!(
+        "{gutter} |\n{number} | {line}\n{gutter} | {}{}",
+        " ".repeat(col),
+        "^".repeat(width)
+    )
 }

@@ -58,13 +58,17 @@ pub fn parse(text: &str, source: &Path) -> Result<Case, CaseError> {
             .filter(|l| !l.is_empty())
             .collect::<Vec<_>>()
             .join("; ");
-        ctx.error(
+        let error = ctx.error(
             CaseErrorKind::Syntax,
             None,
-            span,
+            span.clone(),
             None,
             format!("invalid TOML: {message}"),
-        )
+        );
+        match span {
+            Some(span) => error.with_source_line(text, &span),
+            None => error,
+        }
     })?;
     validate::build(&ctx, &root, source)
 }

@@ -23,6 +23,7 @@ fn err(assignment: &str, message: String) -> CaseError {
         key: None,
         value: None,
         message: format!("--set {assignment}: {message}"),
+        source_line: None,
     })
 }
 
