@@ -1314,6 +1314,13 @@ impl<const D: usize> Simulation<D> {
     /// [`VERLET_EULER_EVERY`] steps an Euler step `u^{n+1} = u^n + δt f^n`,
     /// `ρ^{n+1} = ρ^n + δt (dρ/dt)^n` (same position update) instead. Walls keep their
     /// prescribed kinematics; their density follows the same scheme.
+    ///
+    /// The transported k and ε (k and k-ε closures) take an Euler step at every step,
+    /// `k^{n+1} = k^n + δt (dk/dt)^n`, `ε^{n+1} = ε^n + δt (dε/dt)^n` with the rates of this
+    /// step's evaluation and the positivity floors of [`turbulence::integrate_k_eps`]: first
+    /// order, like the `euler` integrator, and no n−1 copies of k and ε to keep (a checkpoint
+    /// carries k and ε at n only). The leapfrog's parasitic mode would grow on the
+    /// destruction terms (−ε, −C_ε2 ε²/k) between the Euler steps.
     fn verlet(&mut self, dt: f64) {
         if !self.partition.covers(self.particles.len()) {
             self.refresh_partition();
@@ -1355,6 +1362,7 @@ impl<const D: usize> Simulation<D> {
                 }
             }
         });
+        turbulence::integrate_k_eps(&self.params.turbulence, p, None, dt);
         self.floor_wall_density();
     }
 

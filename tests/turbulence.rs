@@ -649,3 +649,87 @@ roughness = 0.001
     }
     assert_eq!(n, 80, "20 wall particles per layer, edge + 3 dummy layers");
 }
+
+/// A small dam break (8 × 6 fluid particles) run for 0.03 s at a fixed step with a closure and
+/// an integrator: (mean fluid k, mean fluid ε, mean fluid height z̄), k and ε initially
+/// `K0`, `EPS0`.
+fn closure_run(model: &str, integrator: &str) -> (f64, f64, f64) {
+    let text = format!(
+        r#"
+[case]
+name = "closures"
+end_time = 0.03
+[numerics]
+dx = 0.025
+integrator = "{integrator}"
+time_step = 2e-4
+[physics]
+viscosity = 1e-6
+[turbulence]
+model = "{model}"
+eddy_viscosity = 1e-4
+initial_k = {K0:e}
+initial_epsilon = {EPS0:e}
+[[fluid]]
+box = {{ min = [0.0, 0.0], max = [0.2, 0.15] }}
+[[wall]]
+polyline = [[0.0, 0.4], [0.0, 0.0], [0.5, 0.0], [0.5, 0.4]]
+"#
+    );
+    let mut s = build(&text);
+    for _ in 0..150 {
+        s.advance().expect("the dam break stays stable");
+    }
+    let p = &s.particles;
+    let fluid: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid).collect();
+    let mean = |f: &dyn Fn(usize) -> f64| fluid.iter().map(|&i| f(i)).sum::<f64>() / fluid.len() as f64;
+    (
+        mean(&|i| p.k[i] as f64),
+        mean(&|i| p.eps[i] as f64),
+        mean(&|i| p.pos[1][i]),
+    )
+}
+
+const K0: f64 = 1e-4;
+const EPS0: f64 = 1e-3;
+
+/// Every closure under every integrator: k (k, k-ε) and ε (k-ε) evolve away from their initial
+/// values where the closure transports them, stay there under the closures without k
+/// (constant, mixing length), and the three
+/// integrators agree over the same 150 fixed steps: mean k and ε within 20 % of their change
+/// under `euler`, the mean fluid height within 1 mm. An integrator that leaves k or ε alone
+/// differs from the others by their whole change.
+#[test]
+fn verlet_integrates_k_and_epsilon() {
+    for model in ["constant", "mixing_length", "k", "k_epsilon"] {
+        let runs: Vec<(&str, (f64, f64, f64))> = ["euler", "symplectic", "verlet"]
+            .into_iter()
+            .map(|integrator| (integrator, closure_run(model, integrator)))
+            .collect();
+        let (k_ref, eps_ref, z_ref) = runs[0].1;
+        let transports_k = matches!(model, "k" | "k_epsilon");
+        let transports_eps = model == "k_epsilon";
+        for &(integrator, (k, eps, z)) in &runs {
+            eprintln!("{model} {integrator}: k {k:e} ε {eps:e} z̄ {z}");
+            assert!((z - z_ref).abs() < 1e-3, "{model}, {integrator}: z̄ {z} vs euler {z_ref}");
+            for (name, got, reference, initial, transported) in
+                [("k", k, k_ref, K0, transports_k), ("ε", eps, eps_ref, EPS0, transports_eps)]
+            {
+                if transported {
+                    let change = (reference - initial).abs();
+                    assert!(change > 0.1 * initial, "{model}: {name} barely moves under euler ({reference:e})");
+                    assert!(
+                        (got - reference).abs() < 0.2 * change,
+                        "{model}, {integrator}: mean {name} {got:e}, euler {reference:e}, initial {initial:e}"
+                    );
+                } else if !transports_k {
+                    // The closures without k touch neither (the k model derives ε from k).
+                    assert!(
+                        (got - initial).abs() < 1e-6 * initial,
+                        "{model}, {integrator}: {name} moved ({got:e}) though the closure does not transport it"
+                    );
+                }
+            }
+        }
+    }
+}
