@@ -15,7 +15,10 @@
 //!   kernel and the fluid keeps a gap from them, it is lower in proportion.
 //! * `elevation`: the free surface above `x`: the highest `z` at which the fluid's kernel sum
 //!   `Σ_b V_b w` equals 0.5 (half a kernel of fluid), found by scanning down from the top of the
-//!   fluid column near `x` and refining by bisection. NaN when no fluid is near `x`.
+//!   fluid column near `x` and refining by bisection. NaN when no fluid is near `x`. Isolated
+//!   fluid particles (fewer than [`MIN_NEIGHBOURS`] fluid neighbours within the kernel support:
+//!   droplets, spray) count neither for the top of the column nor in the kernel sum, as for
+//!   `front`. The same holds for the profiles and the crest, which share this search.
 //! * `velocity`: Shepard-interpolated velocity at a point (0 when dry).
 //! * `line`: fields at evenly spaced points of a segment ([`line()`]): `u`, `w`, `rho`, `k`,
 //!   `epsilon`, `nu_t`, `S` Shepard-interpolated over fluid particles, `p` as the `pressure`
@@ -112,17 +115,18 @@ pub const BED_NORMAL_Z: f64 = 0.5;
 /// the free surface at any depth. Side walls (vertical, overhanging) are not counted: beside
 /// them the dry wall above the water would read as filled.
 pub fn occupied_fraction(sim: &Simulation<2>, x: [f64; 2]) -> f64 {
-    with_kernel!(sim.params.kernel, K => occupied::<K>(sim, x))
+    with_kernel!(sim.params.kernel, K => occupied::<K>(sim, x, None))
 }
 
-fn occupied<K: SphKernel>(sim: &Simulation<2>, x: [f64; 2]) -> f64 {
+/// [`occupied_fraction`], counting only the fluid particles marked in `body` when given.
+fn occupied<K: SphKernel>(sim: &Simulation<2>, x: [f64; 2], body: Option<&[bool]>) -> f64 {
     let k = Kernel::<K>::new(sim.params.h, 2);
     let p = &sim.particles;
     let cell = sim.grid.cell_of(x);
     let mut s = 0.0;
     sim.grid.for_each_neighbour(&p.pos, x, cell, k.support2, |b, _, r2| {
         let counted = match p.kind[b] {
-            Kind::Fluid => true,
+            Kind::Fluid => body.is_none_or(|m| m[b]),
             _ => sim.walls.normal[p.id[b] as usize][1] > BED_NORMAL_Z,
         };
         if counted {
@@ -153,22 +157,33 @@ pub fn velocity(sim: &Simulation<2>, x: [f64; 2]) -> [f64; 2] {
 }
 
 /// Top and bottom z of the fluid particles in vertical columns of width `dx`, for the
-/// free-surface searches.
+/// free-surface searches, and which fluid particles belong to the fluid body.
 pub struct Columns {
     x0: f64,
     dx: f64,
     top: Vec<f64>,
     bottom: Vec<f64>,
+    /// Per particle (current order): a fluid particle with at least [`MIN_NEIGHBOURS`] fluid
+    /// neighbours within the kernel support. Isolated ones (droplets) are left out of the
+    /// columns and of the surface's kernel sum.
+    body: Vec<bool>,
 }
 
 impl Columns {
-    /// Bins the non-isolated fluid particles by column.
+    /// Bins the non-isolated fluid particles (at least [`MIN_NEIGHBOURS`] fluid neighbours
+    /// within the kernel support) by column.
     pub fn new(sim: &Simulation<2>) -> Self {
+        use rayon::prelude::*;
         let p = &sim.particles;
         let dx = sim.params.dx;
+        let body: Vec<bool> = (0..p.len())
+            .into_par_iter()
+            .with_min_len(1024)
+            .map(|i| p.kind[i] == Kind::Fluid && fluid_neighbours(sim, i) >= MIN_NEIGHBOURS)
+            .collect();
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
         for i in 0..p.len() {
-            if p.kind[i] == Kind::Fluid {
+            if body[i] {
                 lo = lo.min(p.pos[0][i]);
                 hi = hi.max(p.pos[0][i]);
             }
@@ -179,6 +194,7 @@ impl Columns {
                 dx,
                 top: Vec::new(),
                 bottom: Vec::new(),
+                body,
             };
         }
         let n = ((hi - lo) / dx).floor() as usize + 1;
@@ -187,9 +203,10 @@ impl Columns {
             dx,
             top: vec![f64::NEG_INFINITY; n],
             bottom: vec![f64::INFINITY; n],
+            body,
         };
         for i in 0..p.len() {
-            if p.kind[i] == Kind::Fluid {
+            if c.body[i] {
                 let j = (((p.pos[0][i] - lo) / dx).floor() as usize).min(n - 1);
                 c.top[j] = c.top[j].max(p.pos[1][i]);
                 c.bottom[j] = c.bottom[j].min(p.pos[1][i]);
@@ -234,7 +251,7 @@ pub fn elevation_with(sim: &Simulation<2>, cols: &Columns, x: f64) -> f64 {
     };
     let step = 0.25 * sim.params.dx;
     let mut z = top + support;
-    let f = |z: f64| occupied_fraction(sim, [x, z]) - 0.5;
+    let f = |z: f64| with_kernel!(sim.params.kernel, K => occupied::<K>(sim, [x, z], Some(&cols.body))) - 0.5;
     let mut prev = z;
     while z > bottom - support {
         z -= step;

@@ -184,11 +184,16 @@ pub fn probe_columns(case: &Case) -> Vec<String> {
 /// Samples the time-series probes, in the order of [`probe_columns`].
 pub fn sample_probes(case: &Case, sim: &Simulation<2>) -> Vec<f64> {
     let mut row = Vec::new();
+    // The fluid columns, shared by the elevation gauges of the row.
+    let mut columns: Option<probes::Columns> = None;
     for p in &case.probes {
         match &p.kind {
             ProbeKind::Front => row.push(probes::front(sim)),
             ProbeKind::Pressure { at } => row.push(probes::pressure(sim, *at)),
-            ProbeKind::Elevation { x } => row.push(probes::elevation(sim, *x)),
+            ProbeKind::Elevation { x } => {
+                let cols = columns.get_or_insert_with(|| probes::Columns::new(sim));
+                row.push(probes::elevation_with(sim, cols, *x));
+            }
             ProbeKind::Velocity { at } => {
                 let v = probes::velocity(sim, *at);
                 row.extend_from_slice(&v);

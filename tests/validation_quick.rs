@@ -87,3 +87,67 @@ polyline = [[0.0, 0.5], [0.0, 0.0], [0.5, 0.0], [0.5, 0.5]]
         probes::max_speed(&sim)
     );
 }
+
+/// Regression: an elevation gauge took an airborne droplet for the free surface (in a dam
+/// break a gauge read 0.19 H before and after one sample of 2.05 H when a droplet passed
+/// 0.6 m up). A still layer 0.25 m deep, then a droplet 0.5 m above it at the gauge's x: one
+/// particle where a lone particle's kernel sum reaches ½ (Wendland C2, h = dx), four
+/// particles 0.6 dx apart (three fluid neighbours each) with the default kernel. The gauge, the profile and the crest read the layer.
+#[test]
+fn elevation_gauge_ignores_an_airborne_droplet() {
+    let dx = 0.02;
+    for (h, kernel, droplet) in [
+        (1.0, "wendland2", vec![[0.0, 0.0]]),
+        (
+            1.5,
+            "quartic",
+            vec![[0.0, 0.0], [0.6 * dx, 0.0], [0.0, 0.6 * dx], [0.6 * dx, 0.6 * dx]],
+        ),
+    ] {
+        let mut sim = build(&format!(
+            r#"
+[case]
+name = "droplet"
+end_time = 1.0
+[numerics]
+dx = {dx}
+h = {h}
+kernel = "{kernel}"
+[turbulence]
+model = "none"
+[[fluid]]
+box = {{ min = [0.0, 0.0], max = [1.0, 0.25] }}
+[[wall]]
+polyline = [[0.0, 1.0], [0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]
+"#
+        ));
+        sim.grid.rebuild(&mut sim.particles);
+        let x = 0.51;
+        let level = probes::elevation(&sim, x);
+        assert!((level - 0.25).abs() < dx, "{kernel}: the layer reads {level}");
+        let crest = probes::crest(&sim)[1];
+        let p = &mut sim.particles;
+        let mut id = p.id.iter().copied().max().unwrap() + 1;
+        let up = level + 0.5;
+        for [ox, oz] in &droplet {
+            p.push([x + ox, up + oz], [0.0, 0.0], 1000.0, 1000.0 * dx * dx, Kind::Fluid, id);
+            id += 1;
+        }
+        sim.grid.rebuild(&mut sim.particles);
+        let n = droplet.len() as f64;
+        let centre = [
+            x + droplet.iter().map(|d| d[0]).sum::<f64>() / n,
+            up + droplet.iter().map(|d| d[1]).sum::<f64>() / n,
+        ];
+        let seen = probes::occupied_fraction(&sim, centre);
+        assert!(seen >= 0.5, "{kernel}: the droplet alone must look wet to the kernel sum ({seen})");
+        let with_droplet = probes::elevation(&sim, x);
+        assert!(
+            (with_droplet - level).abs() < 1e-9,
+            "{kernel}: the gauge reads {with_droplet} m with a droplet at {up} m, {level} m without"
+        );
+        let highest = probes::profile(&sim).iter().map(|p| p[1]).fold(f64::NEG_INFINITY, f64::max);
+        assert!(highest < level + dx, "{kernel}: the profile reaches {highest} m");
+        assert!((probes::crest(&sim)[1] - crest).abs() < 1e-9, "{kernel}: crest moved");
+    }
+}
