@@ -171,7 +171,7 @@ impl Terminal {
             let b = indicatif::ProgressBar::new(1_000_000);
             b.set_style(
                 indicatif::ProgressStyle::with_template(
-                    "{spinner} [{elapsed_precise}] {bar:40.cyan/blue} t = {msg} (eta {eta})",
+                    "{spinner} [{elapsed_precise}] {bar:40.cyan/blue} t = {msg}",
                 )
                 .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
             );
@@ -192,17 +192,20 @@ impl Observer for Terminal {
         let frac = (p.time / p.end_time).clamp(0.0, 1.0);
         if let Some(b) = &self.bar {
             b.set_position((frac * 1e6) as u64);
+            // The estimate of this process's pace, not indicatif's: after a resume the bar
+            // starts part-way, and that first jump is no progress of this process.
             b.set_message(format!(
-                "{:.4} / {:.4} s, step {}, dt {:.2e} s, {:.0} steps/s",
-                p.time, p.end_time, p.step, p.dt, p.steps_per_second
+                "{:.4} / {:.4} s, step {}, dt {:.2e} s, {:.0} steps/s ({:.0} s left)",
+                p.time,
+                p.end_time,
+                p.step,
+                p.dt,
+                p.steps_per_second,
+                p.seconds_left()
             ));
         } else if self.last_log.elapsed().as_secs_f64() >= self.every {
             self.last_log = Instant::now();
-            let left = if frac > 0.0 {
-                p.elapsed * (1.0 - frac) / frac
-            } else {
-                f64::NAN
-            };
+            let left = p.seconds_left();
             eprintln!(
                 "t = {:.4} / {:.4} s ({:.1} %), step {}, dt {:.2e} s, {:.0} steps/s, {:.0} s left",
                 p.time,

@@ -28,10 +28,37 @@ pub struct Progress {
     pub step: u64,
     /// Last time step (s).
     pub dt: f64,
-    /// Wall-clock seconds since the start.
+    /// Wall-clock seconds since this process started the time loop (a resumed run counts
+    /// from its resume, not from the run's first start).
     pub elapsed: f64,
-    /// Steps per wall-clock second (average).
+    /// Steps per wall-clock second (average over `elapsed`).
     pub steps_per_second: f64,
+    /// Simulated time at which this process started the time loop (s): 0 for a fresh run,
+    /// the checkpoint's time after `plunge resume`.
+    pub start_time: f64,
+}
+
+impl Progress {
+    /// Estimated wall-clock seconds left ([`seconds_left`] of this progress).
+    pub fn seconds_left(&self) -> f64 {
+        seconds_left(self.start_time, self.time, self.end_time, self.elapsed)
+    }
+}
+
+/// Estimated wall-clock seconds until simulated time `end` (s), from the pace of this
+/// process: it simulated from `start` to `now` (s) in `elapsed` wall-clock seconds. The
+/// simulated time before `start` (an earlier process, before a resume) does not count, so a
+/// resumed run whose end time was extended is judged by its own pace. `NaN` until some
+/// simulated time has passed; 0 once `now` reaches `end`.
+pub fn seconds_left(start: f64, now: f64, end: f64, elapsed: f64) -> f64 {
+    if now >= end {
+        return 0.0;
+    }
+    let done = now - start;
+    if done <= 0.0 || elapsed <= 0.0 {
+        return f64::NAN;
+    }
+    (end - now) * elapsed / done
 }
 
 /// Receives progress reports (the CLI turns them into a bar or log lines).
@@ -632,6 +659,7 @@ fn time_loop(
 ) -> Result<Summary, RunError> {
     let start = Instant::now();
     let step0 = sim.step;
+    let time0 = sim.time;
     let hash = checkpoint::case_hash(case);
     let times = &case.checkpoint_times;
     let checkpoints_on = case.checkpoint_every > 0.0 || !times.is_empty();
@@ -690,6 +718,7 @@ fn time_loop(
             dt: sim.last.dt,
             elapsed,
             steps_per_second: (sim.step - step0) as f64 / elapsed.max(1e-9),
+            start_time: time0,
         });
     }
     o.flush(false)?;
@@ -748,4 +777,25 @@ fn time_loop(
 /// Formats a time for file names: `1.5` → `1.5000`.
 pub fn fmt_time(t: f64) -> String {
     format!("{t:.4}")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::seconds_left;
+
+    /// A run resumed at t = 1.0 s with its end time extended from 1.0 s to 2.0 s: after
+    /// 10 s of wall time this process has simulated 0.1 s, so 0.9 s remain at 0.01 s of
+    /// simulated time per second: 90 s, not the 10 × 0.45 / 0.55 ≈ 8 s that the fraction of
+    /// the whole run (from t = 0) gives.
+    #[test]
+    fn seconds_left_counts_only_this_process_after_a_resume() {
+        let left = seconds_left(1.0, 1.1, 2.0, 10.0);
+        assert!((left - 90.0).abs() < 1e-9, "{left}");
+        // A fresh run: the same as the fraction of the whole run.
+        let fresh = seconds_left(0.0, 0.25, 1.0, 10.0);
+        assert!((fresh - 30.0).abs() < 1e-9, "{fresh}");
+        // Nothing simulated yet: unknown; at the end: nothing left.
+        assert!(seconds_left(1.0, 1.0, 2.0, 3.0).is_nan());
+        assert_eq!(seconds_left(1.0, 2.0, 2.0, 3.0), 0.0);
+    }
 }
