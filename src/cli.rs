@@ -45,6 +45,10 @@ pub enum Command {
         /// Run even if the estimated memory or output size exceeds what the machine has.
         #[arg(long)]
         force: bool,
+        /// Replace the outputs of an earlier run in the output folder (without it such a
+        /// folder is refused, exit status 2). Only plunge's own output files are removed.
+        #[arg(long)]
+        overwrite: bool,
     },
     /// Continue a run from its last good checkpoint (DIR/checkpoints/), re-reading
     /// DIR/case.toml (end_time, checkpoint_every, checkpoint_times and numerics.max_density_deviation
@@ -276,7 +280,7 @@ fn finish(r: Result<run::Summary, RunError>, out: &Path, term: &Terminal) -> Exi
             );
             ExitCode::SUCCESS
         }
-        Err(e @ (RunError::Setup { .. } | RunError::Case(_) | RunError::Checkpoint(_) | RunError::Resources(_))) => {
+        Err(e @ (RunError::Setup { .. } | RunError::Case(_) | RunError::Checkpoint(_) | RunError::Resources(_) | RunError::OutputsExist(_))) => {
             eprintln!("error: {e}");
             ExitCode::from(2)
         }
@@ -321,6 +325,7 @@ pub fn main_with(cli: Cli) -> ExitCode {
             threads,
             quiet,
             force,
+            overwrite,
         } => {
             if let Err(code) = set_threads(threads) {
                 return code;
@@ -337,7 +342,7 @@ pub fn main_with(cli: Cli) -> ExitCode {
             let mut term = Terminal::new(c.end_time, fancy);
             term.stop = install_stop_handlers();
             eprintln!("plunge: running {} into {}", path.display(), out.display());
-            let r = on_pool(|| run::run_with(&c, &path, &out, &mut term, run::RunOptions { force }));
+            let r = on_pool(|| run::run_with(&c, &path, &out, &mut term, run::RunOptions { force, overwrite }));
             finish(r, &out, &term)
         }
         Command::Resume {
@@ -353,7 +358,7 @@ pub fn main_with(cli: Cli) -> ExitCode {
             let mut term = Terminal::new(1.0, fancy);
             term.stop = install_stop_handlers();
             eprintln!("plunge: resuming the run in {}", dir.display());
-            let r = on_pool(|| run::resume(&dir, &mut term, run::RunOptions { force }));
+            let r = on_pool(|| run::resume(&dir, &mut term, run::RunOptions { force, overwrite: false }));
             finish(r, &dir, &term)
         }
         Command::Bench {

@@ -151,6 +151,10 @@ pub enum RunError {
     /// The machine is too small for the run (exit status 2; `--force` overrides).
     #[error("{0}")]
     Resources(String),
+    /// The output folder holds an earlier run's outputs (exit status 2; `--overwrite`
+    /// replaces them).
+    #[error("{0}")]
+    OutputsExist(String),
     /// Stopped by a signal after writing a checkpoint (exit status 128 + signal).
     #[error("interrupted by signal {signal}")]
     Interrupted {
@@ -335,11 +339,139 @@ pub fn write_frame(sim: &Simulation<2>, path: &Path) -> std::io::Result<()> {
 pub struct RunOptions {
     /// Run even when the resource checks say the machine is too small (`--force`).
     pub force: bool,
+    /// Remove an earlier run's outputs from the output folder and run (`--overwrite`);
+    /// without it [`run_with`] refuses a folder that holds them ([`RunError::OutputsExist`]).
+    pub overwrite: bool,
+}
+
+/// The files `plunge run` writes at the top of its output folder.
+pub const OUTPUT_FILES: &[&str] = &[
+    "case.toml",
+    "probes.csv",
+    "piston.csv",
+    "frames.pvd",
+    "summary.json",
+    "diagnosis.json",
+];
+
+/// The folders `plunge run` writes into its output folder, each with the names (prefix,
+/// suffix) of the files it puts there.
+pub const OUTPUT_DIRS: &[(&str, &str, &str)] = &[
+    ("frames", "frame_", ".vtu"),
+    ("profiles", "", ".csv"),
+    ("lines", "", ".csv"),
+    ("pictures", "", ".png"),
+    (CHECKPOINT_DIR, "ckpt_", ""),
+];
+
+/// An earlier run's outputs in an output folder.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EarlierRun {
+    /// The files and folders of plunge's outputs found, relative to the folder (a folder is
+    /// listed once, as `frames/` with the number of its output files).
+    pub found: Vec<String>,
+    /// A checkpoint exists and `summary.json` does not say `"completed"`: the run was
+    /// stopped (signal, kill, instability) and `plunge resume` can continue it.
+    pub resumable: bool,
+}
+
+/// plunge's output files in `dir/sub` (those named `prefix…suffix`, and the leftovers of an
+/// interrupted write beside them: `….tmp…`, `….damaged`).
+fn output_files_in(dir: &Path, sub: &str, prefix: &str, suffix: &str) -> Vec<PathBuf> {
+    let Ok(entries) = std::fs::read_dir(dir.join(sub)) else {
+        return Vec::new();
+    };
+    let mut files: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_type().is_ok_and(|t| t.is_file()))
+        .filter(|e| {
+            let name = e.file_name();
+            let name = name.to_string_lossy();
+            name.starts_with(prefix) && (name.ends_with(suffix) || name.contains(".tmp") || name.ends_with(".damaged"))
+        })
+        .map(|e| e.path())
+        .collect();
+    files.sort();
+    files
+}
+
+/// The outputs of an earlier run in `dir`, if any; `keep` (the case file being run, which
+/// may be an earlier run's `case.toml`) does not count.
+pub fn earlier_run(dir: &Path, keep: &Path) -> Option<EarlierRun> {
+    let keep = std::fs::canonicalize(keep).ok();
+    let is_kept = |p: &Path| keep.is_some() && std::fs::canonicalize(p).ok() == keep;
+    let mut found = Vec::new();
+    for name in OUTPUT_FILES {
+        let path = dir.join(name);
+        if path.is_file() && !is_kept(&path) {
+            found.push(name.to_string());
+        }
+    }
+    let mut has_checkpoint = false;
+    for (sub, prefix, suffix) in OUTPUT_DIRS {
+        let n = output_files_in(dir, sub, prefix, suffix).len();
+        if n > 0 {
+            found.push(format!("{sub}/ ({n} file{})", if n == 1 { "" } else { "s" }));
+            has_checkpoint |= *sub == CHECKPOINT_DIR;
+        }
+    }
+    if found.is_empty() {
+        return None;
+    }
+    let completed = std::fs::read_to_string(dir.join("summary.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+        .is_some_and(|v| v["status"] == "completed");
+    Some(EarlierRun {
+        found,
+        resumable: has_checkpoint && !completed,
+    })
+}
+
+/// Removes an earlier run's outputs from `dir` (the files of [`OUTPUT_FILES`] and
+/// [`OUTPUT_DIRS`], then those folders if they are left empty); other files stay, and so
+/// does `keep` (the case file being run).
+pub fn remove_outputs(dir: &Path, keep: &Path) -> std::io::Result<()> {
+    let keep = std::fs::canonicalize(keep).ok();
+    for name in OUTPUT_FILES {
+        let path = dir.join(name);
+        if path.is_file() && (keep.is_none() || std::fs::canonicalize(&path).ok() != keep) {
+            std::fs::remove_file(&path)?;
+        }
+    }
+    for (sub, prefix, suffix) in OUTPUT_DIRS {
+        for f in output_files_in(dir, sub, prefix, suffix) {
+            std::fs::remove_file(&f)?;
+        }
+        // Only an emptied folder goes; one holding other files stays.
+        let _ = std::fs::remove_dir(dir.join(sub));
+    }
+    Ok(())
+}
+
+/// The refusal of a folder that holds an earlier run's outputs: names the folder and what
+/// was found, and how to go on.
+fn outputs_exist_message(dir: &Path, earlier: &EarlierRun) -> String {
+    let mut m = format!(
+        "the output folder {} holds the outputs of an earlier run: {}
+",
+        dir.display(),
+        earlier.found.join(", ")
+    );
+    if earlier.resumable {
+        m.push_str(&format!(
+            "that run did not finish and has a checkpoint: to continue it, `plunge resume {}`; ",
+            dir.display()
+        ));
+    }
+    m.push_str("to replace its outputs, run again with --overwrite; or choose another folder with --out");
+    m
 }
 
 /// Runs a case into `out`, writing `case.toml` (the case as run), `probes.csv`,
 /// `piston.csv` (moving walls), `frames/*.vtu` + `frames.pvd`, profiles, pictures,
-/// checkpoints and `summary.json`.
+/// checkpoints and `summary.json`. A folder holding an earlier run's outputs is refused
+/// ([`RunError::OutputsExist`]); [`run_with`] with [`RunOptions::overwrite`] replaces them.
 pub fn run(case: &Case, case_source: &Path, out: &Path, obs: &mut dyn Observer) -> Result<Summary, RunError> {
     run_with(case, case_source, out, obs, RunOptions::default())
 }
@@ -352,11 +484,18 @@ pub fn run_with(
     obs: &mut dyn Observer,
     opts: RunOptions,
 ) -> Result<Summary, RunError> {
+    let earlier = earlier_run(out, case_source);
+    if let (Some(e), false) = (&earlier, opts.overwrite) {
+        return Err(RunError::OutputsExist(outputs_exist_message(out, e)));
+    }
     crate::resources::check(case, 0.0, out, opts.force).map_err(RunError::Resources)?;
     let (mut sim, report) = setup::build(case).map_err(|source| RunError::Setup {
         file: case_source.to_path_buf(),
         source,
     })?;
+    if earlier.is_some() {
+        remove_outputs(out, case_source).map_err(ioe(out))?;
+    }
     std::fs::create_dir_all(out).map_err(ioe(out))?;
     let case_toml = out.join("case.toml");
     io::atomic::write_atomic(&case_toml, crate::case::to_toml(case).as_bytes()).map_err(ioe(&case_toml))?;
@@ -397,7 +536,7 @@ pub fn resume(dir: &Path, obs: &mut dyn Observer, opts: RunOptions) -> Result<Su
         if !refused.is_empty() {
             let list: Vec<String> = refused.iter().map(|e| format!("  {e}")).collect();
             return Err(RunError::Checkpoint(format!(
-                "no usable checkpoint in {}:\n{}\nstart the run again with `plunge run`",
+                "no usable checkpoint in {}:\n{}\nstart the run again with `plunge run --overwrite`",
                 dir.join(CHECKPOINT_DIR).display(),
                 list.join("\n")
             )));

@@ -121,6 +121,85 @@ fn a_run_writes_every_output() {
     plunge::case::parse(&as_run, Path::new("case.toml")).unwrap();
 }
 
+/// Runs the tiny dam break of [`tiny_case`] into `out` with `extra` arguments: exit status
+/// and stderr.
+fn run_into(case: &Path, out: &Path, extra: &[&str]) -> (i32, String) {
+    let o = Command::new(BIN)
+        .arg("run")
+        .arg(case)
+        .arg("--out")
+        .arg(out)
+        .args(["--threads", "1", "--quiet"])
+        .args(extra)
+        .output()
+        .unwrap();
+    (o.status.code().unwrap_or(-1), String::from_utf8_lossy(&o.stderr).into_owned())
+}
+
+fn tiny_case(d: &Path) -> PathBuf {
+    let f = d.join("tiny.toml");
+    let text = example()
+        .replace("end_time = 1.0 ", "end_time = 0.01 ")
+        .replace("output_every = 0.05", "output_every = 0.01")
+        .replace("dx = 0.01 ", "dx = 0.05 ");
+    std::fs::write(&f, text).unwrap();
+    f
+}
+
+/// `plunge run` into a folder holding an earlier run's outputs: refused with exit status 2,
+/// the folder and the files named, nothing touched; with `--overwrite` the run goes ahead,
+/// plunge's stale outputs go and a file of the user's stays.
+#[test]
+fn run_refuses_to_replace_earlier_outputs_without_overwrite() {
+    let d = dir("overwrite");
+    let case = tiny_case(&d);
+    let out = d.join("out");
+    let (code, err) = run_into(&case, &out, &[]);
+    assert_eq!(code, 0, "first run: {err}");
+    let stale = out.join("frames").join("frame_09999.vtu");
+    std::fs::write(&stale, "stale").unwrap();
+    let notes = out.join("notes.txt");
+    std::fs::write(&notes, "mine").unwrap();
+    let before = std::fs::read(out.join("probes.csv")).unwrap();
+
+    let (code, err) = run_into(&case, &out, &[]);
+    assert_eq!(code, 2, "second run without --overwrite: {err}");
+    assert!(err.contains(&out.display().to_string()), "the folder is not named: {err}");
+    for needle in ["summary.json", "probes.csv", "frames/", "--overwrite"] {
+        assert!(err.contains(needle), "the message does not name `{needle}`: {err}");
+    }
+    assert!(!err.contains("plunge resume"), "a finished run is not to be resumed: {err}");
+    assert!(stale.exists(), "a refused run removed outputs");
+    assert_eq!(std::fs::read(out.join("probes.csv")).unwrap(), before);
+
+    let (code, err) = run_into(&case, &out, &["--overwrite"]);
+    assert_eq!(code, 0, "run with --overwrite: {err}");
+    assert!(!stale.exists(), "--overwrite kept a stale frame");
+    assert_eq!(std::fs::read_to_string(&notes).unwrap(), "mine", "--overwrite removed a user file");
+    let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    assert!(summary.contains("\"completed\""), "{summary}");
+}
+
+/// An earlier run that did not finish (a checkpoint, no summary: killed) is refused with a
+/// message that points to `plunge resume DIR`.
+#[test]
+fn run_into_an_interrupted_run_points_to_resume() {
+    let d = dir("interrupted");
+    let case = tiny_case(&d);
+    let out = d.join("out");
+    std::fs::create_dir_all(out.join("checkpoints")).unwrap();
+    std::fs::write(out.join("checkpoints").join("ckpt_0000000040.bin"), "x").unwrap();
+    std::fs::write(out.join("probes.csv"), "t\n").unwrap();
+    let (code, err) = run_into(&case, &out, &[]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains(&format!("plunge resume {}", out.display())),
+        "no pointer to plunge resume: {err}"
+    );
+    assert!(err.contains("checkpoints/"), "{err}");
+    assert!(out.join("checkpoints").join("ckpt_0000000040.bin").exists());
+}
+
 /// `plunge validate`: `--list` names every case with its cost, an unknown `--only` exits 2
 /// naming the valid cases, and a quick run writes report.md and report.json whose rows carry
 /// case, quantity, reference, result, band and pass, exiting 0 when every row passes.
