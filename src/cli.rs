@@ -174,10 +174,8 @@ impl Terminal {
         let bar = fancy.then(|| {
             let b = indicatif::ProgressBar::new(1_000_000);
             b.set_style(
-                indicatif::ProgressStyle::with_template(
-                    "{spinner} [{elapsed_precise}] {bar:40.cyan/blue} t = {msg}",
-                )
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+                indicatif::ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:40.cyan/blue} t = {msg}")
+                    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
             );
             b
         });
@@ -280,7 +278,13 @@ fn finish(r: Result<run::Summary, RunError>, out: &Path, term: &Terminal) -> Exi
             );
             ExitCode::SUCCESS
         }
-        Err(e @ (RunError::Setup { .. } | RunError::Case(_) | RunError::Checkpoint(_) | RunError::Resources(_) | RunError::OutputsExist(_))) => {
+        Err(
+            e @ (RunError::Setup { .. }
+            | RunError::Case(_)
+            | RunError::Checkpoint(_)
+            | RunError::Resources(_)
+            | RunError::OutputsExist(_)),
+        ) => {
             eprintln!("error: {e}");
             ExitCode::from(2)
         }
@@ -358,7 +362,16 @@ pub fn main_with(cli: Cli) -> ExitCode {
             let mut term = Terminal::new(1.0, fancy);
             term.stop = install_stop_handlers();
             eprintln!("plunge: resuming the run in {}", dir.display());
-            let r = on_pool(|| run::resume(&dir, &mut term, run::RunOptions { force, overwrite: false }));
+            let r = on_pool(|| {
+                run::resume(
+                    &dir,
+                    &mut term,
+                    run::RunOptions {
+                        force,
+                        overwrite: false,
+                    },
+                )
+            });
             finish(r, &dir, &term)
         }
         Command::Bench {

@@ -525,7 +525,10 @@ times = [1.0]
         assert_eq!(line, 3);
         let shown = e.to_string();
         let lines: Vec<&str> = shown.lines().collect();
-        assert!(lines[0].starts_with(&format!("error: cases/dam_break.toml:3:{col}: invalid TOML")), "{shown}");
+        assert!(
+            lines[0].starts_with(&format!("error: cases/dam_break.toml:3:{col}: invalid TOML")),
+            "{shown}"
+        );
         assert_eq!(lines.get(2), Some(&"3 | [numerics"), "{shown}");
         let caret = lines.get(3).expect("a caret line");
         let at = caret.find('^').expect("a caret");

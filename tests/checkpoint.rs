@@ -155,7 +155,34 @@ fn verlet_case() -> case::Case {
 /// neighbour list is rebuilt at every step here, so that step 37 may be the checkpoint's.)
 #[test]
 fn verlet_restart_continues_bit_identically() {
-    let c = verlet_case();
+    verlet_restart(verlet_case());
+}
+
+/// The same with the k-ε closure, whose k and ε the `verlet` integrator advances at every
+/// step from the checkpointed k and ε at n (no n−1 copies): bit-identical too, and k has
+/// left its initial value by then.
+#[test]
+fn verlet_k_epsilon_restart_continues_bit_identically() {
+    let text = CASE
+        .replace(
+            "integrator = \"symplectic\"",
+            "integrator = \"verlet\"\nrebuild_every_step = true",
+        )
+        .replace(
+            "model = \"constant\"\neddy_viscosity = 1e-4",
+            "model = \"k_epsilon\"\ninitial_k = 1e-4\ninitial_epsilon = 1e-3\n[physics]\nviscosity = 1e-6",
+        );
+    let c = case::parse(&text, Path::new("verlet_keps.toml")).unwrap();
+    let sim = verlet_restart(c);
+    let p = &sim.particles;
+    let moved =
+        (0..p.len()).any(|i| p.kind[i] == plunge::particles::Kind::Fluid && (p.k[i] as f64 - 1e-4).abs() > 1e-6);
+    assert!(moved, "k did not evolve under verlet");
+}
+
+/// Restart at step 37, then 53 steps == 90 steps without stopping, bit for bit; returns the
+/// run that did not stop.
+fn verlet_restart(c: case::Case) -> Simulation<2> {
     let (mut sim, _) = setup::build(&c).unwrap();
     sim.rebuild_neighbours();
     sim.evaluate();
@@ -185,6 +212,7 @@ fn verlet_restart_continues_bit_identically() {
         bits_with_prev(&sim),
         "verlet restart changed the result"
     );
+    sim
 }
 
 fn encoded() -> (case::Case, Vec<u8>) {

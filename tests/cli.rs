@@ -80,9 +80,15 @@ fn toml_syntax_error_shows_the_line_and_a_caret() {
     assert_eq!(code, 2, "exit status {code}, stderr: {err}");
     assert!(err.contains("case.toml:3:"), "the file and line are not named: {err}");
     assert!(err.contains("invalid TOML"), "{err}");
-    let line = err.lines().position(|l| l == "3 | [numerics").unwrap_or_else(|| panic!("no source line: {err}"));
+    let line = err
+        .lines()
+        .position(|l| l == "3 | [numerics")
+        .unwrap_or_else(|| panic!("no source line: {err}"));
     let caret = err.lines().nth(line + 1).unwrap_or("");
-    assert!(caret.starts_with("  | ") && caret.trim_end().ends_with('^'), "no caret: {err}");
+    assert!(
+        caret.starts_with("  | ") && caret.trim_end().ends_with('^'),
+        "no caret: {err}"
+    );
 }
 
 #[test]
@@ -133,7 +139,10 @@ fn run_into(case: &Path, out: &Path, extra: &[&str]) -> (i32, String) {
         .args(extra)
         .output()
         .unwrap();
-    (o.status.code().unwrap_or(-1), String::from_utf8_lossy(&o.stderr).into_owned())
+    (
+        o.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
 }
 
 fn tiny_case(d: &Path) -> PathBuf {
@@ -164,18 +173,28 @@ fn run_refuses_to_replace_earlier_outputs_without_overwrite() {
 
     let (code, err) = run_into(&case, &out, &[]);
     assert_eq!(code, 2, "second run without --overwrite: {err}");
-    assert!(err.contains(&out.display().to_string()), "the folder is not named: {err}");
+    assert!(
+        err.contains(&out.display().to_string()),
+        "the folder is not named: {err}"
+    );
     for needle in ["summary.json", "probes.csv", "frames/", "--overwrite"] {
         assert!(err.contains(needle), "the message does not name `{needle}`: {err}");
     }
-    assert!(!err.contains("plunge resume"), "a finished run is not to be resumed: {err}");
+    assert!(
+        !err.contains("plunge resume"),
+        "a finished run is not to be resumed: {err}"
+    );
     assert!(stale.exists(), "a refused run removed outputs");
     assert_eq!(std::fs::read(out.join("probes.csv")).unwrap(), before);
 
     let (code, err) = run_into(&case, &out, &["--overwrite"]);
     assert_eq!(code, 0, "run with --overwrite: {err}");
     assert!(!stale.exists(), "--overwrite kept a stale frame");
-    assert_eq!(std::fs::read_to_string(&notes).unwrap(), "mine", "--overwrite removed a user file");
+    assert_eq!(
+        std::fs::read_to_string(&notes).unwrap(),
+        "mine",
+        "--overwrite removed a user file"
+    );
     let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
     assert!(summary.contains("\"completed\""), "{summary}");
 }

@@ -711,13 +711,20 @@ fn verlet_integrates_k_and_epsilon() {
         let transports_eps = model == "k_epsilon";
         for &(integrator, (k, eps, z)) in &runs {
             eprintln!("{model} {integrator}: k {k:e} ε {eps:e} z̄ {z}");
-            assert!((z - z_ref).abs() < 1e-3, "{model}, {integrator}: z̄ {z} vs euler {z_ref}");
-            for (name, got, reference, initial, transported) in
-                [("k", k, k_ref, K0, transports_k), ("ε", eps, eps_ref, EPS0, transports_eps)]
-            {
+            assert!(
+                (z - z_ref).abs() < 1e-3,
+                "{model}, {integrator}: z̄ {z} vs euler {z_ref}"
+            );
+            for (name, got, reference, initial, transported) in [
+                ("k", k, k_ref, K0, transports_k),
+                ("ε", eps, eps_ref, EPS0, transports_eps),
+            ] {
                 if transported {
                     let change = (reference - initial).abs();
-                    assert!(change > 0.1 * initial, "{model}: {name} barely moves under euler ({reference:e})");
+                    assert!(
+                        change > 0.1 * initial,
+                        "{model}: {name} barely moves under euler ({reference:e})"
+                    );
                     assert!(
                         (got - reference).abs() < 0.2 * change,
                         "{model}, {integrator}: mean {name} {got:e}, euler {reference:e}, initial {initial:e}"

@@ -127,11 +127,10 @@ polyline = [[0.0, 1.0], [0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]
         assert!((level - 0.25).abs() < dx, "{kernel}: the layer reads {level}");
         let crest = probes::crest(&sim)[1];
         let p = &mut sim.particles;
-        let mut id = p.id.iter().copied().max().unwrap() + 1;
+        let first_id = p.id.iter().copied().max().unwrap() + 1;
         let up = level + 0.5;
-        for [ox, oz] in &droplet {
+        for (id, [ox, oz]) in (first_id..).zip(&droplet) {
             p.push([x + ox, up + oz], [0.0, 0.0], 1000.0, 1000.0 * dx * dx, Kind::Fluid, id);
-            id += 1;
         }
         sim.grid.rebuild(&mut sim.particles);
         let n = droplet.len() as f64;
@@ -140,13 +139,19 @@ polyline = [[0.0, 1.0], [0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]
             up + droplet.iter().map(|d| d[1]).sum::<f64>() / n,
         ];
         let seen = probes::occupied_fraction(&sim, centre);
-        assert!(seen >= 0.5, "{kernel}: the droplet alone must look wet to the kernel sum ({seen})");
+        assert!(
+            seen >= 0.5,
+            "{kernel}: the droplet alone must look wet to the kernel sum ({seen})"
+        );
         let with_droplet = probes::elevation(&sim, x);
         assert!(
             (with_droplet - level).abs() < 1e-9,
             "{kernel}: the gauge reads {with_droplet} m with a droplet at {up} m, {level} m without"
         );
-        let highest = probes::profile(&sim).iter().map(|p| p[1]).fold(f64::NEG_INFINITY, f64::max);
+        let highest = probes::profile(&sim)
+            .iter()
+            .map(|p| p[1])
+            .fold(f64::NEG_INFINITY, f64::max);
         assert!(highest < level + dx, "{kernel}: the profile reaches {highest} m");
         assert!((probes::crest(&sim)[1] - crest).abs() < 1e-9, "{kernel}: crest moved");
     }

@@ -508,10 +508,16 @@ impl Ctx<'_> {
             label: format!("{}/{label}", self.entry.name),
             last: Instant::now(),
         };
-        let r = run::run_with(&c, &source, &dir, &mut obs, RunOptions {
+        let r = run::run_with(
+            &c,
+            &source,
+            &dir,
+            &mut obs,
+            RunOptions {
                 force: false,
                 overwrite: false,
-            });
+            },
+        );
         let (summary, stopped) = match r {
             Ok(s) => (s, None),
             Err(RunError::Unstable(e, s)) => {
