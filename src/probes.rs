@@ -17,8 +17,9 @@
 //!   `Σ_b V_b w` equals 0.5 (half a kernel of fluid), found by scanning down from the top of the
 //!   fluid column near `x` and refining by bisection. NaN when no fluid is near `x`. Isolated
 //!   fluid particles (fewer than [`MIN_NEIGHBOURS`] fluid neighbours within the kernel support:
-//!   droplets, spray) count neither for the top of the column nor in the kernel sum, as for
-//!   `front`. The same holds for the profiles and the crest, which share this search.
+//!   droplets, spray), as for `front`, and blobs detached above the surface (see [`Columns`])
+//!   count neither for the top of the column nor in the kernel sum. The same holds for the
+//!   profiles and the crest, which share this search.
 //! * `velocity`: Shepard-interpolated velocity at a point (0 when dry).
 //! * `line`: fields at evenly spaced points of a segment ([`line()`]): `u`, `w`, `rho`, `k`,
 //!   `epsilon`, `nu_t`, `S` Shepard-interpolated over fluid particles, `p` as the `pressure`
@@ -118,15 +119,15 @@ pub fn occupied_fraction(sim: &Simulation<2>, x: [f64; 2]) -> f64 {
     with_kernel!(sim.params.kernel, K => occupied::<K>(sim, x, None))
 }
 
-/// [`occupied_fraction`], counting only the fluid particles marked in `body` when given.
-fn occupied<K: SphKernel>(sim: &Simulation<2>, x: [f64; 2], body: Option<&[bool]>) -> f64 {
+/// [`occupied_fraction`], counting only the fluid particles `counts` accepts when given.
+fn occupied<K: SphKernel>(sim: &Simulation<2>, x: [f64; 2], counts: Option<&dyn Fn(usize) -> bool>) -> f64 {
     let k = Kernel::<K>::new(sim.params.h, 2);
     let p = &sim.particles;
     let cell = sim.grid.cell_of(x);
     let mut s = 0.0;
     sim.grid.for_each_neighbour(&p.pos, x, cell, k.support2, |b, _, r2| {
         let counted = match p.kind[b] {
-            Kind::Fluid => body.is_none_or(|m| m[b]),
+            Kind::Fluid => counts.is_none_or(|c| c(b)),
             _ => sim.walls.normal[p.id[b] as usize][1] > BED_NORMAL_Z,
         };
         if counted {
@@ -156,22 +157,49 @@ pub fn velocity(sim: &Simulation<2>, x: [f64; 2]) -> [f64; 2] {
     }
 }
 
-/// Top and bottom z of the fluid particles in vertical columns of width `dx`, for the
-/// free-surface searches, and which fluid particles belong to the fluid body.
+/// The fluid body binned in vertical columns of width `dx`, for the free-surface searches:
+/// which fluid particles count (not isolated), which piece of fluid each belongs to, and the
+/// particles of each column.
+///
+/// A fluid particle counts when it has at least [`MIN_NEIGHBOURS`] fluid neighbours within the
+/// kernel support (isolated droplets do not). The pieces are the connected components of the
+/// counted particles, two particles being connected when they are within the kernel support:
+/// at a gauge, the piece holding the lowest counted particle of the column is the water there,
+/// and a piece whose particles in the column all lie above that piece's top in the column is a
+/// blob detached above the surface (spray, a splash) and does not count either. A piece that
+/// reaches below that top counts, and an overturning jet, joined to the water, is part of it.
 pub struct Columns {
     x0: f64,
     dx: f64,
-    top: Vec<f64>,
-    bottom: Vec<f64>,
-    /// Per particle (current order): a fluid particle with at least [`MIN_NEIGHBOURS`] fluid
-    /// neighbours within the kernel support. Isolated ones (droplets) are left out of the
-    /// columns and of the surface's kernel sum.
+    /// Per column, the counted particles in it (current order).
+    members: Vec<Vec<u32>>,
+    /// Per particle: a fluid particle with at least [`MIN_NEIGHBOURS`] fluid neighbours.
     body: Vec<bool>,
+    /// Per particle: the piece of fluid it belongs to (the smallest index in it; counted
+    /// particles only).
+    piece: Vec<u32>,
+}
+
+/// The water under a gauge: top and bottom z of the counted particles (m) and the pieces
+/// detached above it.
+struct Column {
+    top: f64,
+    bottom: f64,
+    detached: Vec<u32>,
+}
+
+fn find(parent: &mut [u32], mut i: u32) -> u32 {
+    while parent[i as usize] != i {
+        let up = parent[parent[i as usize] as usize];
+        parent[i as usize] = up;
+        i = up;
+    }
+    i
 }
 
 impl Columns {
-    /// Bins the non-isolated fluid particles (at least [`MIN_NEIGHBOURS`] fluid neighbours
-    /// within the kernel support) by column.
+    /// Bins the counted fluid particles (at least [`MIN_NEIGHBOURS`] fluid neighbours within
+    /// the kernel support) by column and labels their connected pieces.
     pub fn new(sim: &Simulation<2>) -> Self {
         use rayon::prelude::*;
         let p = &sim.particles;
@@ -181,6 +209,23 @@ impl Columns {
             .with_min_len(1024)
             .map(|i| p.kind[i] == Kind::Fluid && fluid_neighbours(sim, i) >= MIN_NEIGHBOURS)
             .collect();
+        // Connected pieces (union–find; each root is the smallest index of its piece).
+        let s2 = sim.params.support().powi(2);
+        let mut parent: Vec<u32> = (0..p.len() as u32).collect();
+        for i in 0..p.len() {
+            if !body[i] {
+                continue;
+            }
+            sim.grid
+                .for_each_neighbour(&p.pos, p.position(i), p.cell[i] as usize, s2, |b, _, _| {
+                    if b > i && body[b] {
+                        let (ra, rb) = (find(&mut parent, i as u32), find(&mut parent, b as u32));
+                        let (lo, hi) = (ra.min(rb), ra.max(rb));
+                        parent[hi as usize] = lo;
+                    }
+                });
+        }
+        let piece: Vec<u32> = (0..p.len() as u32).map(|i| find(&mut parent, i)).collect();
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
         for i in 0..p.len() {
             if body[i] {
@@ -192,49 +237,87 @@ impl Columns {
             return Columns {
                 x0: 0.0,
                 dx,
-                top: Vec::new(),
-                bottom: Vec::new(),
+                members: Vec::new(),
                 body,
+                piece,
             };
         }
         let n = ((hi - lo) / dx).floor() as usize + 1;
-        let mut c = Columns {
-            x0: lo,
-            dx,
-            top: vec![f64::NEG_INFINITY; n],
-            bottom: vec![f64::INFINITY; n],
-            body,
-        };
+        let mut members = vec![Vec::new(); n];
         for i in 0..p.len() {
-            if c.body[i] {
+            if body[i] {
                 let j = (((p.pos[0][i] - lo) / dx).floor() as usize).min(n - 1);
-                c.top[j] = c.top[j].max(p.pos[1][i]);
-                c.bottom[j] = c.bottom[j].min(p.pos[1][i]);
+                members[j].push(i as u32);
             }
         }
-        c
+        Columns {
+            x0: lo,
+            dx,
+            members,
+            body,
+            piece,
+        }
     }
 
-    /// Highest and lowest fluid z within `half_width` of `x`.
-    pub fn range(&self, x: f64, half_width: f64) -> Option<(f64, f64)> {
-        if self.top.is_empty() {
+    /// The water within `half_width` of `x`: its counted particles' top and bottom z, and the
+    /// pieces detached above it. `None` when no counted particle is there.
+    fn column(&self, sim: &Simulation<2>, x: f64, half_width: f64) -> Option<Column> {
+        if self.members.is_empty() {
             return None;
         }
         let a = ((x - half_width - self.x0) / self.dx).floor();
         let b = ((x + half_width - self.x0) / self.dx).floor();
-        let n = self.top.len() as f64;
+        let n = self.members.len() as f64;
         if b < 0.0 || a >= n {
             return None;
         }
         let (a, b) = (a.max(0.0) as usize, b.min(n - 1.0) as usize);
-        let top = self.top[a..=b].iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-        let bottom = self.bottom[a..=b].iter().cloned().fold(f64::INFINITY, f64::min);
-        top.is_finite().then_some((top, bottom))
+        let z = &sim.particles.pos[1];
+        let here = || self.members[a..=b].iter().flatten().map(|&i| i as usize);
+        // The lowest counted particle (the smallest index among equals) is in the water.
+        let lowest = here().min_by(|&i, &j| z[i].total_cmp(&z[j]).then(i.cmp(&j)))?;
+        let water = self.piece[lowest];
+        let water_top = here()
+            .filter(|&i| self.piece[i] == water)
+            .map(|i| z[i])
+            .fold(f64::NEG_INFINITY, f64::max);
+        // Each other piece's lowest z in the column.
+        let mut pieces: Vec<(u32, f64)> = Vec::new();
+        for i in here() {
+            let c = self.piece[i];
+            if c == water {
+                continue;
+            }
+            match pieces.iter_mut().find(|(p, _)| *p == c) {
+                Some((_, low)) => *low = low.min(z[i]),
+                None => pieces.push((c, z[i])),
+            }
+        }
+        let detached: Vec<u32> = pieces
+            .iter()
+            .filter(|&&(_, low)| low > water_top)
+            .map(|&(c, _)| c)
+            .collect();
+        let top = here()
+            .filter(|&i| !detached.contains(&self.piece[i]))
+            .map(|i| z[i])
+            .fold(f64::NEG_INFINITY, f64::max);
+        Some(Column {
+            top,
+            bottom: z[lowest],
+            detached,
+        })
+    }
+
+    /// Highest and lowest z (m) of the water within `half_width` of `x`: the counted fluid
+    /// particles there, less the pieces detached above the surface.
+    pub fn range(&self, sim: &Simulation<2>, x: f64, half_width: f64) -> Option<(f64, f64)> {
+        self.column(sim, x, half_width).map(|c| (c.top, c.bottom))
     }
 
     /// The x range covered by fluid.
     pub fn extent(&self) -> (f64, f64) {
-        (self.x0, self.x0 + self.dx * self.top.len() as f64)
+        (self.x0, self.x0 + self.dx * self.members.len() as f64)
     }
 }
 
@@ -246,12 +329,14 @@ pub fn elevation(sim: &Simulation<2>, x: f64) -> f64 {
 /// [`elevation`] with precomputed columns.
 pub fn elevation_with(sim: &Simulation<2>, cols: &Columns, x: f64) -> f64 {
     let support = sim.params.support();
-    let Some((top, bottom)) = cols.range(x, sim.params.h) else {
+    let Some(col) = cols.column(sim, x, sim.params.h) else {
         return f64::NAN;
     };
+    let (top, bottom) = (col.top, col.bottom);
+    let counts = |b: usize| cols.body[b] && !col.detached.contains(&cols.piece[b]);
     let step = 0.25 * sim.params.dx;
     let mut z = top + support;
-    let f = |z: f64| with_kernel!(sim.params.kernel, K => occupied::<K>(sim, [x, z], Some(&cols.body))) - 0.5;
+    let f = |z: f64| with_kernel!(sim.params.kernel, K => occupied::<K>(sim, [x, z], Some(&counts))) - 0.5;
     let mut prev = z;
     while z > bottom - support {
         z -= step;

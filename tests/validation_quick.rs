@@ -156,3 +156,64 @@ polyline = [[0.0, 1.0], [0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]
         assert!((probes::crest(&sim)[1] - crest).abs() < 1e-9, "{kernel}: crest moved");
     }
 }
+
+/// A blob of 3 × 3 particles (each with four fluid neighbours or more, so not isolated) 0.3 m
+/// above a still layer is detached from the water: the gauge under it reads the layer. Fluid
+/// joined to the water is kept: under an arm 0.1 m thick reaching out from a column at
+/// 0.4–0.5 m over the air, the gauge reads the top of the arm (the upper envelope).
+#[test]
+fn elevation_gauge_ignores_a_blob_detached_above_the_surface() {
+    let dx = 0.02;
+    let tank = r#"
+[case]
+name = "blob"
+end_time = 1.0
+[numerics]
+dx = 0.02
+[turbulence]
+model = "none"
+[[wall]]
+polyline = [[0.0, 1.0], [0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]
+[[fluid]]
+box = { min = [0.0, 0.0], max = [1.0, 0.1] }
+"#;
+    let mut sim = build(tank);
+    sim.grid.rebuild(&mut sim.particles);
+    let x = 0.51;
+    let level = probes::elevation(&sim, x);
+    assert!((level - 0.1).abs() < dx, "the layer reads {level}");
+    let p = &mut sim.particles;
+    let first_id = p.id.iter().copied().max().unwrap() + 1;
+    let up = level + 0.3;
+    let blob: Vec<[f64; 2]> = (0..9)
+        .map(|k| [x + (k % 3) as f64 * dx, up + (k / 3) as f64 * dx])
+        .collect();
+    for (id, at) in (first_id..).zip(&blob) {
+        p.push(*at, [0.0, 0.0], 1000.0, 1000.0 * dx * dx, Kind::Fluid, id);
+    }
+    sim.grid.rebuild(&mut sim.particles);
+    let centre = [x + dx, up + dx];
+    let seen = probes::occupied_fraction(&sim, centre);
+    assert!(seen >= 0.5, "the blob must look wet to the kernel sum ({seen})");
+    let with_blob = probes::elevation(&sim, x);
+    assert!(
+        (with_blob - level).abs() < 1e-9,
+        "the gauge reads {with_blob} m with a blob at {up} m, {level} m without"
+    );
+    // Over the blob's middle column too.
+    assert!((probes::elevation(&sim, x + dx) - level).abs() < 1e-9);
+
+    let overhang = format!(
+        "{tank}[[fluid]]\nbox = {{ min = [0.0, 0.1], max = [0.2, 0.5] }}\n\
+         [[fluid]]\nbox = {{ min = [0.2, 0.4], max = [0.6, 0.5] }}\n"
+    );
+    let mut sim = build(&overhang);
+    sim.grid.rebuild(&mut sim.particles);
+    let under_arm = probes::elevation(&sim, 0.41);
+    assert!(
+        (under_arm - 0.5).abs() < dx,
+        "under the arm the gauge reads {under_arm} m"
+    );
+    let beyond = probes::elevation(&sim, 0.81);
+    assert!((beyond - 0.1).abs() < dx, "beyond the arm the gauge reads {beyond} m");
+}
