@@ -45,6 +45,10 @@ pub enum Command {
         /// Run even if the estimated memory or output size exceeds what the machine has.
         #[arg(long)]
         force: bool,
+        /// Replace the outputs of an earlier run in the output folder (without it such a
+        /// folder is refused, exit status 2). Only plunge's own output files are removed.
+        #[arg(long)]
+        overwrite: bool,
     },
     /// Continue a run from its last good checkpoint (DIR/checkpoints/), re-reading
     /// DIR/case.toml (end_time, checkpoint_every, checkpoint_times and numerics.max_density_deviation
@@ -170,10 +174,8 @@ impl Terminal {
         let bar = fancy.then(|| {
             let b = indicatif::ProgressBar::new(1_000_000);
             b.set_style(
-                indicatif::ProgressStyle::with_template(
-                    "{spinner} [{elapsed_precise}] {bar:40.cyan/blue} t = {msg} (eta {eta})",
-                )
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+                indicatif::ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:40.cyan/blue} t = {msg}")
+                    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
             );
             b
         });
@@ -192,17 +194,20 @@ impl Observer for Terminal {
         let frac = (p.time / p.end_time).clamp(0.0, 1.0);
         if let Some(b) = &self.bar {
             b.set_position((frac * 1e6) as u64);
+            // The estimate of this process's pace, not indicatif's: after a resume the bar
+            // starts part-way, and that first jump is no progress of this process.
             b.set_message(format!(
-                "{:.4} / {:.4} s, step {}, dt {:.2e} s, {:.0} steps/s",
-                p.time, p.end_time, p.step, p.dt, p.steps_per_second
+                "{:.4} / {:.4} s, step {}, dt {:.2e} s, {:.0} steps/s ({:.0} s left)",
+                p.time,
+                p.end_time,
+                p.step,
+                p.dt,
+                p.steps_per_second,
+                p.seconds_left()
             ));
         } else if self.last_log.elapsed().as_secs_f64() >= self.every {
             self.last_log = Instant::now();
-            let left = if frac > 0.0 {
-                p.elapsed * (1.0 - frac) / frac
-            } else {
-                f64::NAN
-            };
+            let left = p.seconds_left();
             eprintln!(
                 "t = {:.4} / {:.4} s ({:.1} %), step {}, dt {:.2e} s, {:.0} steps/s, {:.0} s left",
                 p.time,
@@ -273,7 +278,13 @@ fn finish(r: Result<run::Summary, RunError>, out: &Path, term: &Terminal) -> Exi
             );
             ExitCode::SUCCESS
         }
-        Err(e @ (RunError::Setup { .. } | RunError::Case(_) | RunError::Checkpoint(_) | RunError::Resources(_))) => {
+        Err(
+            e @ (RunError::Setup { .. }
+            | RunError::Case(_)
+            | RunError::Checkpoint(_)
+            | RunError::Resources(_)
+            | RunError::OutputsExist(_)),
+        ) => {
             eprintln!("error: {e}");
             ExitCode::from(2)
         }
@@ -318,6 +329,7 @@ pub fn main_with(cli: Cli) -> ExitCode {
             threads,
             quiet,
             force,
+            overwrite,
         } => {
             if let Err(code) = set_threads(threads) {
                 return code;
@@ -334,7 +346,7 @@ pub fn main_with(cli: Cli) -> ExitCode {
             let mut term = Terminal::new(c.end_time, fancy);
             term.stop = install_stop_handlers();
             eprintln!("plunge: running {} into {}", path.display(), out.display());
-            let r = on_pool(|| run::run_with(&c, &path, &out, &mut term, run::RunOptions { force }));
+            let r = on_pool(|| run::run_with(&c, &path, &out, &mut term, run::RunOptions { force, overwrite }));
             finish(r, &out, &term)
         }
         Command::Resume {
@@ -350,7 +362,16 @@ pub fn main_with(cli: Cli) -> ExitCode {
             let mut term = Terminal::new(1.0, fancy);
             term.stop = install_stop_handlers();
             eprintln!("plunge: resuming the run in {}", dir.display());
-            let r = on_pool(|| run::resume(&dir, &mut term, run::RunOptions { force }));
+            let r = on_pool(|| {
+                run::resume(
+                    &dir,
+                    &mut term,
+                    run::RunOptions {
+                        force,
+                        overwrite: false,
+                    },
+                )
+            });
             finish(r, &dir, &term)
         }
         Command::Bench {

@@ -29,10 +29,37 @@ pub struct Progress {
     pub step: u64,
     /// Last time step (s).
     pub dt: f64,
-    /// Wall-clock seconds since the start.
+    /// Wall-clock seconds since this process started the time loop (a resumed run counts
+    /// from its resume, not from the run's first start).
     pub elapsed: f64,
-    /// Steps per wall-clock second (average).
+    /// Steps per wall-clock second (average over `elapsed`).
     pub steps_per_second: f64,
+    /// Simulated time at which this process started the time loop (s): 0 for a fresh run,
+    /// the checkpoint's time after `plunge resume`.
+    pub start_time: f64,
+}
+
+impl Progress {
+    /// Estimated wall-clock seconds left ([`seconds_left`] of this progress).
+    pub fn seconds_left(&self) -> f64 {
+        seconds_left(self.start_time, self.time, self.end_time, self.elapsed)
+    }
+}
+
+/// Estimated wall-clock seconds until simulated time `end` (s), from the pace of this
+/// process: it simulated from `start` to `now` (s) in `elapsed` wall-clock seconds. The
+/// simulated time before `start` (an earlier process, before a resume) does not count, so a
+/// resumed run whose end time was extended is judged by its own pace. `NaN` until some
+/// simulated time has passed; 0 once `now` reaches `end`.
+pub fn seconds_left(start: f64, now: f64, end: f64, elapsed: f64) -> f64 {
+    if now >= end {
+        return 0.0;
+    }
+    let done = now - start;
+    if done <= 0.0 || elapsed <= 0.0 {
+        return f64::NAN;
+    }
+    (end - now) * elapsed / done
 }
 
 /// Receives progress reports (the CLI turns them into a bar or log lines).
@@ -189,6 +216,10 @@ pub enum RunError {
     /// The machine is too small for the run (exit status 2; `--force` overrides).
     #[error("{0}")]
     Resources(String),
+    /// The output folder holds an earlier run's outputs (exit status 2; `--overwrite`
+    /// replaces them).
+    #[error("{0}")]
+    OutputsExist(String),
     /// Stopped by a signal after writing a checkpoint (exit status 128 + signal).
     #[error("interrupted by signal {signal}")]
     Interrupted {
@@ -249,11 +280,16 @@ pub fn probe_columns(case: &Case) -> Vec<String> {
 /// Samples the time-series probes, in the order of [`probe_columns`].
 pub fn sample_probes(case: &Case, sim: &Simulation<2>) -> Vec<f64> {
     let mut row = Vec::new();
+    // The fluid columns, shared by the elevation gauges of the row.
+    let mut columns: Option<probes::Columns> = None;
     for p in &case.probes {
         match &p.kind {
             ProbeKind::Front => row.push(probes::front(sim)),
             ProbeKind::Pressure { at } => row.push(probes::pressure(sim, *at)),
-            ProbeKind::Elevation { x } => row.push(probes::elevation(sim, *x)),
+            ProbeKind::Elevation { x } => {
+                let cols = columns.get_or_insert_with(|| probes::Columns::new(sim));
+                row.push(probes::elevation_with(sim, cols, *x));
+            }
             ProbeKind::Velocity { at } => {
                 let v = probes::velocity(sim, *at);
                 row.extend_from_slice(&v);
@@ -368,11 +404,139 @@ pub fn write_frame(sim: &Simulation<2>, path: &Path) -> std::io::Result<()> {
 pub struct RunOptions {
     /// Run even when the resource checks say the machine is too small (`--force`).
     pub force: bool,
+    /// Remove an earlier run's outputs from the output folder and run (`--overwrite`);
+    /// without it [`run_with`] refuses a folder that holds them ([`RunError::OutputsExist`]).
+    pub overwrite: bool,
+}
+
+/// The files `plunge run` writes at the top of its output folder.
+pub const OUTPUT_FILES: &[&str] = &[
+    "case.toml",
+    "probes.csv",
+    "piston.csv",
+    "frames.pvd",
+    "summary.json",
+    "diagnosis.json",
+];
+
+/// The folders `plunge run` writes into its output folder, each with the names (prefix,
+/// suffix) of the files it puts there.
+pub const OUTPUT_DIRS: &[(&str, &str, &str)] = &[
+    ("frames", "frame_", ".vtu"),
+    ("profiles", "", ".csv"),
+    ("lines", "", ".csv"),
+    ("pictures", "", ".png"),
+    (CHECKPOINT_DIR, "ckpt_", ""),
+];
+
+/// An earlier run's outputs in an output folder.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EarlierRun {
+    /// The files and folders of plunge's outputs found, relative to the folder (a folder is
+    /// listed once, as `frames/` with the number of its output files).
+    pub found: Vec<String>,
+    /// A checkpoint exists and `summary.json` does not say `"completed"`: the run was
+    /// stopped (signal, kill, instability) and `plunge resume` can continue it.
+    pub resumable: bool,
+}
+
+/// plunge's output files in `dir/sub` (those named `prefix…suffix`, and the leftovers of an
+/// interrupted write beside them: `….tmp…`, `….damaged`).
+fn output_files_in(dir: &Path, sub: &str, prefix: &str, suffix: &str) -> Vec<PathBuf> {
+    let Ok(entries) = std::fs::read_dir(dir.join(sub)) else {
+        return Vec::new();
+    };
+    let mut files: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_type().is_ok_and(|t| t.is_file()))
+        .filter(|e| {
+            let name = e.file_name();
+            let name = name.to_string_lossy();
+            name.starts_with(prefix) && (name.ends_with(suffix) || name.contains(".tmp") || name.ends_with(".damaged"))
+        })
+        .map(|e| e.path())
+        .collect();
+    files.sort();
+    files
+}
+
+/// The outputs of an earlier run in `dir`, if any; `keep` (the case file being run, which
+/// may be an earlier run's `case.toml`) does not count.
+pub fn earlier_run(dir: &Path, keep: &Path) -> Option<EarlierRun> {
+    let keep = std::fs::canonicalize(keep).ok();
+    let is_kept = |p: &Path| keep.is_some() && std::fs::canonicalize(p).ok() == keep;
+    let mut found = Vec::new();
+    for name in OUTPUT_FILES {
+        let path = dir.join(name);
+        if path.is_file() && !is_kept(&path) {
+            found.push(name.to_string());
+        }
+    }
+    let mut has_checkpoint = false;
+    for (sub, prefix, suffix) in OUTPUT_DIRS {
+        let n = output_files_in(dir, sub, prefix, suffix).len();
+        if n > 0 {
+            found.push(format!("{sub}/ ({n} file{})", if n == 1 { "" } else { "s" }));
+            has_checkpoint |= *sub == CHECKPOINT_DIR;
+        }
+    }
+    if found.is_empty() {
+        return None;
+    }
+    let completed = std::fs::read_to_string(dir.join("summary.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+        .is_some_and(|v| v["status"] == "completed");
+    Some(EarlierRun {
+        found,
+        resumable: has_checkpoint && !completed,
+    })
+}
+
+/// Removes an earlier run's outputs from `dir` (the files of [`OUTPUT_FILES`] and
+/// [`OUTPUT_DIRS`], then those folders if they are left empty); other files stay, and so
+/// does `keep` (the case file being run).
+pub fn remove_outputs(dir: &Path, keep: &Path) -> std::io::Result<()> {
+    let keep = std::fs::canonicalize(keep).ok();
+    for name in OUTPUT_FILES {
+        let path = dir.join(name);
+        if path.is_file() && (keep.is_none() || std::fs::canonicalize(&path).ok() != keep) {
+            std::fs::remove_file(&path)?;
+        }
+    }
+    for (sub, prefix, suffix) in OUTPUT_DIRS {
+        for f in output_files_in(dir, sub, prefix, suffix) {
+            std::fs::remove_file(&f)?;
+        }
+        // Only an emptied folder goes; one holding other files stays.
+        let _ = std::fs::remove_dir(dir.join(sub));
+    }
+    Ok(())
+}
+
+/// The refusal of a folder that holds an earlier run's outputs: names the folder and what
+/// was found, and how to go on.
+fn outputs_exist_message(dir: &Path, earlier: &EarlierRun) -> String {
+    let mut m = format!(
+        "the output folder {} holds the outputs of an earlier run: {}
+",
+        dir.display(),
+        earlier.found.join(", ")
+    );
+    if earlier.resumable {
+        m.push_str(&format!(
+            "that run did not finish and has a checkpoint: to continue it, `plunge resume {}`; ",
+            dir.display()
+        ));
+    }
+    m.push_str("to replace its outputs, run again with --overwrite; or choose another folder with --out");
+    m
 }
 
 /// Runs a case into `out`, writing `case.toml` (the case as run), `probes.csv`,
 /// `piston.csv` (moving walls), `frames/*.vtu` + `frames.pvd`, profiles, pictures,
-/// checkpoints and `summary.json`.
+/// checkpoints and `summary.json`. A folder holding an earlier run's outputs is refused
+/// ([`RunError::OutputsExist`]); [`run_with`] with [`RunOptions::overwrite`] replaces them.
 pub fn run(case: &Case, case_source: &Path, out: &Path, obs: &mut dyn Observer) -> Result<Summary, RunError> {
     run_with(case, case_source, out, obs, RunOptions::default())
 }
@@ -385,11 +549,18 @@ pub fn run_with(
     obs: &mut dyn Observer,
     opts: RunOptions,
 ) -> Result<Summary, RunError> {
+    let earlier = earlier_run(out, case_source);
+    if let (Some(e), false) = (&earlier, opts.overwrite) {
+        return Err(RunError::OutputsExist(outputs_exist_message(out, e)));
+    }
     crate::resources::check(case, 0.0, out, opts.force).map_err(RunError::Resources)?;
     let (mut sim, report) = setup::build(case).map_err(|source| RunError::Setup {
         file: case_source.to_path_buf(),
         source,
     })?;
+    if earlier.is_some() {
+        remove_outputs(out, case_source).map_err(ioe(out))?;
+    }
     std::fs::create_dir_all(out).map_err(ioe(out))?;
     let case_toml = out.join("case.toml");
     io::atomic::write_atomic(&case_toml, crate::case::to_toml(case).as_bytes()).map_err(ioe(&case_toml))?;
@@ -430,7 +601,7 @@ pub fn resume(dir: &Path, obs: &mut dyn Observer, opts: RunOptions) -> Result<Su
         if !refused.is_empty() {
             let list: Vec<String> = refused.iter().map(|e| format!("  {e}")).collect();
             return Err(RunError::Checkpoint(format!(
-                "no usable checkpoint in {}:\n{}\nstart the run again with `plunge run`",
+                "no usable checkpoint in {}:\n{}\nstart the run again with `plunge run --overwrite`",
                 dir.join(CHECKPOINT_DIR).display(),
                 list.join("\n")
             )));
@@ -692,6 +863,7 @@ fn time_loop(
 ) -> Result<Summary, RunError> {
     let start = Instant::now();
     let step0 = sim.step;
+    let time0 = sim.time;
     let hash = checkpoint::case_hash(case);
     let times = &case.checkpoint_times;
     let checkpoints_on = case.checkpoint_every > 0.0 || !times.is_empty();
@@ -761,6 +933,7 @@ fn time_loop(
             dt: sim.last.dt,
             elapsed,
             steps_per_second: (sim.step - step0) as f64 / elapsed.max(1e-9),
+            start_time: time0,
         });
     }
     o.flush(false)?;
@@ -830,4 +1003,25 @@ fn time_loop(
 /// Formats a time for file names: `1.5` → `1.5000`.
 pub fn fmt_time(t: f64) -> String {
     format!("{t:.4}")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::seconds_left;
+
+    /// A run resumed at t = 1.0 s with its end time extended from 1.0 s to 2.0 s: after
+    /// 10 s of wall time this process has simulated 0.1 s, so 0.9 s remain at 0.01 s of
+    /// simulated time per second: 90 s, not the 10 × 0.45 / 0.55 ≈ 8 s that the fraction of
+    /// the whole run (from t = 0) gives.
+    #[test]
+    fn seconds_left_counts_only_this_process_after_a_resume() {
+        let left = seconds_left(1.0, 1.1, 2.0, 10.0);
+        assert!((left - 90.0).abs() < 1e-9, "{left}");
+        // A fresh run: the same as the fraction of the whole run.
+        let fresh = seconds_left(0.0, 0.25, 1.0, 10.0);
+        assert!((fresh - 30.0).abs() < 1e-9, "{fresh}");
+        // Nothing simulated yet: unknown; at the end: nothing left.
+        assert!(seconds_left(1.0, 1.0, 2.0, 3.0).is_nan());
+        assert_eq!(seconds_left(1.0, 2.0, 2.0, 3.0), 0.0);
+    }
 }

@@ -87,3 +87,133 @@ polyline = [[0.0, 0.5], [0.0, 0.0], [0.5, 0.0], [0.5, 0.5]]
         probes::max_speed(&sim)
     );
 }
+
+/// Regression: an elevation gauge took an airborne droplet for the free surface (in a dam
+/// break a gauge read 0.19 H before and after one sample of 2.05 H when a droplet passed
+/// 0.6 m up). A still layer 0.25 m deep, then a droplet 0.5 m above it at the gauge's x: one
+/// particle where a lone particle's kernel sum reaches ½ (Wendland C2, h = dx), four
+/// particles 0.6 dx apart (three fluid neighbours each) with the default kernel. The gauge, the profile and the crest read the layer.
+#[test]
+fn elevation_gauge_ignores_an_airborne_droplet() {
+    let dx = 0.02;
+    for (h, kernel, droplet) in [
+        (1.0, "wendland2", vec![[0.0, 0.0]]),
+        (
+            1.5,
+            "quartic",
+            vec![[0.0, 0.0], [0.6 * dx, 0.0], [0.0, 0.6 * dx], [0.6 * dx, 0.6 * dx]],
+        ),
+    ] {
+        let mut sim = build(&format!(
+            r#"
+[case]
+name = "droplet"
+end_time = 1.0
+[numerics]
+dx = {dx}
+h = {h}
+kernel = "{kernel}"
+[turbulence]
+model = "none"
+[[fluid]]
+box = {{ min = [0.0, 0.0], max = [1.0, 0.25] }}
+[[wall]]
+polyline = [[0.0, 1.0], [0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]
+"#
+        ));
+        sim.grid.rebuild(&mut sim.particles);
+        let x = 0.51;
+        let level = probes::elevation(&sim, x);
+        assert!((level - 0.25).abs() < dx, "{kernel}: the layer reads {level}");
+        let crest = probes::crest(&sim)[1];
+        let p = &mut sim.particles;
+        let first_id = p.id.iter().copied().max().unwrap() + 1;
+        let up = level + 0.5;
+        for (id, [ox, oz]) in (first_id..).zip(&droplet) {
+            p.push([x + ox, up + oz], [0.0, 0.0], 1000.0, 1000.0 * dx * dx, Kind::Fluid, id);
+        }
+        sim.grid.rebuild(&mut sim.particles);
+        let n = droplet.len() as f64;
+        let centre = [
+            x + droplet.iter().map(|d| d[0]).sum::<f64>() / n,
+            up + droplet.iter().map(|d| d[1]).sum::<f64>() / n,
+        ];
+        let seen = probes::occupied_fraction(&sim, centre);
+        assert!(
+            seen >= 0.5,
+            "{kernel}: the droplet alone must look wet to the kernel sum ({seen})"
+        );
+        let with_droplet = probes::elevation(&sim, x);
+        assert!(
+            (with_droplet - level).abs() < 1e-9,
+            "{kernel}: the gauge reads {with_droplet} m with a droplet at {up} m, {level} m without"
+        );
+        let highest = probes::profile(&sim)
+            .iter()
+            .map(|p| p[1])
+            .fold(f64::NEG_INFINITY, f64::max);
+        assert!(highest < level + dx, "{kernel}: the profile reaches {highest} m");
+        assert!((probes::crest(&sim)[1] - crest).abs() < 1e-9, "{kernel}: crest moved");
+    }
+}
+
+/// A blob of 3 × 3 particles (each with four fluid neighbours or more, so not isolated) 0.3 m
+/// above a still layer is detached from the water: the gauge under it reads the layer. Fluid
+/// joined to the water is kept: under an arm 0.1 m thick reaching out from a column at
+/// 0.4–0.5 m over the air, the gauge reads the top of the arm (the upper envelope).
+#[test]
+fn elevation_gauge_ignores_a_blob_detached_above_the_surface() {
+    let dx = 0.02;
+    let tank = r#"
+[case]
+name = "blob"
+end_time = 1.0
+[numerics]
+dx = 0.02
+[turbulence]
+model = "none"
+[[wall]]
+polyline = [[0.0, 1.0], [0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]
+[[fluid]]
+box = { min = [0.0, 0.0], max = [1.0, 0.1] }
+"#;
+    let mut sim = build(tank);
+    sim.grid.rebuild(&mut sim.particles);
+    let x = 0.51;
+    let level = probes::elevation(&sim, x);
+    assert!((level - 0.1).abs() < dx, "the layer reads {level}");
+    let p = &mut sim.particles;
+    let first_id = p.id.iter().copied().max().unwrap() + 1;
+    let up = level + 0.3;
+    let blob: Vec<[f64; 2]> = (0..9)
+        .map(|k| [x + (k % 3) as f64 * dx, up + (k / 3) as f64 * dx])
+        .collect();
+    for (id, at) in (first_id..).zip(&blob) {
+        p.push(*at, [0.0, 0.0], 1000.0, 1000.0 * dx * dx, Kind::Fluid, id);
+    }
+    sim.grid.rebuild(&mut sim.particles);
+    let centre = [x + dx, up + dx];
+    let seen = probes::occupied_fraction(&sim, centre);
+    assert!(seen >= 0.5, "the blob must look wet to the kernel sum ({seen})");
+    let with_blob = probes::elevation(&sim, x);
+    assert!(
+        (with_blob - level).abs() < 1e-9,
+        "the gauge reads {with_blob} m with a blob at {up} m, {level} m without"
+    );
+    // Over the blob's middle column too.
+    assert!((probes::elevation(&sim, x + dx) - level).abs() < 1e-9);
+
+    let overhang = format!(
+        "{tank}[[fluid]]\nbox = {{ min = [0.0, 0.1], max = [0.2, 0.5] }}\n\
+         [[fluid]]\nbox = {{ min = [0.2, 0.4], max = [0.6, 0.5] }}\n"
+    );
+    let mut sim = build(&overhang);
+    sim.grid.rebuild(&mut sim.particles);
+    let under_arm = probes::elevation(&sim, 0.41);
+    assert!(
+        (under_arm - 0.5).abs() < dx,
+        "under the arm the gauge reads {under_arm} m"
+    );
+    let beyond = probes::elevation(&sim, 0.81);
+    assert!((beyond - 0.1).abs() < dx, "beyond the arm the gauge reads {beyond} m");
+}
