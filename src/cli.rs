@@ -729,6 +729,36 @@ fn bench_command(threads: Option<usize>, json: bool, steps: Option<u64>, only: &
 
 pub use crate::resources::BYTES_PER_PARTICLE;
 
+/// The numerical scheme of a case as `plunge check` states it: the scheme's name and the
+/// settings it decides, as the case resolves them.
+fn scheme_line(n: &crate::case::schema::Numerics) -> String {
+    use crate::case::schema::{DiffusionKind, Scheme, ViscousOperator};
+    let diffusion = match n.density_diffusion.kind {
+        DiffusionKind::None => "no density diffusion".to_string(),
+        DiffusionKind::MolteniColagrossi => format!("Molteni–Colagrossi density diffusion δ = {}", n.density_diffusion.delta),
+        DiffusionKind::Antuono => format!("Antuono density diffusion δ = {}", n.density_diffusion.delta),
+        DiffusionKind::Fourtakas => format!("Fourtakas density diffusion δ = {}", n.density_diffusion.delta),
+    };
+    let viscous = match n.viscous_operator {
+        ViscousOperator::Monaghan => "eq. 23 viscous term",
+        ViscousOperator::Morris => "Morris viscous term",
+        ViscousOperator::MorrisRenormalised => "renormalised Morris viscous term",
+    };
+    format!(
+        "{} (h = {} dx, {diffusion}, {}, {viscous})",
+        match n.scheme {
+            Scheme::Robust => "robust",
+            Scheme::Paper => "paper",
+        },
+        n.h,
+        if n.wall_density_floor {
+            "wall density floor ρ ≥ ρ0"
+        } else {
+            "wall density by continuity, unbounded"
+        },
+    )
+}
+
 /// The text `plunge check` prints.
 pub fn check_report(
     c: &case::schema::Case,
@@ -753,6 +783,7 @@ pub fn check_report(
          walls: fluid side {sides}\n\
          {joins}\
          dx = {dx} m, h = {h:.5} m, kernel {kernel:?}, support {sup:.5} m\n\
+         scheme: {scheme}\n\
          sound speed: {c0:.3} m/s{cdef}\n\
          {visc}\
          time step: {dt:.3e} s ({lim}); about {steps} steps to t = {end} s, integrator {integ:?}\n\
@@ -767,6 +798,7 @@ pub fn check_report(
         sides = rep.wall_sides.join(", "),
         joins = rep.wall_joins.iter().map(|j| format!("{j}\n")).collect::<String>(),
         dx = p.dx,
+        scheme = scheme_line(&c.numerics),
         h = p.h,
         kernel = p.kernel,
         sup = p.support(),

@@ -87,6 +87,7 @@ end_time = 1.0
 [physics]
 sound_speed = 25.0
 [numerics]
+scheme = "paper"
 dx = 0.025
 h = 1.3
 kernel = "quartic"
@@ -129,8 +130,8 @@ fn golden_none_is_the_papers_scheme() {
 
 /// The same dam break with the fluid pairs in single precision (`numerics.pair_precision =
 /// "single"`, the default; `physics::pair_lanes`): pins the lanes' arithmetic (batching,
-/// padding, rounding, the order of the sums). Minted when the lanes were introduced
-/// (session 7), after the equation tests of both precisions and the validation suite passed.
+/// padding, rounding, the order of the sums). Minted when the lanes were introduced,
+/// after the equation tests of both precisions and the validation suite passed.
 #[test]
 fn golden_single_precision_pairs() {
     let text = GOLDEN_CASE.replace("pair_precision = \"double\"", "pair_precision = \"single\"");
@@ -139,12 +140,12 @@ fn golden_single_precision_pairs() {
     assert_eq!(h, GOLDEN_SINGLE, "the single-precision pair lanes changed: {h:#018x}");
 }
 
-/// The same dam break with the defaults of session 9: single-precision pairs and the
+/// The same dam break with the list kept between steps: single-precision pairs and the
 /// neighbour list kept between steps (rebuilt only when a particle may leave its cell's
 /// margin, `Simulation::advance`): pins the rebuild decisions and the order of the sums that
 /// follows from them. Minted when the list was first kept, after `neighbour_reuse::` (every
 /// pair found at every step; the state equal to the every-step list's to round-off) and the
-/// suite passed; re-minted the same session when the rebuild at least every
+/// suite passed; re-minted when the rebuild at least every
 /// `MAX_STEPS_BETWEEN_REBUILDS` steps was added (the hash before was 0xa8b2_8cea_b39c_70b6).
 #[test]
 fn golden_kept_neighbour_list() {
@@ -156,7 +157,7 @@ fn golden_kept_neighbour_list() {
     assert_eq!(h, GOLDEN_KEPT, "the kept neighbour list changed: {h:#018x}");
 }
 
-/// The same dam break with the defaults of session 10: single-precision pairs, the kept
+/// The same dam break with each pair once: single-precision pairs, the kept
 /// neighbour list, and each fluid pair evaluated once for both particles
 /// (`numerics.pair_once`, `Simulation::fluid_pairs_once`): pins the pair-once pass's
 /// blocks, the order of its sums and its shares. Minted when the pass was introduced, after
