@@ -94,7 +94,7 @@ pub struct Physics {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Numerics {
     /// The scheme whose defaults the keys below take when the case leaves them out
-    /// ([`Scheme`]). Default `"robust"`.
+    /// ([`Scheme`]). Default [`Scheme::DEFAULT`].
     pub scheme: Scheme,
     /// Initial particle spacing, m (> 0). Required.
     pub dx: f64,
@@ -202,9 +202,9 @@ pub enum PairPrecision {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Scheme {
-    /// plunge's default (`"robust"`), chosen on the whole validation library
-    /// (docs/validation.md): [`Scheme::ROBUST_H`] dx, Fourtakas et al. 2019 density diffusion
-    /// (δ = 0.1), the wall density floor ρ ≥ ρ0, and Morris' renormalised viscous operator.
+    /// The robust scheme (`"robust"`): [`Scheme::ROBUST_H`] dx, Fourtakas et al. 2019 density
+    /// diffusion (δ = 0.1), the wall density floor ρ ≥ ρ0, and Morris' renormalised viscous
+    /// operator (docs/validation.md, "The robust scheme", for what it gives on the library).
     Robust,
     /// Issa & Violeau's scheme as the paper writes it (`"paper"`): continuity without
     /// diffusion (eq. 20), the walls' density by continuity, unbounded (section 5), eq. 23's
@@ -214,6 +214,10 @@ pub enum Scheme {
 }
 
 impl Scheme {
+    /// The scheme of a case that does not name one: the paper's, until the robust scheme
+    /// has passed the whole validation library (docs/validation.md).
+    pub const DEFAULT: Scheme = Scheme::Paper;
+
     /// The robust scheme's smoothing length, h/dx.
     pub const ROBUST_H: f64 = 1.5;
 

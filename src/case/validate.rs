@@ -310,7 +310,7 @@ fn physics(t: &Tbl) -> Result<Physics, CaseError> {
 fn numerics(t: &Tbl) -> Result<Numerics, CaseError> {
     let scheme = t.choice_or(
         "scheme",
-        Scheme::Robust,
+        Scheme::DEFAULT,
         &[("robust", Scheme::Robust), ("paper", Scheme::Paper)],
         "scheme",
     )?;
