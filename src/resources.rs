@@ -14,7 +14,7 @@ const F: usize = std::mem::size_of::<f64>();
 
 /// Bytes of memory per particle while running, in 2D, an upper bound: the particle arrays
 /// counted with every field at 8 B (x, u, du/dt, ρ, m, k, ε, p, dρ/dt, ν_T, strain rate,
-/// dk/dt, dε/dt, kind, id, cell: 137 B; since session 6 k, ε, ν_T, S, dk/dt, dε/dt are `f32`
+/// dk/dt, dε/dt, kind, id, cell: 137 B; now k, ε, ν_T, S, dk/dt, dε/dt are `f32`
 /// and there is no pressure array, so the bound is loose by about 44 B), the symplectic
 /// backup (u, ρ: 24 B; x^n is not kept) or the `verlet` n−1 state (u, ρ: 24 B), the
 /// reorder scratch and permutation (25 B), the turbulence scratch (mixing length, wall

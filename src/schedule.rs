@@ -77,7 +77,7 @@ pub struct RunStats {
     pub max_speed: f64,
     /// Fluid particles removed for leaving `[domain] bounds` so far.
     pub removed: u64,
-    /// Wall-clock seconds spent in earlier sessions of this run (before the last resume).
+    /// Wall-clock seconds spent in the earlier processes of this run (before the last resume).
     pub wall_seconds_before: f64,
     /// Density excursions outside the watch's band that ended inside its window (tolerated)
     /// so far.

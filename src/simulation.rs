@@ -1553,7 +1553,7 @@ impl<const D: usize> Simulation<D> {
 /// The 2D solver's entry points, non-generic, so compiled once, in this crate: the command
 /// line, the integration tests and the examples link to this one instance of the time step
 /// instead of instantiating the whole solver (four kernels, both pair precisions) again in
-/// each of them (build time: docs/performance.md, "Session 8: CI build time").
+/// each of them (build time: docs/performance.md, "CI build time").
 /// `#[inline(never)]` keeps them out-of-line.
 impl Simulation<2> {
     /// Advances the simulation by one time step ([`Simulation::advance_nd`] for D = 2).

@@ -487,6 +487,42 @@ times = [1.0]
         assert_eq!(parse_ok(&to_toml(&c)), c);
     }
 
+    /// `numerics.scheme` sets the defaults of h, the density diffusion, the wall density floor
+    /// and the viscous operator; a key the case gives wins; the paper's scheme is the default;
+    /// a bad name is refused with the valid ones.
+    #[test]
+    fn scheme_sets_the_defaults_and_keys_override_it() {
+        let paper = parse_ok(MINIMAL).numerics;
+        assert_eq!(paper.scheme, Scheme::Paper);
+        assert_eq!(paper.density_diffusion.kind, DiffusionKind::None);
+        assert!(!paper.wall_density_floor);
+        assert_eq!(paper.viscous_operator, ViscousOperator::Monaghan);
+        assert_eq!(paper.h, 1.5);
+        let robust_text = edit(MINIMAL, "[numerics]\n", "[numerics]\nscheme = \"robust\"\n");
+        let robust = parse_ok(&robust_text);
+        let n = &robust.numerics;
+        assert_eq!(n.scheme, Scheme::Robust);
+        assert_eq!(n.density_diffusion.kind, DiffusionKind::Fourtakas);
+        assert_eq!(n.density_diffusion.delta, 0.1);
+        assert!(n.wall_density_floor);
+        assert_eq!(n.viscous_operator, ViscousOperator::MorrisRenormalised);
+        assert_eq!(n.h, Scheme::ROBUST_H);
+        assert_eq!(parse_ok(&to_toml(&robust)), robust);
+        // Keys the case gives override the scheme's defaults.
+        let text = edit(
+            &robust_text,
+            "scheme = \"robust\"\n",
+            "scheme = \"robust\"\nwall_density_floor = false\nviscous_operator = \"monaghan\"\nh = 1.3\n",
+        );
+        let n = parse_ok(&text).numerics;
+        assert!(!n.wall_density_floor);
+        assert_eq!(n.viscous_operator, ViscousOperator::Monaghan);
+        assert_eq!(n.h, 1.3);
+        assert_eq!(n.density_diffusion.kind, DiffusionKind::Fourtakas);
+        let m = parse_err(&edit(MINIMAL, "[numerics]\n", "[numerics]\nscheme = \"robst\"\n")).to_string();
+        assert_has(&m, &["numerics.scheme", "robst", "\"robust\"", "\"paper\""]);
+    }
+
     // ---------------------------------------------------------------------------------------------
     // Errors, one class per test
 

@@ -174,7 +174,7 @@ fn golden_pair_once() {
     assert_eq!(h, GOLDEN_ONCE, "the pair-once pass changed: {h:#018x}");
 }
 
-/// The hash of `golden_pair_once`. Re-minted in session 11 when the blocks went from 2 rows
+/// The hash of `golden_pair_once`. Re-minted when the blocks went from 2 rows
 /// of cells to 1 (each row its own block): the sums into the rows at block boundaries take another
 /// order (was 0x5d85_3a6a_99c8_8939); `pair_once::` passed with 1 row.
 const GOLDEN_ONCE: u64 = 0xec53_4af8_0be7_af52;
@@ -190,7 +190,7 @@ const GOLDEN_SINGLE: u64 = 0x4575_d8b7_73ec_4ef5;
 /// scheme's viscous wall term on purpose; the hash before it was 0xbe3f_0eb8_d802_8407.
 /// Then (turb2 branch) the bound β ≤ 1.5 became the floor d_a ≥ dx/2, after the Poiseuille
 /// validation passed with it (steady L2 1.54 %); the hash before was 0x27fb_4fa3_1e44_aeef.
-/// Re-minted a third time (session 6, memory for issue 5) for two round-off-level changes: the
+/// Re-minted a third time (memory layout) for two round-off-level changes: the
 /// symplectic corrector takes `x^{n+1} = x^{n+½} + (δt/2) u^{n+1}` instead of `x^n + δt
 /// (u^n + u^{n+1})/2` (equal in exact arithmetic; x^n is no longer kept), and ν_T and `p/ρ²`
 /// are stored in single precision (the constant 1e-4 m²/s becomes 9.99999974738e-5; the pair
@@ -258,7 +258,7 @@ fn hydrostatic_column_molteni_nonzero_fourtakas_zero() {
         fou_w < 1e-2 * mol,
         "Fourtakas' wall term {fou_w:e} vs Molteni's {mol:e}"
     );
-    // With its gradient from the fluid alone (session 8) Antuono's term is 1.2e-3 of Molteni's
+    // With its gradient from the fluid alone Antuono's term is 1.2e-3 of Molteni's
     // here (7e-2 when the walls entered the gradient).
     assert!(ant < 1e-2 * mol, "Antuono's term {ant:e} vs Molteni's {mol:e}");
 }
@@ -305,7 +305,7 @@ fn density_gradient_is_exact_for_a_linear_field() {
     assert!(fluid > 200, "{fluid} fluid particles checked");
 }
 
-/// Regression (session 8): Antuono's renormalised density gradient `G_a` summed over the
+/// Regression: Antuono's renormalised density gradient `G_a` summed over the
 /// wall particles too. The edge and dummy densities are a repulsion device, not the fluid's
 /// hydrostatic extrapolation (at the bed of the sloshing dam break they sat ≈ 4.5 kg/m³ above
 /// the fluid next to them), so the fluid–wall density jump entered `G_a` as a steep gradient

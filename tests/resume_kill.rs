@@ -154,7 +154,7 @@ fn sigkill_at_random_moments_and_resume_gives_identical_outputs() {
 /// The same with the `verlet` integrator, whose n−1 state lives in the checkpoint (format 2).
 /// At dx = 0.0175 m: one evaluation per step and the pair-once pass made the run at
 /// dx = 0.025 m last 0.34 s of wall clock in a release build, too short for the
-/// interruptions to land in it ("only 1 interruptions landed mid-run", session 10). (A longer
+/// interruptions to land in it ("only 1 interruptions landed mid-run"). (A longer
 /// run does not do: this coarse dam break leaves the density band at the far wall at 0.36 s.)
 #[test]
 fn verlet_run_killed_and_resumed_gives_identical_outputs() {

@@ -204,7 +204,7 @@ pub enum PairPrecision {
 pub enum Scheme {
     /// The robust scheme (`"robust"`): [`Scheme::ROBUST_H`] dx, Fourtakas et al. 2019 density
     /// diffusion (δ = 0.1), the wall density floor ρ ≥ ρ0, and Morris' renormalised viscous
-    /// operator (docs/validation.md, "The robust scheme", for what it gives on the library).
+    /// operator (docs/schemes.md: what it gives on the library).
     Robust,
     /// Issa & Violeau's scheme as the paper writes it (`"paper"`): continuity without
     /// diffusion (eq. 20), the walls' density by continuity, unbounded (section 5), eq. 23's
@@ -215,7 +215,7 @@ pub enum Scheme {
 
 impl Scheme {
     /// The scheme of a case that does not name one: the paper's, until the robust scheme
-    /// has passed the whole validation library (docs/validation.md).
+    /// has passed the whole validation library (docs/schemes.md).
     pub const DEFAULT: Scheme = Scheme::Paper;
 
     /// The robust scheme's smoothing length, h/dx.

@@ -43,7 +43,7 @@
 //!   Laplacian across the wall would pull the first fluid rows towards them and back, a
 //!   mass-conserving but spurious flux. Antuono's gradient `G_a` is summed over fluid
 //!   neighbours only as well, renormalised by the matrix of the same fluid neighbours (first
-//!   order also where the support is one-sided, at a wall or the free surface). Until session 8
+//!   order also where the support is one-sided, at a wall or the free surface). Before that change
 //!   the wall particles entered it; but the edge and dummy densities are a repulsion device, not
 //!   the fluid's density extended (at the bed of the sloshing dam break they sat ≈ 4.5 kg/m³
 //!   above the fluid next to them), so the fluid–wall jump entered `G_a` as a steep downward
