@@ -26,7 +26,7 @@ use crate::physics::momentum::{
     momentum_coefficient, morris_coefficient, morris_normalisation, pressure_over_rho2, viscous_pi,
 };
 use crate::physics::motion::WallMotion;
-use crate::physics::pair_lanes::{fluid_pairs, fluid_pairs_both, PairConstants, PairFields, Transport};
+use crate::physics::pair_lanes::{fluid_pairs, fluid_pairs_both, LaneDiffusion, PairConstants, PairFields, Transport};
 use crate::physics::shifting::Shifting;
 use crate::physics::time_step::{Limiter, StepLimits};
 use crate::physics::turbulence::{self, TurbulenceParams, TurbulenceState};
@@ -657,7 +657,7 @@ impl<const D: usize> Simulation<D> {
             && self.pair_once
             && D == 2
             && self.pair_precision == PairPrecision::Single
-            && !self.diffusion.is_on()
+            && self.diffusion.lane_terms().is_some()
             && !self.params.turbulence.transports_k()
             && self.grid.periodic.iter().all(Option::is_none);
         if once {
@@ -732,7 +732,9 @@ impl<const D: usize> Simulation<D> {
         };
         let support2 = kern.support2;
         // Fluid pairs in single-precision lanes unless a term they do not carry is on.
-        let lanes = self.pair_precision == PairPrecision::Single && !diffuses;
+        let lane_diffusion = diffusion.lane_terms();
+        let lanes = self.pair_precision == PairPrecision::Single && lane_diffusion.is_some();
+        let lane_diffusion = lane_diffusion.unwrap_or(LaneDiffusion::OFF);
         let lane_transport = match (transport, keps) {
             (false, _) => Transport::None,
             (true, false) => Transport::K,
@@ -868,6 +870,8 @@ impl<const D: usize> Simulation<D> {
                     morris,
                     nu_art2: (2.0 * nu_art) as f32,
                     norm_a: if renormalised { norm[a] as f32 } else { 0.0 },
+                    // (walls have no density diffusion: `DensityDiffusion::applies`)
+                    diffusion: if fluid_a { lane_diffusion } else { LaneDiffusion::OFF },
                     ..PairConstants::at(a, xa, std::array::from_fn(|d| ua[d] as f64), lane_h)
                 };
                 let sums = if fluid_a {
@@ -1031,6 +1035,7 @@ impl<const D: usize> Simulation<D> {
         let (id, shear) = (&p.id, &self.turb.wall_shear);
         let half_dx = 0.5 * self.params.dx;
         let eta2_real = self.params.eta2() as Real;
+        let lane_diffusion = self.diffusion.lane_terms().expect("pair-once: a diffusion term the lanes carry");
         // The pair of fluid particle `f` and wall particle `w` in double precision, seen from
         // `f` whichever of the two finds it (the terms of `Simulation::interactions`' wall
         // pairs): `(dρ_f/dt, du_f/dt, dρ_w/dt)`. `u_fw · r_fw` is symmetric, so the wall's
@@ -1125,6 +1130,8 @@ impl<const D: usize> Simulation<D> {
                                 morris,
                                 nu_art2: (2.0 * nu_art) as f32,
                                 norm_a: if renormalised { norm[a] as f32 } else { 0.0 },
+                                diffusion: lane_diffusion,
+                                vol_a: (mass[a] / rho[a]) as f32,
                                 ..PairConstants::at(a, xa, std::array::from_fn(|d| vel[d][a]), lane_h)
                             };
                             let sums = fluid_pairs_both::<K, D>(

@@ -161,16 +161,81 @@ fn pair_once_fluid_pairs_cancel_in_the_net_force() {
     }
 }
 
+/// The density diffusion of Molteni & Colagrossi and of Fourtakas et al. in the
+/// single-precision lanes, per particle (`pair_once = false`) and each pair once, against the
+/// double-precision pair terms (`pair_precision = "double"`): from a moving dam break with
+/// gravity, its fluid positions then perturbed by up to ±0.15 dx and its masses made unequal,
+/// every particle's dρ/dt agrees within 1e-5 of the largest |dρ/dt|, while the diffusion
+/// itself (the same state evaluated without it) is more than 100 times that, so a sign,
+/// factor or volume slip in either pair share would show. The pair-once pass must have run
+/// (it sums in another order than the per-particle lanes).
+#[test]
+fn lane_density_diffusion_matches_the_double_pair_terms() {
+    for kind in ["molteni_colagrossi", "fourtakas"] {
+        let t = text("quartic", "[turbulence]\nmodel = \"constant\"\neddy_viscosity = 1e-4")
+            .replace("pair_once = false", &format!("pair_once = false\ndensity_diffusion = {{ kind = \"{kind}\" }}"));
+        let (mut list, mut once, mut double, mut plain) = (build(&t), build(&t), build(&t), build(&t));
+        assert!(list.diffusion.is_on(), "{kind}: diffusion on");
+        for _ in 0..60 {
+            for s in [&mut list, &mut once, &mut double, &mut plain] {
+                s.advance().unwrap();
+            }
+        }
+        once.pair_once = true;
+        double.pair_precision = PairPrecision::Double;
+        plain.pair_precision = PairPrecision::Double;
+        plain.diffusion = plunge::physics::density_diffusion::DensityDiffusion::none();
+        let dx = 0.02;
+        for s in [&mut list, &mut once, &mut double, &mut plain] {
+            let p = &mut s.particles;
+            for i in 0..p.len() {
+                let h = (p.id[i] as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+                p.mass[i] *= 1.0 + 0.2 * (h % 13) as f64 / 13.0;
+                if p.kind[i] == plunge::particles::Kind::Fluid {
+                    p.pos[0][i] += 0.15 * dx * (((h >> 8) % 1001) as f64 / 500.0 - 1.0);
+                    p.pos[1][i] += 0.15 * dx * (((h >> 24) % 1001) as f64 / 500.0 - 1.0);
+                }
+            }
+            s.rebuild_neighbours();
+            s.evaluate();
+        }
+        let q = &double.particles;
+        let drho_max = q.drho.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let diffusion = (0..q.len()).fold(0.0f64, |m, i| m.max((q.drho[i] - plain.particles.drho[i]).abs()));
+        let (dr_list, _) = differences(&list, &double);
+        let (dr_once, _) = differences(&once, &double);
+        let (dr_paths, _) = differences(&once, &list);
+        println!(
+            "{kind}: dρ/dt largest {drho_max:.3e}, diffusion up to {diffusion:.3e}; lanes vs double {dr_list:.3e}, \
+             pair once vs double {dr_once:.3e}"
+        );
+        assert!(drho_max > 1.0, "{kind}: a moving state");
+        assert!(diffusion > 1e-3 * drho_max, "{kind}: the diffusion counts ({diffusion:e})");
+        assert!(dr_paths > 0.0, "{kind}: the pair-once pass ran");
+        assert!(dr_list <= 1e-5 * drho_max, "{kind}: lanes differ by {dr_list:e}");
+        assert!(dr_once <= 1e-5 * drho_max, "{kind}: pair once differs by {dr_once:e}");
+    }
+}
+
 /// 150 steps of the dam break with each pair once give the same bits with 1, 2 and 3
-/// threads (the blocks of rows are fixed by the grid, not by the threads).
+/// threads (the blocks of rows are fixed by the grid, not by the threads); without density
+/// diffusion and with each of the terms the lanes carry.
 #[test]
 fn pair_once_is_the_same_whatever_the_thread_count() {
-    let t = text("wendland2", "[turbulence]\nmodel = \"constant\"\neddy_viscosity = 1e-4")
-        .replace("pair_once = false", "pair_once = true");
+    for diffusion in ["none", "molteni_colagrossi", "fourtakas"] {
+        let t = text("wendland2", "[turbulence]\nmodel = \"constant\"\neddy_viscosity = 1e-4").replace(
+            "pair_once = false",
+            &format!("pair_once = true\ndensity_diffusion = {{ kind = \"{diffusion}\" }}"),
+        );
+        same_bits_whatever_the_thread_count(&t, diffusion);
+    }
+}
+
+fn same_bits_whatever_the_thread_count(t: &str, label: &str) {
     let run = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
         pool.install(|| {
-            let mut sim = build(&t);
+            let mut sim = build(t);
             assert!(sim.pair_once);
             for _ in 0..150 {
                 sim.advance().unwrap();
@@ -190,6 +255,6 @@ fn pair_once_is_the_same_whatever_the_thread_count() {
         })
     };
     let one = run(1);
-    assert_eq!(one, run(2), "1 and 2 threads differ");
-    assert_eq!(one, run(3), "1 and 3 threads differ");
+    assert_eq!(one, run(2), "{label}: 1 and 2 threads differ");
+    assert_eq!(one, run(3), "{label}: 1 and 3 threads differ");
 }

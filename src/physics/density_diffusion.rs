@@ -71,6 +71,7 @@ use crate::kernel::{Kernel, SphKernel};
 use crate::neighbours::CellGrid;
 use crate::particles::{Kind, Particles, Real};
 use crate::physics::equation_of_state::Tait;
+use crate::physics::pair_lanes::LaneDiffusion;
 use rayon::prelude::*;
 
 /// Smallest determinant of the renormalisation matrix `Σ_b V_b (r_b − r_a) ⊗ ∇_a w_ab` (which is
@@ -128,6 +129,31 @@ impl<const D: usize> DensityDiffusion<D> {
     /// True if the term needs the renormalised density gradient ([`density_gradient`]).
     pub fn needs_gradient(&self) -> bool {
         self.kind == DiffusionKind::Antuono
+    }
+
+    /// The term for the single-precision lanes of `physics::pair_lanes` (fluid pairs):
+    /// [`LaneDiffusion::OFF`] for `none`, Molteni–Colagrossi's and Fourtakas' terms (the
+    /// latter for an integer γ ≥ 2), `None` where the lanes cannot carry it (Antuono's term,
+    /// which reads the renormalised gradient, or a non-integer γ): the pair terms then stay on
+    /// the double-precision path.
+    pub fn lane_terms(&self) -> Option<LaneDiffusion<D>> {
+        let power = self.gamma - 2.0;
+        let lane = LaneDiffusion {
+            kind: self.kind,
+            coefficient2: (2.0 * self.coefficient) as f32,
+            hydrostatic_gradient: std::array::from_fn(|d| self.hydrostatic_gradient[d] as f32),
+            two_rho0: (2.0 * self.rho0) as f32,
+            power: 0,
+        };
+        match self.kind {
+            DiffusionKind::None => Some(LaneDiffusion::OFF),
+            DiffusionKind::MolteniColagrossi => Some(lane),
+            DiffusionKind::Antuono => None,
+            DiffusionKind::Fourtakas => (power >= 0.0 && power <= 64.0 && power.fract() == 0.0).then_some(LaneDiffusion {
+                power: power as u32,
+                ..lane
+            }),
+        }
     }
 
     /// True if the pair (a, b) diffuses density (see the module doc on walls). `fluid_a`,

@@ -27,10 +27,16 @@
 //! values, handed to the neighbour with `m_a` for `m_b` and the force turned).
 //!
 //! The diffusion of k and ε (eq. 28) between fluid particles rides in the same lanes:
-//! `(m_b/ρ_b) (ν_T,a + ν_T,b)/σ φ_ab F r²/(r² + η²)`, one division shared by k and ε.
-//! Pairs with a wall particle and density diffusion stay on the double-precision path
+//! `(m_b/ρ_b) (ν_T,a + ν_T,b)/σ φ_ab F r²/(r² + η²)`, one division shared by k and ε. So does
+//! the density diffusion of Molteni & Colagrossi and of Fourtakas et al.
+//! (`physics::density_diffusion`, fluid pairs only): `δ h c0 ψ̂_ab F m_b/ρ_b` with
+//! `ψ̂_ab = 2 (ρ_a − ρ_b)` or `2 [(ρ_a − ρ_b) − (ρ0 g·r_ab/c0²)(2ρ0/(ρ_a + ρ_b))^{γ−2}]`
+//! ([`LaneDiffusion`]), `ρ_a − ρ_b` formed in `f64` and rounded once; for `b` the same `ψ̂_ab F`
+//! with `−m_a/ρ_a` (`ψ̂_ba = −ψ̂_ab`). Pairs with a wall particle and Antuono's term (which
+//! needs a renormalised gradient pass) stay on the double-precision path
 //! (`Simulation::interactions` decides).
 
+use crate::case::schema::DiffusionKind;
 use crate::kernel::SphKernel;
 use crate::neighbours::CellGrid;
 use crate::particles::{Kind, PressureReal, Real, TurbReal};
@@ -96,6 +102,40 @@ pub enum Transport {
     KEpsilon,
 }
 
+/// The density diffusion the lanes add to continuity between fluid particles
+/// (`physics::density_diffusion::DensityDiffusion::lane_terms`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LaneDiffusion<const D: usize> {
+    /// `None`, `MolteniColagrossi` or `Fourtakas` (Antuono's term is not in the lanes).
+    pub kind: DiffusionKind,
+    /// `2 δ h c0` (m²/s).
+    pub coefficient2: f32,
+    /// `ρ0 g / c0²` (kg/m⁴ per component), Fourtakas' hydrostatic density gradient at `ρ0`.
+    pub hydrostatic_gradient: [f32; D],
+    /// `2 ρ0` (kg/m³).
+    pub two_rho0: f32,
+    /// `γ − 2` of Fourtakas' `(ρ0/ρ̄)^{γ−2}` (an integer: the lanes raise to it by
+    /// multiplication).
+    pub power: u32,
+}
+
+impl<const D: usize> LaneDiffusion<D> {
+    /// No density diffusion in the lanes.
+    pub const OFF: LaneDiffusion<D> = LaneDiffusion {
+        kind: DiffusionKind::None,
+        coefficient2: 0.0,
+        hydrostatic_gradient: [0.0; D],
+        two_rho0: 0.0,
+        power: 0,
+    };
+
+    /// True unless the kind is `None`.
+    #[inline(always)]
+    pub fn is_on(&self) -> bool {
+        self.kind != DiffusionKind::None
+    }
+}
+
 /// The constants of particle `a` and of the scheme.
 #[derive(Clone, Copy, Debug)]
 pub struct PairConstants<const D: usize> {
@@ -139,6 +179,12 @@ pub struct PairConstants<const D: usize> {
     /// (`viscous_operator = "morris_renormalised"`), each pair scaled by `(c_a + c_b)/2`; zero:
     /// not renormalised.
     pub norm_a: f32,
+    /// Density diffusion between fluid particles ([`LaneDiffusion::OFF`] for a wall
+    /// particle `a`, whose continuity has none).
+    pub diffusion: LaneDiffusion<D>,
+    /// `m_a / ρ_a` (m³; m² in 2D): the volume [`fluid_pairs_both`] hands the neighbours'
+    /// density diffusion (read only with [`PairConstants::diffusion`] on).
+    pub vol_a: f32,
 }
 
 impl<const D: usize> PairConstants<D> {
@@ -165,6 +211,8 @@ impl<const D: usize> PairConstants<D> {
             morris: false,
             nu_art2: 0.0,
             norm_a: 0.0,
+            diffusion: LaneDiffusion::OFF,
+            vol_a: 0.0,
         }
     }
 }
@@ -183,6 +231,7 @@ struct Lanes<const D: usize> {
     k: [f32; LANES],
     eps: [f32; LANES],
     norm: [f32; LANES],
+    drho: [f32; LANES],
 }
 
 impl<const D: usize> Default for Lanes<D> {
@@ -199,6 +248,7 @@ impl<const D: usize> Default for Lanes<D> {
             k: [0.0; LANES],
             eps: [0.0; LANES],
             norm: [0.0; LANES],
+            drho: [0.0; LANES],
         }
     }
 }
@@ -294,6 +344,33 @@ fn morris_lanes<const D: usize>(l: &Lanes<D>, c: &PairConstants<D>, r2: f32x8, f
     }
 }
 
+/// The density diffusion of one batch without the volume: `δ h c0 ψ̂_ab F` (module doc;
+/// `physics::density_diffusion::DensityDiffusion::term` divided by `m_b/ρ_b`), one division
+/// for Fourtakas' term, none for Molteni–Colagrossi's.
+#[inline(always)]
+fn diffusion_lanes<const D: usize>(l: &Lanes<D>, c: &PairConstants<D>, r: &[f32x8; D], fw: f32x8) -> f32x8 {
+    let t = &c.diffusion;
+    let d_rho = f32x8::from(l.drho);
+    let psi = if t.kind == DiffusionKind::Fourtakas {
+        let mut rho_h = f32x8::ZERO;
+        for d in 0..D {
+            rho_h += f32x8::splat(t.hydrostatic_gradient[d]) * r[d];
+        }
+        // (ρ0/ρ̄)^{γ−2}
+        let x = f32x8::splat(t.two_rho0) / f32x8::from(l.rho_sum);
+        let stiff = if t.power == 5 {
+            let x2 = x * x;
+            x2 * x2 * x
+        } else {
+            (0..t.power).fold(f32x8::splat(1.0), |s, _| s * x)
+        };
+        d_rho - rho_h * stiff
+    } else {
+        d_rho
+    };
+    f32x8::splat(t.coefficient2) * psi * fw
+}
+
 /// The pair terms of one batch, added to `s` (`wide::f32x8`: SSE on any x86-64).
 #[inline(always)]
 fn terms<K: SphKernel, const D: usize, const MOMENTUM: bool, const CONTINUITY: bool>(
@@ -306,6 +383,10 @@ fn terms<K: SphKernel, const D: usize, const MOMENTUM: bool, const CONTINUITY: b
     if CONTINUITY {
         // continuity (eq. 20)
         s.drho += m * u_dot_r * fw;
+        if c.diffusion.is_on() {
+            // density diffusion, V_b = m_b/ρ_b
+            s.drho += diffusion_lanes(l, c, &r, fw) * m / f32x8::from(l.rho);
+        }
     }
     if MOMENTUM {
         if c.morris {
@@ -337,8 +418,8 @@ fn terms<K: SphKernel, const D: usize, const MOMENTUM: bool, const CONTINUITY: b
     }
 }
 
-/// Loads one batch (periodic minimum image through `grid`); `p/ρ²`, ν and ρ only for the
-/// momentum equation (`pr2` is not sized otherwise). The values are first copied, then
+/// Loads one batch (periodic minimum image through `grid`); `p/ρ²` and ν only for the
+/// momentum equation (`pr2` is not sized otherwise), ρ for it and for density diffusion. The values are first copied, then
 /// differenced and rounded lane by lane (vectorised).
 #[inline(always)]
 fn load<const D: usize, const MOMENTUM: bool>(
@@ -349,6 +430,7 @@ fn load<const D: usize, const MOMENTUM: bool>(
     idx: &[u32; LANES],
 ) -> Lanes<D> {
     let n = f.mass.len();
+    let diffuses = c.diffusion.is_on();
     let mut x = [[0.0f64; LANES]; D];
     let mut v = [[0.0f64; LANES]; D];
     let (mut m, mut rho) = ([0.0f64; LANES], [0.0f64; LANES]);
@@ -364,8 +446,10 @@ fn load<const D: usize, const MOMENTUM: bool>(
                 v[d][j] = *f.vel[d].get_unchecked(b) as f64;
             }
             m[j] = *f.mass.get_unchecked(b) as f64;
-            if MOMENTUM {
+            if MOMENTUM || diffuses {
                 rho[j] = *f.rho.get_unchecked(b) as f64;
+            }
+            if MOMENTUM {
                 pr2[j] = *f.pr2.get_unchecked(b) as f32;
                 nu[j] = *f.nu_t.get_unchecked(b) as f32;
                 if c.norm_a != 0.0 {
@@ -393,12 +477,19 @@ fn load<const D: usize, const MOMENTUM: bool>(
         }
     }
     offset_round::<false>(0.0, &m, &mut l.m);
-    if MOMENTUM {
+    if MOMENTUM || c.diffusion.kind == DiffusionKind::Fourtakas {
         offset_round::<false>(c.rho_a, &rho, &mut l.rho_sum);
+    }
+    if diffuses || (MOMENTUM && c.transport != Transport::None) {
+        offset_round::<false>(0.0, &rho, &mut l.rho);
+    }
+    if diffuses {
+        offset_round::<true>(c.rho_a, &rho, &mut l.drho);
+    }
+    if MOMENTUM {
         l.pr2 = pr2;
         l.nu = (f32x8::splat(c.nu_a) + f32x8::from(nu)).to_array();
         if c.transport != Transport::None {
-            offset_round::<false>(0.0, &rho, &mut l.rho);
             l.nu_t = nu;
         }
     }
@@ -462,9 +553,9 @@ pub fn fluid_pairs<K: SphKernel, const D: usize, const MOMENTUM: bool, const CON
 
 /// The terms of one batch of pairs evaluated once for both particles (no transport): adds
 /// particle `a`'s terms to `s` like [`terms`], and returns the terms of the lanes' particles
-/// `b`, `(m_a (u_ab · r_ab) F, m_a (p_a/ρ_a² + p_b/ρ_b² + Π_ab) F r_ab)`: the same pair
-/// values, with `m_a` for `m_b` and the force's sign turned (`r_ba = −r_ab`, Π and `u·r`
-/// symmetric).
+/// `b`, `(m_a (u_ab · r_ab) F − δ h c0 ψ̂_ab F m_a/ρ_a, m_a (p_a/ρ_a² + p_b/ρ_b² + Π_ab) F r_ab)`:
+/// the same pair values, with `m_a` for `m_b` and the force's sign turned (`r_ba = −r_ab`, Π
+/// and `u·r` symmetric, the density diffusion `ψ̂_ba = −ψ̂_ab`).
 #[inline(always)]
 fn terms_both<K: SphKernel, const D: usize>(
     l: &Lanes<D>,
@@ -477,6 +568,13 @@ fn terms_both<K: SphKernel, const D: usize>(
     // continuity (eq. 20)
     let cont = u_dot_r * fw;
     s.drho += m * cont;
+    let mut cont_b = m_a * cont;
+    if c.diffusion.is_on() {
+        // density diffusion: V_b for a, −V_a for b (ψ̂_ba = −ψ̂_ab)
+        let dpsi = diffusion_lanes(l, c, &r, fw);
+        s.drho += dpsi * m / f32x8::from(l.rho);
+        cont_b -= dpsi * f32x8::splat(c.vol_a);
+    }
     if c.morris {
         // momentum, Morris et al.'s viscous term along u_ab (u_ba = −u_ab for b)
         let visc = morris_lanes(l, c, r2, fw);
@@ -487,7 +585,7 @@ fn terms_both<K: SphKernel, const D: usize>(
         for d in 0..D {
             s.acc[d] += va * u[d] - ca * r[d];
         }
-        return (m_a * cont, std::array::from_fn(|d| cb * r[d] - vb * u[d]));
+        return (cont_b, std::array::from_fn(|d| cb * r[d] - vb * u[d]));
     }
     // momentum (eq. 21-23), Π_ab with one division
     let visc = f32x8::splat(-2.0 * (D as f32 + 2.0));
@@ -497,12 +595,13 @@ fn terms_both<K: SphKernel, const D: usize>(
     for d in 0..D {
         s.acc[d] -= ca * r[d];
     }
-    (m_a * cont, std::array::from_fn(|d| cb * r[d]))
+    (cont_b, std::array::from_fn(|d| cb * r[d]))
 }
 
 /// The fluid pairs of particle `c.a` with its forward fluid neighbours `fluid`
-/// (`CellGrid::gather_forward`), each pair evaluated once (continuity and momentum, no
-/// transport of k and ε; single precision as in [`fluid_pairs`]): returns `a`'s sums and
+/// (`CellGrid::gather_forward`), each pair evaluated once (continuity with its density
+/// diffusion and momentum, no transport of k and ε; single precision as in [`fluid_pairs`]):
+/// returns `a`'s sums and
 /// hands each neighbour's terms `(b, dρ_b/dt, du_b/dt)` to `to_b`, in list order.
 #[inline(always)]
 pub fn fluid_pairs_both<K: SphKernel, const D: usize>(
