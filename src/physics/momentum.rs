@@ -30,7 +30,7 @@
 //! in the direction of the force.
 
 use crate::kernel::{Kernel, SphKernel};
-use crate::neighbours::CellGrid;
+use crate::neighbours::{CellGrid, NeighbourList};
 use crate::particles::{Kind, Particles, Real};
 use rayon::prelude::*;
 
@@ -97,27 +97,40 @@ pub fn morris_normalisation<K: SphKernel, const D: usize>(
     out.resize(n, 1.0);
     let (pos, rho, mass, kind, cell) = (&p.pos, &p.rho, &p.mass, &p.kind, &p.cell);
     let (support2, w0) = (kern.support2, kern.w(0.0));
-    out.par_iter_mut().with_min_len(512).enumerate().for_each(|(a, c)| {
-        *c = 1.0;
-        if kind[a] != Kind::Fluid {
-            return;
-        }
-        let xa: [f64; D] = std::array::from_fn(|d| pos[d][a]);
-        let (mut moment, mut sum) = (0.0f64, mass[a] as f64 / rho[a] as f64 * w0);
-        grid.for_each_neighbour(pos, xa, cell[a] as usize, support2, |b, _, r2| {
-            if b == a {
+    let any_periodic = grid.periodic.iter().any(Option::is_some);
+    // V_b once per particle, not once per pair (the same bits)
+    let mut vol = Vec::with_capacity(n);
+    (0..n)
+        .into_par_iter()
+        .with_min_len(4096)
+        .map(|b| mass[b] as f64 / rho[b] as f64)
+        .collect_into_vec(&mut vol);
+    // Per particle: the neighbours listed first (`CellGrid::gather_neighbours`, branch-free),
+    // then summed in cell order.
+    out.par_iter_mut()
+        .with_min_len(512)
+        .enumerate()
+        .for_each_init(NeighbourList::<D>::default, |list, (a, c)| {
+            *c = 1.0;
+            if kind[a] != Kind::Fluid {
                 return;
             }
-            let r = r2.sqrt();
-            let v_b = mass[b] as f64 / rho[b] as f64;
-            moment -= v_b * kern.grad_factor(r) * r2 * r2 / (r2 + eta2);
-            sum += v_b * kern.w(r);
-        });
-        if sum >= FULL_SUPPORT_SUM && moment > 0.0 {
+            let xa: [f64; D] = std::array::from_fn(|d| pos[d][a]);
+            let (mut moment, mut sum) = (0.0f64, vol[a] * w0);
+            grid.gather_neighbours(pos, xa, cell[a] as usize, support2, a, list);
+            for &b in &list.idx[..list.len] {
+                let b = b as usize;
+                let (_, r2) = grid.separation(pos, xa, b, any_periodic);
+                let r = r2.sqrt();
+                let v_b = vol[b];
+                moment -= v_b * kern.grad_factor(r) * r2 * r2 / (r2 + eta2);
+                sum += v_b * kern.w(r);
+            }
+            if sum >= FULL_SUPPORT_SUM && moment > 0.0 {
             let b = NORMALISATION_BOUND;
-            *c = (D as f64 / moment).clamp(1.0 / (1.0 + b), 1.0 + b) as Real;
-        }
-    });
+                *c = (D as f64 / moment).clamp(1.0 / (1.0 + b), 1.0 + b) as Real;
+            }
+        });
 }
 
 /// The kinematic viscosity (m²/s) that stands for an artificial viscosity of coefficient
