@@ -225,7 +225,8 @@ pub struct Simulation<const D: usize> {
     /// (`momentum::morris_normalisation`), refreshed at every momentum pass; empty otherwise.
     viscous_norm: Vec<Real>,
     /// Evaluate each pair once for both of its particles (the default, where it applies:
-    /// single-precision fluid pairs, 2D, no periodic dimension, no density diffusion, no k or
+    /// single-precision fluid pairs, 2D, no periodic dimension, no Antuono diffusion (the
+    /// lanes carry Molteni–Colagrossi's and Fourtakas' terms), no k or
     /// ε transport, continuity and momentum in one pass; `Simulation::fluid_pairs_once`).
     /// `false`: each particle sums its own pairs (each pair twice). The two differ in
     /// round-off only.
@@ -966,7 +967,9 @@ impl<const D: usize> Simulation<D> {
     /// them their share of each pair:
     /// - fluid–fluid pairs: the single-precision lanes of `pair_lanes::fluid_pairs_both`,
     ///   the same pair values as `pair_lanes::fluid_pairs`, with `m_a` for `m_b` and the
-    ///   force turned for `b` (eq. 21 is antisymmetric, eq. 20 symmetric in `a`, `b`);
+    ///   force turned for `b` (eq. 21 is antisymmetric, eq. 20 symmetric in `a`, `b`), and
+    ///   the density diffusion of Molteni–Colagrossi or Fourtakas with `−m_a/ρ_a` for
+    ///   `m_b/ρ_b` (its `ψ_ab` antisymmetric);
     /// - fluid–wall pairs: in double precision, always seen from the fluid particle (the
     ///   terms of the per-particle path, no-slip factor or wall-function shear included); the
     ///   wall particle gets the continuity term with the fluid's mass (walls sum continuity
@@ -1035,7 +1038,10 @@ impl<const D: usize> Simulation<D> {
         let (id, shear) = (&p.id, &self.turb.wall_shear);
         let half_dx = 0.5 * self.params.dx;
         let eta2_real = self.params.eta2() as Real;
-        let lane_diffusion = self.diffusion.lane_terms().expect("pair-once: a diffusion term the lanes carry");
+        let lane_diffusion = self
+            .diffusion
+            .lane_terms()
+            .expect("pair-once: a diffusion term the lanes carry");
         // The pair of fluid particle `f` and wall particle `w` in double precision, seen from
         // `f` whichever of the two finds it (the terms of `Simulation::interactions`' wall
         // pairs): `(dρ_f/dt, du_f/dt, dρ_w/dt)`. `u_fw · r_fw` is symmetric, so the wall's

@@ -172,8 +172,10 @@ fn pair_once_fluid_pairs_cancel_in_the_net_force() {
 #[test]
 fn lane_density_diffusion_matches_the_double_pair_terms() {
     for kind in ["molteni_colagrossi", "fourtakas"] {
-        let t = text("quartic", "[turbulence]\nmodel = \"constant\"\neddy_viscosity = 1e-4")
-            .replace("pair_once = false", &format!("pair_once = false\ndensity_diffusion = {{ kind = \"{kind}\" }}"));
+        let t = text("quartic", "[turbulence]\nmodel = \"constant\"\neddy_viscosity = 1e-4").replace(
+            "pair_once = false",
+            &format!("pair_once = false\ndensity_diffusion = {{ kind = \"{kind}\" }}"),
+        );
         let (mut list, mut once, mut double, mut plain) = (build(&t), build(&t), build(&t), build(&t));
         assert!(list.diffusion.is_on(), "{kind}: diffusion on");
         for _ in 0..60 {
@@ -210,7 +212,10 @@ fn lane_density_diffusion_matches_the_double_pair_terms() {
              pair once vs double {dr_once:.3e}"
         );
         assert!(drho_max > 1.0, "{kind}: a moving state");
-        assert!(diffusion > 1e-3 * drho_max, "{kind}: the diffusion counts ({diffusion:e})");
+        assert!(
+            diffusion > 1e-3 * drho_max,
+            "{kind}: the diffusion counts ({diffusion:e})"
+        );
         assert!(dr_paths > 0.0, "{kind}: the pair-once pass ran");
         assert!(dr_list <= 1e-5 * drho_max, "{kind}: lanes differ by {dr_list:e}");
         assert!(dr_once <= 1e-5 * drho_max, "{kind}: pair once differs by {dr_once:e}");

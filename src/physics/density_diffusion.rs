@@ -59,6 +59,11 @@
 //!   below `ρ0`, a suction that lifts the fluid along the wall. The edge and dummy densities
 //!   therefore follow the paper's continuity alone, as in the `none` scheme.
 //!
+//! With single-precision fluid pairs (`numerics.pair_precision = "single"`, the default) the
+//! Molteni–Colagrossi and Fourtakas terms of fluid pairs are evaluated in the lanes of
+//! `physics::pair_lanes` ([`DensityDiffusion::lane_terms`]), the same formulae in `f32`;
+//! Antuono's term stays on [`DensityDiffusion::term`].
+//!
 //! With `kind = none` [`DensityDiffusion::term`] returns `+0.0` and the continuity equation is
 //! the paper's (a golden test checks the state bit for bit, `tests/clean_pressure.rs`).
 
@@ -149,10 +154,12 @@ impl<const D: usize> DensityDiffusion<D> {
             DiffusionKind::None => Some(LaneDiffusion::OFF),
             DiffusionKind::MolteniColagrossi => Some(lane),
             DiffusionKind::Antuono => None,
-            DiffusionKind::Fourtakas => (power >= 0.0 && power <= 64.0 && power.fract() == 0.0).then_some(LaneDiffusion {
-                power: power as u32,
-                ..lane
-            }),
+            DiffusionKind::Fourtakas => {
+                (power >= 0.0 && power <= 64.0 && power.fract() == 0.0).then_some(LaneDiffusion {
+                    power: power as u32,
+                    ..lane
+                })
+            }
         }
     }
 

@@ -127,7 +127,7 @@ pub fn morris_normalisation<K: SphKernel, const D: usize>(
                 sum += v_b * kern.w(r);
             }
             if sum >= FULL_SUPPORT_SUM && moment > 0.0 {
-            let b = NORMALISATION_BOUND;
+                let b = NORMALISATION_BOUND;
                 *c = (D as f64 / moment).clamp(1.0 / (1.0 + b), 1.0 + b) as Real;
             }
         });
