@@ -351,11 +351,20 @@ fn antuono_gradient_ignores_wall_densities() {
 }
 
 /// The pair terms are antisymmetric: Σ_a V_a D_a = 0 over fluid and walls for any density
-/// field (here random, with gravity on).
+/// field (here random, with gravity on), to `f64` round-off with `pair_precision = "double"`,
+/// to `f32` round-off (1e-6 of Σ |V D|) in the single-precision lanes, where each pair's
+/// share is one `f32` value times `m_b/ρ_b` for `a` and `m_a/ρ_a` for `b` (Antuono's term stays
+/// in `f64` there).
 #[test]
 fn diffusion_conserves_sum_of_volume_rates() {
-    for kind in KINDS {
-        let mut sim = tank(&diffusion(kind), "[0.0, -9.81]");
+    for (kind, precision, tol) in KINDS
+        .iter()
+        .flat_map(|&k| [(k, "double", 1e-12), (k, "single", if k == "antuono" { 1e-12 } else { 1e-6 })])
+    {
+        let mut sim = tank(
+            &format!("{}\npair_precision = \"{precision}\"", diffusion(kind)),
+            "[0.0, -9.81]",
+        );
         for i in 0..sim.particles.len() {
             let id = sim.particles.id[i];
             sim.particles.rho[i] = 1000.0 + 5.0 * noise(id);
@@ -369,9 +378,9 @@ fn diffusion_conserves_sum_of_volume_rates() {
             s += v;
             a += v.abs();
         }
-        println!("{kind}: Σ V D = {s:e}, Σ |V D| = {a:e}");
+        println!("{kind}, {precision}: Σ V D = {s:e}, Σ |V D| = {a:e}");
         assert!(a > 0.0);
-        assert!(s.abs() < 1e-12 * a, "{kind}: Σ V D = {s:e} vs Σ |V D| = {a:e}");
+        assert!(s.abs() < tol * a, "{kind}, {precision}: Σ V D = {s:e} vs Σ |V D| = {a:e}");
     }
 }
 

@@ -155,7 +155,7 @@ impl<const D: usize> DensityDiffusion<D> {
             DiffusionKind::MolteniColagrossi => Some(lane),
             DiffusionKind::Antuono => None,
             DiffusionKind::Fourtakas => {
-                (power >= 0.0 && power <= 64.0 && power.fract() == 0.0).then_some(LaneDiffusion {
+                ((0.0..=64.0).contains(&power) && power.fract() == 0.0).then_some(LaneDiffusion {
                     power: power as u32,
                     ..lane
                 })
