@@ -357,10 +357,12 @@ fn antuono_gradient_ignores_wall_densities() {
 /// in `f64` there).
 #[test]
 fn diffusion_conserves_sum_of_volume_rates() {
-    for (kind, precision, tol) in KINDS
-        .iter()
-        .flat_map(|&k| [(k, "double", 1e-12), (k, "single", if k == "antuono" { 1e-12 } else { 1e-6 })])
-    {
+    for (kind, precision, tol) in KINDS.iter().flat_map(|&k| {
+        [
+            (k, "double", 1e-12),
+            (k, "single", if k == "antuono" { 1e-12 } else { 1e-6 }),
+        ]
+    }) {
         let mut sim = tank(
             &format!("{}\npair_precision = \"{precision}\"", diffusion(kind)),
             "[0.0, -9.81]",
@@ -380,7 +382,10 @@ fn diffusion_conserves_sum_of_volume_rates() {
         }
         println!("{kind}, {precision}: Σ V D = {s:e}, Σ |V D| = {a:e}");
         assert!(a > 0.0);
-        assert!(s.abs() < tol * a, "{kind}, {precision}: Σ V D = {s:e} vs Σ |V D| = {a:e}");
+        assert!(
+            s.abs() < tol * a,
+            "{kind}, {precision}: Σ V D = {s:e} vs Σ |V D| = {a:e}"
+        );
     }
 }
 
