@@ -26,7 +26,7 @@ use crate::physics::momentum::{
     momentum_coefficient, morris_coefficient, morris_normalisation, pressure_over_rho2, viscous_pi,
 };
 use crate::physics::motion::WallMotion;
-use crate::physics::pair_lanes::{fluid_pairs, fluid_pairs_both, PairConstants, PairFields, Transport};
+use crate::physics::pair_lanes::{fluid_pairs, fluid_pairs_both, LaneDiffusion, PairConstants, PairFields, Transport};
 use crate::physics::shifting::Shifting;
 use crate::physics::time_step::{Limiter, StepLimits};
 use crate::physics::turbulence::{self, TurbulenceParams, TurbulenceState};
@@ -225,7 +225,8 @@ pub struct Simulation<const D: usize> {
     /// (`momentum::morris_normalisation`), refreshed at every momentum pass; empty otherwise.
     viscous_norm: Vec<Real>,
     /// Evaluate each pair once for both of its particles (the default, where it applies:
-    /// single-precision fluid pairs, 2D, no periodic dimension, no density diffusion, no k or
+    /// single-precision fluid pairs, 2D, no periodic dimension, no Antuono diffusion (the
+    /// lanes carry Molteni–Colagrossi's and Fourtakas' terms), no k or
     /// ε transport, continuity and momentum in one pass; `Simulation::fluid_pairs_once`).
     /// `false`: each particle sums its own pairs (each pair twice). The two differ in
     /// round-off only.
@@ -657,7 +658,7 @@ impl<const D: usize> Simulation<D> {
             && self.pair_once
             && D == 2
             && self.pair_precision == PairPrecision::Single
-            && !self.diffusion.is_on()
+            && self.diffusion.lane_terms().is_some()
             && !self.params.turbulence.transports_k()
             && self.grid.periodic.iter().all(Option::is_none);
         if once {
@@ -732,7 +733,9 @@ impl<const D: usize> Simulation<D> {
         };
         let support2 = kern.support2;
         // Fluid pairs in single-precision lanes unless a term they do not carry is on.
-        let lanes = self.pair_precision == PairPrecision::Single && !diffuses;
+        let lane_diffusion = diffusion.lane_terms();
+        let lanes = self.pair_precision == PairPrecision::Single && lane_diffusion.is_some();
+        let lane_diffusion = lane_diffusion.unwrap_or(LaneDiffusion::OFF);
         let lane_transport = match (transport, keps) {
             (false, _) => Transport::None,
             (true, false) => Transport::K,
@@ -868,6 +871,8 @@ impl<const D: usize> Simulation<D> {
                     morris,
                     nu_art2: (2.0 * nu_art) as f32,
                     norm_a: if renormalised { norm[a] as f32 } else { 0.0 },
+                    // (walls have no density diffusion: `DensityDiffusion::applies`)
+                    diffusion: if fluid_a { lane_diffusion } else { LaneDiffusion::OFF },
                     ..PairConstants::at(a, xa, std::array::from_fn(|d| ua[d] as f64), lane_h)
                 };
                 let sums = if fluid_a {
@@ -962,7 +967,9 @@ impl<const D: usize> Simulation<D> {
     /// them their share of each pair:
     /// - fluid–fluid pairs: the single-precision lanes of `pair_lanes::fluid_pairs_both`,
     ///   the same pair values as `pair_lanes::fluid_pairs`, with `m_a` for `m_b` and the
-    ///   force turned for `b` (eq. 21 is antisymmetric, eq. 20 symmetric in `a`, `b`);
+    ///   force turned for `b` (eq. 21 is antisymmetric, eq. 20 symmetric in `a`, `b`), and
+    ///   the density diffusion of Molteni–Colagrossi or Fourtakas with `−m_a/ρ_a` for
+    ///   `m_b/ρ_b` (its `ψ_ab` antisymmetric);
     /// - fluid–wall pairs: in double precision, always seen from the fluid particle (the
     ///   terms of the per-particle path, no-slip factor or wall-function shear included); the
     ///   wall particle gets the continuity term with the fluid's mass (walls sum continuity
@@ -1031,6 +1038,10 @@ impl<const D: usize> Simulation<D> {
         let (id, shear) = (&p.id, &self.turb.wall_shear);
         let half_dx = 0.5 * self.params.dx;
         let eta2_real = self.params.eta2() as Real;
+        let lane_diffusion = self
+            .diffusion
+            .lane_terms()
+            .expect("pair-once: a diffusion term the lanes carry");
         // The pair of fluid particle `f` and wall particle `w` in double precision, seen from
         // `f` whichever of the two finds it (the terms of `Simulation::interactions`' wall
         // pairs): `(dρ_f/dt, du_f/dt, dρ_w/dt)`. `u_fw · r_fw` is symmetric, so the wall's
@@ -1125,6 +1136,8 @@ impl<const D: usize> Simulation<D> {
                                 morris,
                                 nu_art2: (2.0 * nu_art) as f32,
                                 norm_a: if renormalised { norm[a] as f32 } else { 0.0 },
+                                diffusion: lane_diffusion,
+                                vol_a: (mass[a] / rho[a]) as f32,
                                 ..PairConstants::at(a, xa, std::array::from_fn(|d| vel[d][a]), lane_h)
                             };
                             let sums = fluid_pairs_both::<K, D>(

@@ -59,6 +59,11 @@
 //!   below `ρ0`, a suction that lifts the fluid along the wall. The edge and dummy densities
 //!   therefore follow the paper's continuity alone, as in the `none` scheme.
 //!
+//! With single-precision fluid pairs (`numerics.pair_precision = "single"`, the default) the
+//! Molteni–Colagrossi and Fourtakas terms of fluid pairs are evaluated in the lanes of
+//! `physics::pair_lanes` ([`DensityDiffusion::lane_terms`]), the same formulae in `f32`;
+//! Antuono's term stays on [`DensityDiffusion::term`].
+//!
 //! With `kind = none` [`DensityDiffusion::term`] returns `+0.0` and the continuity equation is
 //! the paper's (a golden test checks the state bit for bit, `tests/clean_pressure.rs`).
 
@@ -71,6 +76,7 @@ use crate::kernel::{Kernel, SphKernel};
 use crate::neighbours::CellGrid;
 use crate::particles::{Kind, Particles, Real};
 use crate::physics::equation_of_state::Tait;
+use crate::physics::pair_lanes::LaneDiffusion;
 use rayon::prelude::*;
 
 /// Smallest determinant of the renormalisation matrix `Σ_b V_b (r_b − r_a) ⊗ ∇_a w_ab` (which is
@@ -128,6 +134,33 @@ impl<const D: usize> DensityDiffusion<D> {
     /// True if the term needs the renormalised density gradient ([`density_gradient`]).
     pub fn needs_gradient(&self) -> bool {
         self.kind == DiffusionKind::Antuono
+    }
+
+    /// The term for the single-precision lanes of `physics::pair_lanes` (fluid pairs):
+    /// [`LaneDiffusion::OFF`] for `none`, Molteni–Colagrossi's and Fourtakas' terms (the
+    /// latter for an integer γ ≥ 2), `None` where the lanes cannot carry it (Antuono's term,
+    /// which reads the renormalised gradient, or a non-integer γ): the pair terms then stay on
+    /// the double-precision path.
+    pub fn lane_terms(&self) -> Option<LaneDiffusion<D>> {
+        let power = self.gamma - 2.0;
+        let lane = LaneDiffusion {
+            kind: self.kind,
+            coefficient2: (2.0 * self.coefficient) as f32,
+            hydrostatic_gradient: std::array::from_fn(|d| self.hydrostatic_gradient[d] as f32),
+            two_rho0: (2.0 * self.rho0) as f32,
+            power: 0,
+        };
+        match self.kind {
+            DiffusionKind::None => Some(LaneDiffusion::OFF),
+            DiffusionKind::MolteniColagrossi => Some(lane),
+            DiffusionKind::Antuono => None,
+            DiffusionKind::Fourtakas => {
+                ((0.0..=64.0).contains(&power) && power.fract() == 0.0).then_some(LaneDiffusion {
+                    power: power as u32,
+                    ..lane
+                })
+            }
+        }
     }
 
     /// True if the pair (a, b) diffuses density (see the module doc on walls). `fluid_a`,
