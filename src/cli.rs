@@ -735,7 +735,9 @@ fn scheme_line(n: &crate::case::schema::Numerics) -> String {
     use crate::case::schema::{DiffusionKind, Scheme, ViscousOperator};
     let diffusion = match n.density_diffusion.kind {
         DiffusionKind::None => "no density diffusion".to_string(),
-        DiffusionKind::MolteniColagrossi => format!("Molteni–Colagrossi density diffusion δ = {}", n.density_diffusion.delta),
+        DiffusionKind::MolteniColagrossi => {
+            format!("Molteni–Colagrossi density diffusion δ = {}", n.density_diffusion.delta)
+        }
         DiffusionKind::Antuono => format!("Antuono density diffusion δ = {}", n.density_diffusion.delta),
         DiffusionKind::Fourtakas => format!("Fourtakas density diffusion δ = {}", n.density_diffusion.delta),
     };

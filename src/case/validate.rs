@@ -32,7 +32,6 @@ const CASE_KEYS: &[&str] = &[
 ];
 const PHYSICS_KEYS: &[&str] = &["density", "gravity", "sound_speed", "gamma", "viscosity"];
 const NUMERICS_KEYS: &[&str] = &[
-    "scheme",
     "dx",
     "h",
     "kernel",
@@ -53,6 +52,7 @@ const NUMERICS_KEYS: &[&str] = &[
     "viscous_operator",
     "rebuild_every_step",
     "pair_once",
+    "scheme",
 ];
 const TURBULENCE_KEYS: &[&str] = &[
     "model",
