@@ -263,3 +263,46 @@ fn same_bits_whatever_the_thread_count(t: &str, label: &str) {
     assert_eq!(one, run(2), "{label}: 1 and 2 threads differ");
     assert_eq!(one, run(3), "{label}: 1 and 3 threads differ");
 }
+
+/// The lanes' density diffusion across periodic boundaries: in a periodic box (no walls, no
+/// gravity) with perturbed positions, masses and densities, dρ/dt from the single-precision
+/// lanes equals the double-precision pair terms within 1e-5 of the largest |dρ/dt|, for both
+/// terms the lanes carry, while the diffusion itself is far larger than that.
+#[test]
+fn lane_density_diffusion_matches_the_double_pair_terms_in_a_periodic_box() {
+    for kind in ["molteni_colagrossi", "fourtakas"] {
+        let t = format!(
+            "[case]\nname = \"box\"\nend_time = 1.0\n[physics]\ngravity = [0.0, 0.0]\nsound_speed = 10.0\n\
+             [numerics]\ndx = 0.05\ndensity_diffusion = {{ kind = \"{kind}\" }}\n[turbulence]\nmodel = \"none\"\n\
+             [domain]\nperiodic_x = [0.0, 1.0]\nperiodic_z = [0.0, 1.0]\n\
+             [[fluid]]\nbox = {{ min = [0.0, 0.0], max = [1.0, 1.0] }}\n"
+        );
+        let (mut single, mut double, mut plain) = (build(&t), build(&t), build(&t));
+        double.pair_precision = PairPrecision::Double;
+        plain.pair_precision = PairPrecision::Double;
+        plain.diffusion = plunge::physics::density_diffusion::DensityDiffusion::none();
+        let dx = 0.05;
+        for s in [&mut single, &mut double, &mut plain] {
+            let p = &mut s.particles;
+            for i in 0..p.len() {
+                let h = (p.id[i] as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+                p.mass[i] *= 1.0 + 0.2 * (h % 13) as f64 / 13.0;
+                p.rho[i] *= 1.0 + 0.01 * (((h >> 40) % 1001) as f64 / 500.0 - 1.0);
+                p.pos[0][i] += 0.15 * dx * (((h >> 8) % 1001) as f64 / 500.0 - 1.0);
+                p.pos[1][i] += 0.15 * dx * (((h >> 24) % 1001) as f64 / 500.0 - 1.0);
+            }
+            s.rebuild_neighbours();
+            s.evaluate();
+        }
+        let q = &double.particles;
+        let drho_max = q.drho.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let diffusion = (0..q.len()).fold(0.0f64, |m, i| m.max((q.drho[i] - plain.particles.drho[i]).abs()));
+        let (dr, _) = differences(&single, &double);
+        println!("{kind}: dρ/dt largest {drho_max:.3e}, diffusion up to {diffusion:.3e}; lanes vs double {dr:.3e}");
+        assert!(
+            diffusion > 1e-2 * drho_max,
+            "{kind}: the diffusion counts ({diffusion:e})"
+        );
+        assert!(dr <= 1e-5 * drho_max, "{kind}: lanes differ by {dr:e} of {drho_max:e}");
+    }
+}
