@@ -38,6 +38,25 @@ fn build(text: &str) -> Simulation<2> {
     setup::build(&c).expect("case builds").0
 }
 
+/// Makes the masses unequal (up to +20 %), moves every fluid particle by up to ±0.15 `dx` (m)
+/// and scales its density by up to ±`density` (relative), each by a hash of its id (the same
+/// in every simulation built from one case), then rebuilds the neighbour list and evaluates
+/// the rates once.
+fn perturb_and_evaluate(s: &mut Simulation<2>, dx: f64, density: f64) {
+    let p = &mut s.particles;
+    for i in 0..p.len() {
+        let h = (p.id[i] as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+        p.mass[i] *= 1.0 + 0.2 * (h % 13) as f64 / 13.0;
+        if p.kind[i] == plunge::particles::Kind::Fluid {
+            p.rho[i] *= 1.0 + density * (((h >> 40) % 1001) as f64 / 500.0 - 1.0);
+            p.pos[0][i] += 0.15 * dx * (((h >> 8) % 1001) as f64 / 500.0 - 1.0);
+            p.pos[1][i] += 0.15 * dx * (((h >> 24) % 1001) as f64 / 500.0 - 1.0);
+        }
+    }
+    s.rebuild_neighbours();
+    s.evaluate();
+}
+
 /// The largest difference of dρ/dt and of du/dt between two simulations over the particles.
 fn differences(a: &Simulation<2>, b: &Simulation<2>) -> (f64, f64) {
     let (p, q) = (&a.particles, &b.particles);
@@ -187,19 +206,8 @@ fn lane_density_diffusion_matches_the_double_pair_terms() {
         double.pair_precision = PairPrecision::Double;
         plain.pair_precision = PairPrecision::Double;
         plain.diffusion = plunge::physics::density_diffusion::DensityDiffusion::none();
-        let dx = 0.02;
         for s in [&mut list, &mut once, &mut double, &mut plain] {
-            let p = &mut s.particles;
-            for i in 0..p.len() {
-                let h = (p.id[i] as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15);
-                p.mass[i] *= 1.0 + 0.2 * (h % 13) as f64 / 13.0;
-                if p.kind[i] == plunge::particles::Kind::Fluid {
-                    p.pos[0][i] += 0.15 * dx * (((h >> 8) % 1001) as f64 / 500.0 - 1.0);
-                    p.pos[1][i] += 0.15 * dx * (((h >> 24) % 1001) as f64 / 500.0 - 1.0);
-                }
-            }
-            s.rebuild_neighbours();
-            s.evaluate();
+            perturb_and_evaluate(s, 0.02, 0.0);
         }
         let q = &double.particles;
         let drho_max = q.drho.iter().fold(0.0f64, |m, v| m.max(v.abs()));
@@ -281,18 +289,8 @@ fn lane_density_diffusion_matches_the_double_pair_terms_in_a_periodic_box() {
         double.pair_precision = PairPrecision::Double;
         plain.pair_precision = PairPrecision::Double;
         plain.diffusion = plunge::physics::density_diffusion::DensityDiffusion::none();
-        let dx = 0.05;
         for s in [&mut single, &mut double, &mut plain] {
-            let p = &mut s.particles;
-            for i in 0..p.len() {
-                let h = (p.id[i] as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15);
-                p.mass[i] *= 1.0 + 0.2 * (h % 13) as f64 / 13.0;
-                p.rho[i] *= 1.0 + 0.01 * (((h >> 40) % 1001) as f64 / 500.0 - 1.0);
-                p.pos[0][i] += 0.15 * dx * (((h >> 8) % 1001) as f64 / 500.0 - 1.0);
-                p.pos[1][i] += 0.15 * dx * (((h >> 24) % 1001) as f64 / 500.0 - 1.0);
-            }
-            s.rebuild_neighbours();
-            s.evaluate();
+            perturb_and_evaluate(s, 0.05, 0.01);
         }
         let q = &double.particles;
         let drho_max = q.drho.iter().fold(0.0f64, |m, v| m.max(v.abs()));
