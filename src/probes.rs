@@ -489,3 +489,49 @@ pub fn max_speed(sim: &Simulation<2>) -> f64 {
         .map(|i| (p.vel[0][i] as f64).hypot(p.vel[1][i] as f64))
         .fold(0.0, f64::max)
 }
+
+/// The energies of the particles, J/m (2D: per metre of width); see
+/// [`crate::case::schema::ProbeKind::Energy`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Energy {
+    /// Kinetic energy of the fluid, Σ ½ m |u|² (J/m).
+    pub kinetic: f64,
+    /// Potential energy of the fluid in gravity, Σ m (−g·x), from the origin's level (J/m).
+    pub potential: f64,
+    /// Compression energy of fluid and wall particles, Σ m e(ρ) (J/m).
+    pub compression: f64,
+}
+
+impl Energy {
+    /// The probe's columns, in the order of [`crate::case::schema::ENERGY_COLUMNS`].
+    pub fn columns(&self) -> [f64; 3] {
+        [self.kinetic, self.potential, self.compression]
+    }
+
+    /// Kinetic + potential + compression (J/m).
+    pub fn total(&self) -> f64 {
+        self.kinetic + self.potential + self.compression
+    }
+}
+
+/// The energies of `sim`'s particles, summed in particle order (J/m).
+pub fn energy(sim: &Simulation<2>) -> Energy {
+    let p = &sim.particles;
+    let g = sim.params.gravity;
+    let eos = &sim.params.eos;
+    let mut e = Energy {
+        kinetic: 0.0,
+        potential: 0.0,
+        compression: 0.0,
+    };
+    for i in 0..p.len() {
+        let m = p.mass[i] as f64;
+        e.compression += m * eos.compression_energy(p.rho[i] as f64);
+        if p.kind[i] == Kind::Fluid {
+            let (u, w) = (p.vel[0][i] as f64, p.vel[1][i] as f64);
+            e.kinetic += 0.5 * m * (u * u + w * w);
+            e.potential -= m * (g[0] * p.pos[0][i] + g[1] * p.pos[1][i]);
+        }
+    }
+    e
+}

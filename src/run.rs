@@ -271,6 +271,7 @@ pub fn probe_columns(case: &Case) -> Vec<String> {
                 cols.push(format!("{}.x", p.name));
                 cols.push(format!("{}.z", p.name));
             }
+            ProbeKind::Energy => cols.extend(p.columns()),
             ProbeKind::Profile { .. } | ProbeKind::Line { .. } => {}
         }
     }
@@ -296,6 +297,7 @@ pub fn sample_probes(case: &Case, sim: &Simulation<2>) -> Vec<f64> {
             }
             ProbeKind::Runup => row.push(probes::runup(sim)),
             ProbeKind::MaxSpeed => row.push(probes::max_speed(sim)),
+            ProbeKind::Energy => row.extend_from_slice(&probes::energy(sim).columns()),
             ProbeKind::Crest => {
                 let c = probes::crest(sim);
                 row.extend_from_slice(&c);

@@ -12,6 +12,8 @@ mod clean_pressure;
 mod cli;
 #[path = "determinism.rs"]
 mod determinism;
+#[path = "energy.rs"]
+mod energy;
 #[path = "flume.rs"]
 mod flume;
 #[path = "hostile_geometry.rs"]

@@ -677,10 +677,16 @@ impl Probe {
             ProbeKind::Crest | ProbeKind::Velocity { .. } => {
                 vec![format!("{}.x", self.name), format!("{}.z", self.name)]
             }
+            ProbeKind::Energy => ENERGY_COLUMNS.iter().map(|c| format!("{}.{c}", self.name)).collect(),
             ProbeKind::Profile { .. } | ProbeKind::Line { .. } => Vec::new(),
         }
     }
 }
+
+/// The columns of an `energy` probe, after `<name>.`: the fluid's kinetic energy, its
+/// potential energy in gravity, and the compression energy of every particle (J per metre of
+/// width in 2D).
+pub const ENERGY_COLUMNS: [&str; 3] = ["kinetic", "potential", "compression"];
 
 /// What a probe measures.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -706,6 +712,14 @@ pub enum ProbeKind {
     /// Largest speed |u| of the fluid particles, m/s (spurious currents of still water).
     /// Column `<name>`.
     MaxSpeed,
+    /// The energies of the particles, J/m (2D: per metre of width): the fluid's kinetic
+    /// energy Σ ½ m |u|², its potential energy Σ m (−g·x) (from the origin's level, so only
+    /// its changes mean something), and the compression energy Σ m e(ρ) of Tait's law
+    /// ([`crate::physics::equation_of_state::Tait::compression_energy`]) over fluid and wall
+    /// particles. Without viscosity and with fixed walls their sum is what the scheme
+    /// conserves; with viscosity its loss is the dissipation. Columns `<name>.kinetic`,
+    /// `<name>.potential`, `<name>.compression`.
+    Energy,
     /// Kernel-interpolated velocity at a point, m/s. Columns `<name>.x`, `<name>.z`.
     Velocity {
         /// The point `[x, z]`, m.

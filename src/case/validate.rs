@@ -1143,6 +1143,7 @@ fn probe_kind(ctx: &Ctx, t: &Tbl) -> Result<ProbeKind, CaseError> {
         Runup,
         Crest,
         MaxSpeed,
+        Energy,
         Velocity,
         Profile,
         Line,
@@ -1154,6 +1155,7 @@ fn probe_kind(ctx: &Ctx, t: &Tbl) -> Result<ProbeKind, CaseError> {
         ("runup", K::Runup),
         ("crest", K::Crest),
         ("max_speed", K::MaxSpeed),
+        ("energy", K::Energy),
         ("velocity", K::Velocity),
         ("profile", K::Profile),
         ("line", K::Line),
@@ -1172,7 +1174,7 @@ fn probe_kind(ctx: &Ctx, t: &Tbl) -> Result<ProbeKind, CaseError> {
     };
     let kind = choice(ctx, &t.key("kind"), kind_node, &kinds, "probe kind")?;
     let extra: &[&str] = match kind {
-        K::Front | K::Runup | K::Crest | K::MaxSpeed => &[],
+        K::Front | K::Runup | K::Crest | K::MaxSpeed | K::Energy => &[],
         K::Pressure | K::Velocity => &["at"],
         K::Elevation => &["x"],
         K::Profile => &["times"],
@@ -1202,6 +1204,7 @@ fn probe_kind(ctx: &Ctx, t: &Tbl) -> Result<ProbeKind, CaseError> {
         K::Runup => ProbeKind::Runup,
         K::Crest => ProbeKind::Crest,
         K::MaxSpeed => ProbeKind::MaxSpeed,
+        K::Energy => ProbeKind::Energy,
         K::Pressure => ProbeKind::Pressure {
             at: point_at("the point where the pressure is interpolated")?,
         },

@@ -44,6 +44,18 @@ impl Tait {
         self.rho0 * (1.0 + p / self.b).max(0.0).powf(1.0 / self.gamma)
     }
 
+    /// Compression energy per unit mass (J/kg) at density `rho` (kg/m³): the work
+    /// $e(\rho) = \int_{\rho_0}^{\rho} p(\rho')/\rho'^2 \, d\rho'$ stored by compressing
+    /// the fluid from ρ0, so that $de/dt = (p/\rho^2)\, d\rho/dt$ (the energy equation of
+    /// SPH's continuity and pressure terms). For Tait's law
+    /// $e = B \left[ \frac{(\rho/\rho_0)^{\gamma-1} - 1}{(\gamma-1)\rho_0} + \frac{1}{\rho} - \frac{1}{\rho_0} \right] \ge 0$,
+    /// zero at ρ0.
+    pub fn compression_energy(&self, rho: f64) -> f64 {
+        let x = rho / self.rho0;
+        let g1 = self.gamma - 1.0;
+        self.b * ((x.powf(g1) - 1.0) / (g1 * self.rho0) + 1.0 / rho - 1.0 / self.rho0)
+    }
+
     /// Local speed of sound `c = c0 (ρ/ρ0)^((γ−1)/2)` (m/s).
     pub fn sound_speed(&self, rho: f64) -> f64 {
         self.c0 * (rho / self.rho0).powf(0.5 * (self.gamma - 1.0))
@@ -79,5 +91,30 @@ mod tests {
         assert!(((e.pressure(1000.0 + d) - e.pressure(1000.0 - d)) / (2.0 * d) - 35.0 * 35.0).abs() < 1e-3);
         let e5 = Tait::new(1000.0, 10.0, 5.0);
         assert!((e5.pressure(1010.0) - 20000.0 * (1.01f64.powf(5.0) - 1.0)).abs() < 1e-6);
+    }
+
+    #[test]
+    fn compression_energy_is_the_integral_of_p_over_rho_squared() {
+        let e = Tait::new(1000.0, 35.0, 7.0);
+        assert_eq!(e.compression_energy(1000.0), 0.0);
+        for rho in [950.0, 990.0, 1000.5, 1010.0, 1080.0] {
+            // de/dρ = p/ρ² (central difference).
+            let d = 1e-3;
+            let de = (e.compression_energy(rho + d) - e.compression_energy(rho - d)) / (2.0 * d);
+            let want = e.pressure(rho) / (rho * rho);
+            assert!((de - want).abs() < 1e-6 * (1.0 + want.abs()), "ρ {rho}: {de} vs {want}");
+            // Energy stored either way of ρ0.
+            assert!(e.compression_energy(rho) > 0.0);
+        }
+        // Small compressions: e ≈ c0² (δρ/ρ0)² / 2.
+        let s = 1e-4;
+        let small = e.compression_energy(1000.0 * (1.0 + s));
+        assert!((small / (0.5 * 35.0 * 35.0 * s * s) - 1.0).abs() < 1e-3, "{small}");
+        let e5 = Tait::new(1000.0, 10.0, 5.0);
+        let de5 = (e5.compression_energy(1010.001) - e5.compression_energy(1009.999)) / 0.002;
+        assert!(
+            (de5 - e5.pressure(1010.0) / (1010.0 * 1010.0)).abs() < 1e-6,
+            "γ = 5: {de5}"
+        );
     }
 }
