@@ -4,13 +4,13 @@
 //! Errors here are about the case's *geometry* (a fluid block that ends up empty or lies
 //! outside every wall); they name the key like the parser's errors do.
 
-use crate::case::schema::{Case, Motion, Shape, TurbulenceModel};
+use crate::case::schema::{Case, Motion, PistonTheory, Shape, TurbulenceModel};
 use crate::geometry::{self, WallLine, P2};
 use crate::particles::{Kind, Particles, Real, TurbReal, WallTable};
 use crate::physics::density_diffusion::DensityDiffusion;
 use crate::physics::equation_of_state::Tait;
 use crate::physics::log_law::LogLaw;
-use crate::physics::motion::{SinePiston, SolitaryPiston, TableMotion, WallMotion};
+use crate::physics::motion::{SinePiston, SolitaryPiston, SolitaryTheory, TableMotion, WallMotion};
 use crate::physics::shifting::Shifting;
 use crate::physics::time_step::StepLimits;
 use crate::physics::turbulence::TurbulenceParams;
@@ -161,8 +161,19 @@ pub fn wall_motion(m: &Motion, gravity: f64, key: &str) -> Result<WallMotion, Se
             depth,
             start,
             tolerance,
+            theory,
         } => WallMotion::Solitary(
-            SolitaryPiston::new(*height, *depth, gravity, *start, *tolerance)
+            SolitaryPiston::with_theory(
+                match theory {
+                    PistonTheory::FirstOrder => SolitaryTheory::FirstOrder,
+                    PistonTheory::ThirdOrder => SolitaryTheory::ThirdOrder,
+                },
+                *height,
+                *depth,
+                gravity,
+                *start,
+                *tolerance,
+            )
                 .map_err(|e| err(format!("{key}.motion"), e.to_string()))?,
         ),
         Motion::Table { samples, .. } => WallMotion::Table(

@@ -320,7 +320,7 @@ polyline = [[0.0, 0.0], [0.0, 0.8]]
 fluid_side = "right"
 layers = 4
 roughness = 0.01
-motion = { kind = "solitary_piston", height = 0.2, depth = 0.5, start = 0.5, tolerance = 1e-3 }
+motion = { kind = "solitary_piston", height = 0.2, depth = 0.5, start = 0.5, tolerance = 1e-3, theory = "third_order" }
 
 [[wall]]
 polyline = [[0.0, 0.0], [5.0, 0.0], [12.5, 0.5]]
@@ -407,7 +407,8 @@ times = [1.0]
                 height: 0.2,
                 depth: 0.5,
                 start: 0.5,
-                tolerance: 1e-3
+                tolerance: 1e-3,
+                theory: PistonTheory::ThirdOrder,
             }
         );
         match &c.walls[2].motion {
@@ -693,7 +694,7 @@ times = [1.0]
             &parse_err(&edit(EXAMPLE, "kind = \"pressure\"", "kind = \"presure\"")).to_string(),
             &[
                 "probe[1].kind = \"presure\"",
-                "\"front\", \"pressure\", \"elevation\", \"runup\", \"crest\", \"max_speed\", \"velocity\", \"profile\", \"line\"",
+                "\"front\", \"pressure\", \"elevation\", \"runup\", \"crest\", \"max_speed\", \"energy\", \"velocity\", \"profile\", \"line\"",
             ],
         );
         assert_has(
@@ -1083,6 +1084,14 @@ times = [1.0]
         assert_has(
             &wall("{ kind = \"solitary_piston\", height = 0.2, depth = 0.5, tolerance = 0.5 }"),
             &["wall[0].motion.tolerance = 0.5", "0 < tolerance < 0.5"],
+        );
+        assert_has(
+            &wall("{ kind = \"solitary_piston\", height = 0.2, depth = 0.5, theory = \"third-order\" }"),
+            &[
+                "wall[0].motion.theory = \"third-order\"",
+                "valid choices: \"first_order\", \"third_order\"",
+                "did you mean \"third_order\"",
+            ],
         );
         assert_has(
             &wall("{ kind = \"sine\", amplitude = 0.05 }"),

@@ -630,6 +630,8 @@ pub enum Motion {
         /// Fraction of the stroke skipped at the start (0 < · < 0.5): the law is started where
         /// X is `tolerance × S` past −S/2, S the stroke. Default 1e-4.
         tolerance: f64,
+        /// The solitary wave the paddle follows. Default first order (the paper's).
+        theory: PistonTheory,
     },
     /// X(t) from a two-column file, interpolated by a monotone cubic (PCHIP): X(t) =
     /// x(t) − x(t_first), held at 0 before the first row and at the last value after the last.
@@ -687,6 +689,21 @@ impl Probe {
 /// potential energy in gravity, and the compression energy of every particle (J per metre of
 /// width in 2D).
 pub const ENERGY_COLUMNS: [&str; 3] = ["kinetic", "potential", "compression"];
+
+/// The solitary wave whose depth-averaged velocity Goring's piston follows (`theory` of a
+/// `solitary_piston` motion).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PistonTheory {
+    /// The first-order (Boussinesq) wave η = H sech²(K ξ), K = sqrt(3H/(4d³)), C =
+    /// sqrt(g(d + H)): Goring's law, eq. 43–48 (the paper's).
+    #[default]
+    FirstOrder,
+    /// Grimshaw's (1971) third-order wave (Fenton 1972's form), broader and more voluminous
+    /// than the first-order wave of the same height: the wave of that height that the Euler
+    /// equations keep to third order.
+    ThirdOrder,
+}
 
 /// What a probe measures.
 #[derive(Debug, Clone, PartialEq, Serialize)]

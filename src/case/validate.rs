@@ -1017,7 +1017,7 @@ fn motion(ctx: &Ctx, wall: &Tbl, source: &Path) -> Result<Motion, CaseError> {
         }
         K::Solitary => {
             t.check_keys(
-                &["kind", "height", "depth", "start", "tolerance"],
+                &["kind", "height", "depth", "start", "tolerance", "theory"],
                 " for kind = \"solitary_piston\"",
             )?;
             let height = t.num_req(
@@ -1041,9 +1041,23 @@ fn motion(ctx: &Ctx, wall: &Tbl, source: &Path) -> Result<Motion, CaseError> {
                     ),
                 ));
             }
+            let theory = match t.get("theory") {
+                None => PistonTheory::FirstOrder,
+                Some(n) => choice(
+                    ctx,
+                    &t.key("theory"),
+                    n,
+                    &[
+                        ("first_order", PistonTheory::FirstOrder),
+                        ("third_order", PistonTheory::ThirdOrder),
+                    ],
+                    "solitary-wave theory",
+                )?,
+            };
             Ok(Motion::SolitaryPiston {
                 height,
                 depth,
+                theory,
                 start: t.num_or("start", 0.0, Lim::NonNeg, start_what)?,
                 tolerance: t.num_or(
                     "tolerance",

@@ -208,8 +208,39 @@ pub const MAX_RELATIVE_HEIGHT: f64 = 0.8;
 /// factor ≤ H/d per step even far from the root and is quadratic near it, so 4–6 suffice.
 const MAX_NEWTON: u32 = 60;
 
-/// Goring's (1978) piston law for a first-order solitary wave of height `H` in depth `d`
-/// (model.md eq. 43–48; references.md section 7).
+/// The solitary wave whose depth-averaged velocity Goring's piston follows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SolitaryTheory {
+    /// The first-order (Boussinesq, KdV) wave `η = H sech²(K ξ)`, `K = sqrt(3H/(4d³))`,
+    /// `C = sqrt(g (d + H))`: Goring's law as the paper uses it (eq. 43–48).
+    #[default]
+    FirstOrder,
+    /// Grimshaw's (1971) third-order wave (as written by Fenton 1972), with `ε = H/d`,
+    /// `s = sech(α ξ)`, `q = tanh(α ξ)`:
+    ///
+    /// ```text
+    /// η/d = ε s² − ¾ ε² s² q² + ε³ (⅝ s² q² − 101/80 s⁴ q²)
+    /// α d = sqrt(3ε/4) (1 − ⅝ ε + 71/128 ε²)
+    /// C²  = g d (1 + ε − ε²/20 − 3ε³/70)
+    /// ```
+    ///
+    /// At H/d = 0.4 it is broader than the first-order wave of the same height (α/K = 0.839)
+    /// and holds 8.1 % more water: the first-order piston's stroke is 0.7303 m for H = 0.2 m,
+    /// d = 0.5 m, this one's 0.7892 m.
+    ThirdOrder,
+}
+
+/// Grimshaw's decay rate α (1/m) of the third-order solitary wave of height `height` (m) in
+/// still water `depth` (m): α d = sqrt(3ε/4) (1 − 5ε/8 + 71ε²/128), ε = H/d (Fenton 1972);
+/// η ≈ H sech²(α ξ) to first order in ε.
+pub fn grimshaw_rate(height: f64, depth: f64) -> f64 {
+    let e = height / depth;
+    (0.75 * e).sqrt() * (1.0 - 0.625 * e + 71.0 / 128.0 * e * e) / depth
+}
+
+/// Goring's (1978) piston law for a solitary wave of height `H` in depth `d`
+/// (model.md eq. 43–48; references.md section 7), for the first-order wave (the paper's) or
+/// Grimshaw's third-order wave ([`SolitaryTheory`]).
 ///
 /// The paddle follows the wave's depth-averaged velocity, `dX/dτ = c η/(d + η)`, which for the
 /// first-order wave `η = H sech²(K(x − Cτ))` integrates exactly to the implicit law
@@ -259,6 +290,22 @@ const MAX_NEWTON: u32 = 60;
 ///
 /// Stroke `S = 0.73030 m`, `K = 1.09545 1/m`, `C = 2.62050 m/s`, nominal duration 2.926 s,
 /// displaced volume `S d = 2H/K = 0.36515 m²` per unit width.
+///
+/// **Any profile.** For a wave of permanent form `η(ξ)`, ξ = x − C τ the distance ahead of the
+/// crest, the same law `dX/dτ = C η/(d + η)` integrates exactly by quadrature: with the
+/// crest's distance from the paddle ξ = C τ − X, `dξ/dτ = C d/(d + η)`, so
+///
+/// ```text
+/// X(ξ) = M(ξ)/d,   τ(ξ) = (ξ + M(ξ)/d)/C,   M(ξ) = ∫₀^ξ η dξ'
+/// d²X/dτ² = C² d² η'(ξ)/(d + η)³
+/// ```
+///
+/// For η/d = a₁ s² + a₂ s⁴ + a₃ s⁶ (s = sech θ, θ = α ξ, q = tanh θ) the mass is
+/// `α M/d = P(q) = a₁ q + a₂ (q − q³/3) + a₃ (q − ⅔ q³ + q⁵/5)`, and the law is
+/// `θ + P(tanh θ) = α C τ`, `X = P(tanh θ)/α`, stroke `S = 2 P(1)/α`; the first-order wave
+/// (a₁ = ε, a₂ = a₃ = 0) gives back eq. 43 and 48. Grimshaw's wave has a₁ = ε − ¾ε² + ⅝ε³,
+/// a₂ = ¾ε² − 151/80 ε³, a₃ = 101/80 ε³; for the wave above (H = 0.2 m, d = 0.5 m) its stroke
+/// is 0.78920 m, α = 0.91880 1/m and C = 2.61042 m/s.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SolitaryPiston {
     height: f64,
@@ -278,6 +325,12 @@ pub struct SolitaryPiston {
     tau0: f64,
     /// 1 + tanh θ(τ₀) ≈ 2 tol, as computed by the solver (so displacement(t_s) = 0 exactly).
     p0: f64,
+    /// The wave the paddle follows.
+    theory: SolitaryTheory,
+    /// η/d = a₁ s² + a₂ s⁴ + a₃ s⁶ (third order; unused for the first order).
+    a: [f64; 3],
+    /// X(τ₀) − X(−∞) (m), third order: the travel skipped at the start.
+    travel0: f64,
 }
 
 impl SolitaryPiston {
@@ -292,6 +345,23 @@ impl SolitaryPiston {
     /// # Errors
     /// [`MotionError::InvalidParameter`] naming the first parameter out of its range.
     pub fn new(height: f64, depth: f64, gravity: f64, start: f64, tolerance: f64) -> Result<Self, MotionError> {
+        Self::with_theory(SolitaryTheory::FirstOrder, height, depth, gravity, start, tolerance)
+    }
+
+    /// [`SolitaryPiston::new`] for the wave of `theory`. For
+    /// [`SolitaryTheory::ThirdOrder`], K is Grimshaw's α and C his celerity, and the stroke is
+    /// 2 P(1)/α (see the type's documentation).
+    ///
+    /// # Errors
+    /// As [`SolitaryPiston::new`].
+    pub fn with_theory(
+        theory: SolitaryTheory,
+        height: f64,
+        depth: f64,
+        gravity: f64,
+        start: f64,
+        tolerance: f64,
+    ) -> Result<Self, MotionError> {
         check_open("height", height, Some(0.0), None, "finite and > 0 (m)")?;
         check_open("depth", depth, Some(0.0), None, "finite and > 0 (m)")?;
         check_open(
@@ -331,9 +401,77 @@ impl SolitaryPiston {
             half_stroke,
             tau0,
             p0: 0.0,
+            theory: SolitaryTheory::FirstOrder,
+            a: [eps, 0.0, 0.0],
+            travel0: 0.0,
         };
+        if theory == SolitaryTheory::ThirdOrder {
+            let (e2, e3) = (eps * eps, eps * eps * eps);
+            piston.theory = theory;
+            piston.a = [eps - 0.75 * e2 + 0.625 * e3, 0.75 * e2 - 151.0 / 80.0 * e3, 101.0 / 80.0 * e3];
+            piston.k = grimshaw_rate(height, depth);
+            piston.c = (gravity * depth * (1.0 + eps - 0.05 * e2 - 3.0 / 70.0 * e3)).sqrt();
+            piston.half_stroke = piston.mass(1.0) / piston.k;
+            // The start: X(τ₀) − X(−∞) = tol·S, i.e. (1 + q₀) R(q₀) = 2 tol P(1), solved by
+            // fixed point from the tail's 1 + q₀ ≈ 2 tol P(1)/a₁ (R varies by O(1 + q₀)).
+            let want = 2.0 * tolerance * piston.mass(1.0);
+            let mut y = want / piston.a[0];
+            for _ in 0..MAX_NEWTON {
+                let next = want / piston.tail_factor(y - 1.0);
+                let done = (next - y).abs() <= 4.0 * f64::EPSILON * y;
+                y = next;
+                if done {
+                    break;
+                }
+            }
+            // θ₀ = atanh(q₀) with 1 + q₀ = y, written without the cancellation in q₀.
+            let theta0 = -0.5 * ((2.0 - y) / y).ln();
+            piston.tau0 = (theta0 + piston.mass(theta0.tanh())) / (piston.k * piston.c);
+            piston.travel0 = piston.travel_at(piston.phase(piston.tau0));
+            return Ok(piston);
+        }
         piston.p0 = one_plus_tanh(piston.phase(tau0));
         Ok(piston)
+    }
+
+    /// The wave the paddle follows.
+    pub fn theory(&self) -> SolitaryTheory {
+        self.theory
+    }
+
+    /// Third order: P(q) = α M/d = b₁ q + b₃ q³ + b₅ q⁵ (-), the wave's mass ahead of its crest
+    /// up to phase atanh q, scaled.
+    fn mass(&self, q: f64) -> f64 {
+        let [a1, a2, a3] = self.a;
+        let q2 = q * q;
+        q * ((a1 + a2 + a3) - q2 * ((a2 + 2.0 * a3) / 3.0 - q2 * a3 / 5.0))
+    }
+
+    /// Third order: R(q) = (P(q) + P(1))/(1 + q), the mass behind phase atanh q over 1 + q,
+    /// so that travel is computed without cancellation in the tail (q → −1, R → a₁).
+    fn tail_factor(&self, q: f64) -> f64 {
+        let [a1, a2, a3] = self.a;
+        let (b1, b3, b5) = (a1 + a2 + a3, -(a2 + 2.0 * a3) / 3.0, a3 / 5.0);
+        let q2 = q * q;
+        b1 + b3 * (q2 - q + 1.0) + b5 * (q2 * q2 - q2 * q + q2 - q + 1.0)
+    }
+
+    /// Third order: X − X(−∞) = (1 + q) R(q)/α (m) at phase θ.
+    fn travel_at(&self, theta: f64) -> f64 {
+        let y = one_plus_tanh(theta);
+        y * self.tail_factor(y - 1.0) / self.k
+    }
+
+    /// η/d at phase θ (-): a₁ s² + a₂ s⁴ + a₃ s⁶ (third order), ε sech²θ (first).
+    fn relative_elevation(&self, theta: f64) -> f64 {
+        let s2 = sech2(theta);
+        match self.theory {
+            SolitaryTheory::FirstOrder => self.eps * s2,
+            SolitaryTheory::ThirdOrder => {
+                let [a1, a2, a3] = self.a;
+                s2 * (a1 + s2 * (a2 + s2 * a3))
+            }
+        }
     }
 
     /// Wave height H (m).
@@ -410,7 +548,10 @@ impl SolitaryPiston {
 
     /// The limit of [`displacement`](Self::displacement) as t → ∞: `S (1 − tol)` (m).
     pub fn final_displacement(&self) -> f64 {
-        self.half_stroke * (2.0 - self.p0)
+        match self.theory {
+            SolitaryTheory::FirstOrder => self.half_stroke * (2.0 - self.p0),
+            SolitaryTheory::ThirdOrder => 2.0 * self.half_stroke - self.travel0,
+        }
     }
 
     /// Law time τ (s) for simulation time t (s): `τ = t − t_s + τ₀` (meaningful for t ≥ t_s).
@@ -421,22 +562,71 @@ impl SolitaryPiston {
     /// Phase θ(τ) = K (C τ − X(τ)) (-), the root of `θ + (H/d) tanh θ = K C τ` (eq. 43
     /// rewritten), solved to round-off by safeguarded Newton.
     pub fn phase(&self, tau: f64) -> f64 {
-        solve_phase(self.k * self.c * tau, self.eps).0
+        match self.theory {
+            SolitaryTheory::FirstOrder => solve_phase(self.k * self.c * tau, self.eps).0,
+            SolitaryTheory::ThirdOrder => self.solve_phase_third_order(self.k * self.c * tau).0,
+        }
+    }
+
+    /// Third order: solves `θ + P(tanh θ) = rhs` (the law rewritten, see the type's
+    /// documentation) by safeguarded Newton. Returns (θ, iterations).
+    ///
+    /// g' = 1 + η/d ∈ [1, 1 + H/d], so Newton contracts from anywhere as for the first
+    /// order; the root lies in [rhs − P(1), rhs + P(1)], kept as a bracket.
+    fn solve_phase_third_order(&self, rhs: f64) -> (f64, u32) {
+        if !rhs.is_finite() {
+            return (rhs, 0);
+        }
+        let p1 = self.mass(1.0);
+        let (mut lo, mut hi) = (rhs - p1, rhs + p1);
+        let mut theta = rhs - p1 * (rhs / (1.0 + self.eps)).tanh();
+        let tol = 8.0 * f64::EPSILON * rhs.abs().max(1.0);
+        for it in 1..=MAX_NEWTON {
+            let g = theta + self.mass(theta.tanh()) - rhs;
+            if g == 0.0 {
+                return (theta, it);
+            }
+            if g > 0.0 {
+                hi = hi.min(theta);
+            } else {
+                lo = lo.max(theta);
+            }
+            let mut next = theta - g / (1.0 + self.relative_elevation(theta));
+            if next < lo || next > hi {
+                next = 0.5 * (lo + hi);
+            }
+            let step = next - theta;
+            theta = next;
+            if step.abs() <= tol {
+                return (theta, it);
+            }
+        }
+        (theta, MAX_NEWTON)
     }
 
     /// Goring's X(τ) (m), centred on mid-stroke: `X = (S/2) tanh θ`, from −S/2 to S/2 (eq. 43).
     pub fn law_position(&self, tau: f64) -> f64 {
-        self.half_stroke * self.phase(tau).tanh()
+        match self.theory {
+            SolitaryTheory::FirstOrder => self.half_stroke * self.phase(tau).tanh(),
+            SolitaryTheory::ThirdOrder => self.mass(self.phase(tau).tanh()) / self.k,
+        }
     }
 
     /// X(τ) − X(−∞) = (S/2)(1 + tanh θ) (m), the travel from the law's rest position, computed
     /// without cancellation (accurate to round-off relative to itself even far in the tail).
     pub fn law_travel(&self, tau: f64) -> f64 {
-        self.half_stroke * one_plus_tanh(self.phase(tau))
+        match self.theory {
+            SolitaryTheory::FirstOrder => self.half_stroke * one_plus_tanh(self.phase(tau)),
+            SolitaryTheory::ThirdOrder => self.travel_at(self.phase(tau)),
+        }
     }
 
     /// dX/dτ = C (H/d) A / (1 + (H/d) A), A = sech²θ (m/s), eq. 46–47.
     pub fn law_velocity(&self, tau: f64) -> f64 {
+        if self.theory == SolitaryTheory::ThirdOrder {
+            let e = self.relative_elevation(self.phase(tau));
+            return self.c * e / (1.0 + e);
+        }
         let a = sech2(self.phase(tau));
         self.c * self.eps * a / (1.0 + self.eps * a)
     }
@@ -445,6 +635,14 @@ impl SolitaryPiston {
     /// eq. 46 (using dθ/dτ = K C / (1 + (H/d) A)).
     pub fn law_acceleration(&self, tau: f64) -> f64 {
         let theta = self.phase(tau);
+        if self.theory == SolitaryTheory::ThirdOrder {
+            // C² d² η'/(d + η)³ with η'/d = −2 α q (a₁ s² + 2 a₂ s⁴ + 3 a₃ s⁶).
+            let [a1, a2, a3] = self.a;
+            let s2 = sech2(theta);
+            let slope = -2.0 * self.k * theta.tanh() * s2 * (a1 + s2 * (2.0 * a2 + s2 * 3.0 * a3));
+            let q = 1.0 + self.relative_elevation(theta);
+            return self.c * self.c * slope / (q * q * q);
+        }
         let a = sech2(theta);
         let q = 1.0 + self.eps * a;
         -2.0 * self.k * self.c * self.c * self.eps * a * theta.tanh() / (q * q * q)
@@ -456,7 +654,12 @@ impl SolitaryPiston {
         if t < self.start {
             return 0.0;
         }
-        self.half_stroke * (one_plus_tanh(self.phase(self.law_time(t))) - self.p0)
+        match self.theory {
+            SolitaryTheory::FirstOrder => {
+                self.half_stroke * (one_plus_tanh(self.phase(self.law_time(t))) - self.p0)
+            }
+            SolitaryTheory::ThirdOrder => self.travel_at(self.phase(self.law_time(t))) - self.travel0,
+        }
     }
 
     /// Velocity (m/s) at simulation time t (s): eq. 46 at τ(t) for t ≥ t_s, 0 before. The
@@ -900,6 +1103,78 @@ mod tests {
 
     fn paper_piston(t_s: f64, tol: f64) -> SolitaryPiston {
         SolitaryPiston::new(0.2, 0.5, 9.81, t_s, tol).unwrap()
+    }
+
+    /// Grimshaw's third-order η (m) at distance ξ (m) from the crest, written as Fenton
+    /// writes it (in s and q, not in the piston's powers of s²).
+    fn grimshaw_elevation(h: f64, d: f64, xi: f64) -> f64 {
+        let e = h / d;
+        let alpha = (0.75 * e).sqrt() * (1.0 - 0.625 * e + 71.0 / 128.0 * e * e) / d;
+        let (s, q) = (1.0 / (alpha * xi).cosh(), (alpha * xi).tanh());
+        let (s2, q2) = (s * s, q * q);
+        d * (e * s2 - 0.75 * e * e * s2 * q2 + e * e * e * (0.625 * s2 * q2 - 101.0 / 80.0 * s2 * s2 * q2))
+    }
+
+    #[test]
+    fn third_order_piston_follows_grimshaws_wave() {
+        let (h, d, g) = (0.2, 0.5, 9.81);
+        let p = SolitaryPiston::with_theory(SolitaryTheory::ThirdOrder, h, d, g, 0.3, 1e-4).unwrap();
+        assert_eq!(p.theory(), SolitaryTheory::ThirdOrder);
+        // Grimshaw's celerity and α (Fenton 1972).
+        let e: f64 = 0.4;
+        assert!((p.celerity() - (g * d * (1.0 + e - e * e / 20.0 - 3.0 * e.powi(3) / 70.0)).sqrt()).abs() < 1e-12);
+        assert!((p.wavenumber() - 0.918_804_590).abs() < 1e-8, "α {}", p.wavenumber());
+        // The stroke is the wave's volume over d, by quadrature of η (Simpson, ξ in ±40/α).
+        let n = 20_000;
+        let (a, b) = (-40.0 / p.wavenumber(), 40.0 / p.wavenumber());
+        let step = (b - a) / n as f64;
+        let volume: f64 = (0..=n)
+            .map(|i| {
+                let w = if i == 0 || i == n { 1.0 } else if i % 2 == 1 { 4.0 } else { 2.0 };
+                w * grimshaw_elevation(h, d, a + i as f64 * step)
+            })
+            .sum::<f64>()
+            * step
+            / 3.0;
+        assert!((p.stroke() - volume / d).abs() < 1e-9, "stroke {} vs {}", p.stroke(), volume / d);
+        assert!((p.stroke() - 0.789_199_366).abs() < 1e-8);
+        // At every time the paddle moves at C η/(d + η), η taken at the crest's distance
+        // ξ = C τ − X(τ) from it, and its acceleration is the derivative of that velocity.
+        let c = p.celerity();
+        for t in [0.35, 0.8, 1.2, 1.5, 1.8, 2.1, 2.5, 3.0, 4.0] {
+            let tau = p.law_time(t);
+            let xi = c * tau - p.law_position(tau);
+            let eta = grimshaw_elevation(h, d, xi);
+            let want = c * eta / (d + eta);
+            assert!((p.velocity(t) - want).abs() < 1e-12, "t {t}: {} vs {want}", p.velocity(t));
+            let dt = 1e-5;
+            let fd = (p.displacement(t + dt) - p.displacement(t - dt)) / (2.0 * dt);
+            assert!((fd - p.velocity(t)).abs() < 1e-8, "t {t}: dX/dt {fd} vs {}", p.velocity(t));
+            let fa = (p.velocity(t + dt) - p.velocity(t - dt)) / (2.0 * dt);
+            assert!((fa - p.acceleration(t)).abs() < 1e-6, "t {t}: {fa} vs {}", p.acceleration(t));
+        }
+        // It starts at rest, tol·S along the stroke, and ends S(1 − tol) away.
+        assert_eq!(p.displacement(0.3), 0.0);
+        assert!((p.law_travel(p.start_law_time()) - 1e-4 * p.stroke()).abs() < 1e-12 * p.stroke());
+        assert!((p.displacement(60.0) - p.final_displacement()).abs() < 1e-9);
+        assert!((p.final_displacement() - p.stroke() * (1.0 - 1e-4)).abs() < 1e-12);
+        // The peak speed is at mid-stroke, C ε/(1 + ε) as for the first order (η(0) = H).
+        let tm = p.mid_stroke_time();
+        assert!((p.velocity(tm) - p.peak_velocity()).abs() < 1e-12);
+        assert!((p.law_position(0.0)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn third_order_piston_tends_to_goring_for_small_waves() {
+        // Grimshaw's corrections vanish with ε: the strokes differ by O(ε) relative.
+        let (d, g) = (0.5, 9.81);
+        for e in [0.01, 0.05] {
+            let first = SolitaryPiston::new(e * d, d, g, 0.0, 1e-4).unwrap();
+            let third = SolitaryPiston::with_theory(SolitaryTheory::ThirdOrder, e * d, d, g, 0.0, 1e-4).unwrap();
+            let rel = third.stroke() / first.stroke() - 1.0;
+            // S₃/S₁ = P(1) K/(ε α) = (1 − ε/4)/(1 − 5ε/8) + O(ε²) = 1 + 3ε/8 + O(ε²).
+            assert!((rel - 3.0 * e / 8.0).abs() < e * e, "ε {e}: S₃/S₁ − 1 = {rel}");
+        }
     }
 
     /// Composite Simpson's rule of f over [a, b] with n (even) intervals.

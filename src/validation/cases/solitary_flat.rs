@@ -2,6 +2,7 @@
 
 use super::record;
 use crate::io::plot::{Series, SeriesStyle};
+use crate::physics::motion::grimshaw_rate;
 use crate::validation::data::{linear_fit, sech2_fit};
 use crate::validation::{Ctx, Measured, ValidationError};
 
@@ -37,8 +38,7 @@ pub fn run(ctx: &mut Ctx) -> Result<Measured, ValidationError> {
     let h15 = fits[2].filter(|_| ok).map(|f| f.amplitude);
     m.num_or("loss_10d", h5.zip(h15).map(|(a, b)| 1.0 - b / a), &why);
     if let (Some(h5), Some(f5)) = (h5, fits[0]) {
-        let k = (3.0 * h5 / (4.0 * d * d * d)).sqrt();
-        let t_tail = f5.centre + 3.0 / (k * c_ref);
+        let t_tail = f5.centre + 3.0 / (grimshaw_rate(h5, d) * c_ref);
         let tail = recs[0]
             .iter()
             .filter(|p| p.0 > t_tail)
@@ -57,11 +57,18 @@ pub fn run(ctx: &mut Ctx) -> Result<Measured, ValidationError> {
     for ((n, _), (f, r)) in gauges.iter().zip(fits.iter().zip(&recs)) {
         let (Some(f), true) = (f, ok) else { continue };
         let highest = r.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
-        // a solitary wave of height H has k = √(3H/(4d³)), so at a gauge κ = k c
+        // the first-order wave of height H has K = √(3H/(4d³)), Grimshaw's α (about 0.84 K
+        // at H/d = 0.4): at a gauge κ ≈ α c for the third-order wave
         let kc = (3.0 * f.amplitude / (4.0 * d * d * d)).sqrt() * c_ref;
+        let ac = grimshaw_rate(f.amplitude, d) * c_ref;
         fitted.push(format!(
-            "{n}: H {:.4} m (highest sample {highest:.4} m), κ {:.3}/s = {:.3} × k c of that H, rms residual {:.4} m over {} samples",
-            f.amplitude, f.rate, f.rate / kc, f.rms, f.samples
+            "{n}: H {:.4} m (highest sample {highest:.4} m), κ {:.3}/s = {:.3} × α c = {:.3} × K c of that H, rms residual {:.4} m over {} samples",
+            f.amplitude,
+            f.rate,
+            f.rate / ac,
+            f.rate / kc,
+            f.rms,
+            f.samples
         ));
     }
     if !fitted.is_empty() {
@@ -87,3 +94,4 @@ pub fn run(ctx: &mut Ctx) -> Result<Measured, ValidationError> {
     )?;
     Ok(m)
 }
+
