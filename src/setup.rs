@@ -174,7 +174,7 @@ pub fn wall_motion(m: &Motion, gravity: f64, key: &str) -> Result<WallMotion, Se
                 *start,
                 *tolerance,
             )
-                .map_err(|e| err(format!("{key}.motion"), e.to_string()))?,
+            .map_err(|e| err(format!("{key}.motion"), e.to_string()))?,
         ),
         Motion::Table { samples, .. } => WallMotion::Table(
             TableMotion::new(samples.clone()).map_err(|e| err(format!("{key}.motion"), e.to_string()))?,

@@ -408,7 +408,11 @@ impl SolitaryPiston {
         if theory == SolitaryTheory::ThirdOrder {
             let (e2, e3) = (eps * eps, eps * eps * eps);
             piston.theory = theory;
-            piston.a = [eps - 0.75 * e2 + 0.625 * e3, 0.75 * e2 - 151.0 / 80.0 * e3, 101.0 / 80.0 * e3];
+            piston.a = [
+                eps - 0.75 * e2 + 0.625 * e3,
+                0.75 * e2 - 151.0 / 80.0 * e3,
+                101.0 / 80.0 * e3,
+            ];
             piston.k = grimshaw_rate(height, depth);
             piston.c = (gravity * depth * (1.0 + eps - 0.05 * e2 - 3.0 / 70.0 * e3)).sqrt();
             piston.half_stroke = piston.mass(1.0) / piston.k;
@@ -655,9 +659,7 @@ impl SolitaryPiston {
             return 0.0;
         }
         match self.theory {
-            SolitaryTheory::FirstOrder => {
-                self.half_stroke * (one_plus_tanh(self.phase(self.law_time(t))) - self.p0)
-            }
+            SolitaryTheory::FirstOrder => self.half_stroke * (one_plus_tanh(self.phase(self.law_time(t))) - self.p0),
             SolitaryTheory::ThirdOrder => self.travel_at(self.phase(self.law_time(t))) - self.travel0,
         }
     }
@@ -1130,13 +1132,24 @@ mod tests {
         let step = (b - a) / n as f64;
         let volume: f64 = (0..=n)
             .map(|i| {
-                let w = if i == 0 || i == n { 1.0 } else if i % 2 == 1 { 4.0 } else { 2.0 };
+                let w = if i == 0 || i == n {
+                    1.0
+                } else if i % 2 == 1 {
+                    4.0
+                } else {
+                    2.0
+                };
                 w * grimshaw_elevation(h, d, a + i as f64 * step)
             })
             .sum::<f64>()
             * step
             / 3.0;
-        assert!((p.stroke() - volume / d).abs() < 1e-9, "stroke {} vs {}", p.stroke(), volume / d);
+        assert!(
+            (p.stroke() - volume / d).abs() < 1e-9,
+            "stroke {} vs {}",
+            p.stroke(),
+            volume / d
+        );
         assert!((p.stroke() - 0.789_199_366).abs() < 1e-8);
         // At every time the paddle moves at C η/(d + η), η taken at the crest's distance
         // ξ = C τ − X(τ) from it, and its acceleration is the derivative of that velocity.
@@ -1146,12 +1159,24 @@ mod tests {
             let xi = c * tau - p.law_position(tau);
             let eta = grimshaw_elevation(h, d, xi);
             let want = c * eta / (d + eta);
-            assert!((p.velocity(t) - want).abs() < 1e-12, "t {t}: {} vs {want}", p.velocity(t));
+            assert!(
+                (p.velocity(t) - want).abs() < 1e-12,
+                "t {t}: {} vs {want}",
+                p.velocity(t)
+            );
             let dt = 1e-5;
             let fd = (p.displacement(t + dt) - p.displacement(t - dt)) / (2.0 * dt);
-            assert!((fd - p.velocity(t)).abs() < 1e-8, "t {t}: dX/dt {fd} vs {}", p.velocity(t));
+            assert!(
+                (fd - p.velocity(t)).abs() < 1e-8,
+                "t {t}: dX/dt {fd} vs {}",
+                p.velocity(t)
+            );
             let fa = (p.velocity(t + dt) - p.velocity(t - dt)) / (2.0 * dt);
-            assert!((fa - p.acceleration(t)).abs() < 1e-6, "t {t}: {fa} vs {}", p.acceleration(t));
+            assert!(
+                (fa - p.acceleration(t)).abs() < 1e-6,
+                "t {t}: {fa} vs {}",
+                p.acceleration(t)
+            );
         }
         // It starts at rest, tol·S along the stroke, and ends S(1 − tol) away.
         assert_eq!(p.displacement(0.3), 0.0);

@@ -58,7 +58,8 @@ pub fn run(ctx: &mut Ctx) -> Result<Measured, ValidationError> {
         let (Some(f), true) = (f, ok) else { continue };
         let highest = r.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
         // the first-order wave of height H has K = √(3H/(4d³)), Grimshaw's α (about 0.84 K
-        // at H/d = 0.4): at a gauge κ ≈ α c for the third-order wave
+        // at H/d = 0.4); a sech² fitted to the top half of Grimshaw's profile has the rate
+        // 1.15 α at H/d = 0.4, so at a gauge κ ≈ 1.15 α c for the third-order wave
         let kc = (3.0 * f.amplitude / (4.0 * d * d * d)).sqrt() * c_ref;
         let ac = grimshaw_rate(f.amplitude, d) * c_ref;
         fitted.push(format!(
@@ -94,4 +95,3 @@ pub fn run(ctx: &mut Ctx) -> Result<Measured, ValidationError> {
     )?;
     Ok(m)
 }
-
