@@ -761,6 +761,28 @@ fn scheme_line(n: &crate::case::schema::Numerics) -> String {
     )
 }
 
+/// One line per Goring piston: the wave it follows, its stroke, celerity and mid-stroke time.
+fn piston_lines(sim: &crate::simulation::Simulation<2>) -> String {
+    use crate::physics::motion::{SolitaryTheory, WallMotion};
+    let mut out = String::new();
+    for (i, m) in sim.motions.iter().enumerate() {
+        let WallMotion::Solitary(p) = m else { continue };
+        let theory = match p.theory() {
+            SolitaryTheory::FirstOrder => "the first-order wave (Goring's law as the paper uses it)",
+            SolitaryTheory::ThirdOrder => "Grimshaw's third-order wave",
+        };
+        out.push_str(&format!(
+            "wall[{i}]: solitary piston for {theory}, H = {} m on d = {} m: stroke {:.4} m, celerity {:.4} m/s, mid-stroke at t = {:.3} s\n",
+            p.height(),
+            p.depth(),
+            p.stroke(),
+            p.celerity(),
+            p.mid_stroke_time()
+        ));
+    }
+    out
+}
+
 /// The text `plunge check` prints.
 pub fn check_report(
     c: &case::schema::Case,
@@ -784,6 +806,7 @@ pub fn check_report(
          particles: {n} ({f} fluid, {e} edge, {d} dummy); {dropped} fluid lattice points dropped at walls\n\
          walls: fluid side {sides}\n\
          {joins}\
+         {pistons}\
          dx = {dx} m, h = {h:.5} m, kernel {kernel:?}, support {sup:.5} m\n\
          scheme: {scheme}\n\
          sound speed: {c0:.3} m/s{cdef}\n\
@@ -799,6 +822,7 @@ pub fn check_report(
         dropped = rep.dropped_near_walls,
         sides = rep.wall_sides.join(", "),
         joins = rep.wall_joins.iter().map(|j| format!("{j}\n")).collect::<String>(),
+        pistons = piston_lines(sim),
         dx = p.dx,
         scheme = scheme_line(&c.numerics),
         h = p.h,

@@ -269,3 +269,25 @@ fn validate_lists_refuses_and_reports() {
         assert_eq!(r["pass"], serde_json::Value::Bool(true));
     }
 }
+
+/// `plunge check` names the wave each Goring piston follows, with its stroke and celerity.
+#[test]
+fn check_names_the_wave_each_piston_follows() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    for (file, want) in [
+        (
+            "validation/solitary_flat/case.toml",
+            "wall[0]: solitary piston for Grimshaw's third-order wave, H = 0.2 m on d = 0.5 m: stroke 0.7892 m, celerity 2.6104 m/s",
+        ),
+        (
+            "cases/issa_violeau_2008.toml",
+            "solitary piston for the first-order wave (Goring's law as the paper uses it), H = 0.2 m on d = 0.5 m: stroke 0.7303 m, celerity 2.6205 m/s",
+        ),
+    ] {
+        let path = root.join(file);
+        let c = plunge::case::parse(&std::fs::read_to_string(&path).unwrap(), &path).unwrap();
+        let (sim, rep) = plunge::setup::build(&c).unwrap();
+        let text = plunge::cli::check_report(&c, &sim, &rep);
+        assert!(text.contains(want), "{file}:\n{text}");
+    }
+}
