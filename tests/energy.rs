@@ -7,6 +7,7 @@ use plunge::case;
 use plunge::probes::{self, Energy};
 use plunge::setup;
 use std::path::Path;
+use std::sync::OnceLock;
 
 /// A 0.2 m × 0.2 m column collapsing in a 0.6 m tank, dx = 0.01 m, the paper's scheme:
 /// `NU` is replaced by the eddy viscosity, `CFL` by the step's coefficient.
@@ -41,9 +42,17 @@ fn collapse(nu: f64, cfl: f64) -> (Energy, Energy, f64) {
     (start, probes::energy(&sim), worst)
 }
 
+/// The inviscid collapse at cfl 0.1, run once for the tests that compare with it.
+fn inviscid_fine() -> &'static (Energy, Energy, f64) {
+    static RUN: OnceLock<(Energy, Energy, f64)> = OnceLock::new();
+    RUN.get_or_init(|| collapse(0.0, 0.1))
+}
+
 #[test]
 fn the_probe_sums_the_columns_energies_at_rest() {
-    let (start, _, _) = collapse(0.0, 0.2);
+    let text = COLLAPSE.replace("NU", "0.0").replace("CFL", "0.2");
+    let c = case::parse(&text, Path::new("collapse.toml")).expect("case parses");
+    let start = probes::energy(&setup::build(&c).expect("case builds").0);
     assert_eq!(start.kinetic, 0.0);
     // ρ0 dx² per particle, centred at z = 0.1 m: ρ0 A g z̄ = 1000 · 0.04 · 9.81 · 0.1.
     assert!((start.potential - 39.24).abs() < 1e-9 * 39.24, "{}", start.potential);
@@ -57,7 +66,7 @@ fn without_viscosity_the_energy_is_conserved_to_the_integrators_error() {
     let released = start.potential - end.potential;
     assert!(released > 10.0, "the column falls: {released} J/m released");
     assert!(end.kinetic > 0.3 * released, "into motion: {} J/m", end.kinetic);
-    let (_, _, worst_fine) = collapse(0.0, 0.1);
+    let (_, _, worst_fine) = *inviscid_fine();
     // Second order or better: halving the step divides the error by at least 3.
     assert!(
         worst_fine < worst_coarse / 3.0,
@@ -72,7 +81,7 @@ fn without_viscosity_the_energy_is_conserved_to_the_integrators_error() {
 #[test]
 fn viscosity_only_dissipates() {
     let (start, end, _) = collapse(1e-2, 0.1);
-    let (_, inviscid, _) = collapse(0.0, 0.1);
+    let (_, inviscid, _) = *inviscid_fine();
     let lost = start.total() - end.total();
     let drift = (start.total() - inviscid.total()).abs();
     assert!(lost > 20.0 * drift, "dissipated {lost} J/m, inviscid drift {drift} J/m");
