@@ -582,30 +582,11 @@ impl SolitaryPiston {
             return (rhs, 0);
         }
         let p1 = self.mass(1.0);
-        let (mut lo, mut hi) = (rhs - p1, rhs + p1);
-        let mut theta = rhs - p1 * (rhs / (1.0 + self.eps)).tanh();
-        let tol = 8.0 * f64::EPSILON * rhs.abs().max(1.0);
-        for it in 1..=MAX_NEWTON {
+        let guess = rhs - p1 * (rhs / (1.0 + self.eps)).tanh();
+        bracketed_newton(rhs, guess, (rhs - p1, rhs + p1), |theta| {
             let g = theta + self.mass(theta.tanh()) - rhs;
-            if g == 0.0 {
-                return (theta, it);
-            }
-            if g > 0.0 {
-                hi = hi.min(theta);
-            } else {
-                lo = lo.max(theta);
-            }
-            let mut next = theta - g / (1.0 + self.relative_elevation(theta));
-            if next < lo || next > hi {
-                next = 0.5 * (lo + hi);
-            }
-            let step = next - theta;
-            theta = next;
-            if step.abs() <= tol {
-                return (theta, it);
-            }
-        }
-        (theta, MAX_NEWTON)
+            (g, 1.0 + self.relative_elevation(theta))
+        })
     }
 
     /// Goring's X(τ) (m), centred on mid-stroke: `X = (S/2) tanh θ`, from −S/2 to S/2 (eq. 43).
@@ -710,15 +691,29 @@ fn solve_phase(rhs: f64, eps: f64) -> (f64, u32) {
         // ±∞ → ±∞ (tanh → ±1, sech² → 0), NaN → NaN.
         return (rhs, 0);
     }
-    let mut lo = rhs - eps;
-    let mut hi = rhs + eps;
     // Initial guess: exact to first order both near 0 (rhs/(1+eps)) and for |rhs| ≫ 1
     // (rhs ∓ eps).
-    let mut theta = rhs - eps * (rhs / (1.0 + eps)).tanh();
+    let guess = rhs - eps * (rhs / (1.0 + eps)).tanh();
+    bracketed_newton(rhs, guess, (rhs - eps, rhs + eps), |theta| {
+        let th = theta.tanh();
+        (theta + eps * th - rhs, 1.0 + eps * (1.0 - th * th))
+    })
+}
+
+/// Newton's method for an increasing g from `guess`, with g and g' from `g_dg`, kept in the
+/// bracket `(lo, hi)` around the root (a step leaving it is replaced by bisection, and each
+/// iterate narrows it by the sign of g). Stops when g = 0 or a step is below
+/// 8 ε_machine max(|rhs|, 1). Returns (θ, iterations used).
+fn bracketed_newton(
+    rhs: f64,
+    guess: f64,
+    (mut lo, mut hi): (f64, f64),
+    g_dg: impl Fn(f64) -> (f64, f64),
+) -> (f64, u32) {
+    let mut theta = guess;
     let tol = 8.0 * f64::EPSILON * rhs.abs().max(1.0);
     for it in 1..=MAX_NEWTON {
-        let th = theta.tanh();
-        let g = theta + eps * th - rhs;
+        let (g, dg) = g_dg(theta);
         if g == 0.0 {
             return (theta, it);
         }
@@ -727,7 +722,6 @@ fn solve_phase(rhs: f64, eps: f64) -> (f64, u32) {
         } else {
             lo = lo.max(theta);
         }
-        let dg = 1.0 + eps * (1.0 - th * th);
         let mut next = theta - g / dg;
         if next < lo || next > hi {
             next = 0.5 * (lo + hi);
