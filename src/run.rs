@@ -257,25 +257,10 @@ fn ioe(path: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
     }
 }
 
-/// The probe columns of a case (after `t`).
+/// The probe columns of a case (after `t`): each probe's
+/// [`crate::case::schema::Probe::columns`] in order.
 pub fn probe_columns(case: &Case) -> Vec<String> {
-    let mut cols = Vec::new();
-    for p in &case.probes {
-        match &p.kind {
-            ProbeKind::Front
-            | ProbeKind::Pressure { .. }
-            | ProbeKind::Elevation { .. }
-            | ProbeKind::Runup
-            | ProbeKind::MaxSpeed => cols.push(p.name.clone()),
-            ProbeKind::Crest | ProbeKind::Velocity { .. } => {
-                cols.push(format!("{}.x", p.name));
-                cols.push(format!("{}.z", p.name));
-            }
-            ProbeKind::Energy => cols.extend(p.columns()),
-            ProbeKind::Profile { .. } | ProbeKind::Line { .. } => {}
-        }
-    }
-    cols
+    case.probes.iter().flat_map(|p| p.columns()).collect()
 }
 
 /// Samples the time-series probes, in the order of [`probe_columns`].
