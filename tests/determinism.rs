@@ -84,3 +84,30 @@ fn turbulent_options_give_identical_results_with_1_and_2_threads() {
     assert_eq!(a, b, "probes differ between 1 and 2 threads");
     assert_eq!(sa, sb, "final state differs between 1 and 2 threads");
 }
+
+/// The same with a Goring piston following Grimshaw's third-order wave, standing on the bed
+/// (setup extends it through the bed), started a tenth of its stroke in so that it moves from
+/// the first step.
+#[test]
+fn a_third_order_piston_gives_identical_results_with_1_and_2_threads() {
+    let text = CASE
+        .replace(
+            "box = { min = [0.0, 0.0], max = [0.4, 0.8] }",
+            "box = { min = [0.0, 0.0], max = [1.2, 0.2] }",
+        )
+        .replace(
+            "polyline = [[0.0, 1.0], [0.0, 0.0], [1.2, 0.0], [1.2, 1.0]]",
+            "polyline = [[0.0, 0.0], [0.0, 0.4]]\nmotion = { kind = \"solitary_piston\", height = 0.06, depth = 0.2, tolerance = 0.1, theory = \"third_order\" }\n[[wall]]\npolyline = [[-0.2, 0.0], [1.2, 0.0], [1.2, 0.4]]",
+        );
+    assert!(text.contains("third_order") && text.contains("max = [1.2, 0.2]"));
+    let (a, sa) = run(1, &text);
+    let (b, sb) = run(2, &text);
+    assert_eq!(a, b, "probes differ between 1 and 2 threads");
+    assert_eq!(sa, sb, "final state differs between 1 and 2 threads");
+    // The piston moved: the particles' Σx (piston and fluid) has grown.
+    let c = case::parse(&text, Path::new("det.toml")).unwrap();
+    let (start, _) = setup::build(&c).unwrap();
+    let x0: f64 = (0..start.particles.len()).map(|i| start.particles.pos[0][i]).sum();
+    let x1: f64 = sa.chunks(4).map(|s| f64::from_bits(s[1])).sum();
+    assert!(x1 > x0, "the piston moved: Σx {x0} → {x1}");
+}
