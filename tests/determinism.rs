@@ -57,12 +57,19 @@ fn run(threads: usize, text: &str) -> (Vec<Vec<u64>>, Vec<u64>) {
     })
 }
 
-#[test]
-fn one_and_two_threads_give_identical_results() {
-    let (a, sa) = run(1, CASE);
-    let (b, sb) = run(2, CASE);
+/// Runs `text` on 1 and on 2 threads, asserts that the probes and the final states are the
+/// same bits, and returns the final state.
+fn same_on_1_and_2_threads(text: &str) -> Vec<u64> {
+    let (a, sa) = run(1, text);
+    let (b, sb) = run(2, text);
     assert_eq!(a, b, "probes differ between 1 and 2 threads");
     assert_eq!(sa, sb, "final state differs between 1 and 2 threads");
+    sa
+}
+
+#[test]
+fn one_and_two_threads_give_identical_results() {
+    same_on_1_and_2_threads(CASE);
 }
 
 /// The same with the k model and the mean-flow strain options (the Shepard strain filter's
@@ -79,10 +86,7 @@ fn turbulent_options_give_identical_results_with_1_and_2_threads() {
             "polyline = [[0.0, 1.0], [0.0, 0.0], [1.2, 0.0], [1.2, 1.0]]\nroughness = 0.001",
         );
     assert!(text.contains("shepard") && text.contains("roughness"));
-    let (a, sa) = run(1, &text);
-    let (b, sb) = run(2, &text);
-    assert_eq!(a, b, "probes differ between 1 and 2 threads");
-    assert_eq!(sa, sb, "final state differs between 1 and 2 threads");
+    same_on_1_and_2_threads(&text);
 }
 
 /// The same with a Goring piston following Grimshaw's third-order wave, standing on the bed
@@ -100,10 +104,7 @@ fn a_third_order_piston_gives_identical_results_with_1_and_2_threads() {
             "polyline = [[0.0, 0.0], [0.0, 0.4]]\nmotion = { kind = \"solitary_piston\", height = 0.06, depth = 0.2, tolerance = 0.1, theory = \"third_order\" }\n[[wall]]\npolyline = [[-0.2, 0.0], [1.2, 0.0], [1.2, 0.4]]",
         );
     assert!(text.contains("third_order") && text.contains("max = [1.2, 0.2]"));
-    let (a, sa) = run(1, &text);
-    let (b, sb) = run(2, &text);
-    assert_eq!(a, b, "probes differ between 1 and 2 threads");
-    assert_eq!(sa, sb, "final state differs between 1 and 2 threads");
+    let sa = same_on_1_and_2_threads(&text);
     // The piston moved: the particles' Σx (piston and fluid) has grown.
     let c = case::parse(&text, Path::new("det.toml")).unwrap();
     let (start, _) = setup::build(&c).unwrap();
