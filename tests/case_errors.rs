@@ -154,8 +154,9 @@ box = { min = [0.0, 0.0], max = [1.0, 0.5] }
         assert_eq!(c.numerics.force_factor, 0.25);
         assert_eq!(c.numerics.viscous_factor, 0.125);
         assert_eq!(c.numerics.min_time_step, 1e-9);
-        assert_eq!(c.numerics.density_diffusion.kind, DiffusionKind::None);
-        assert_eq!(c.numerics.density_diffusion.delta, 0.1);
+        // The default (robust) scheme's diffusion.
+        assert_eq!(c.numerics.density_diffusion.kind, DiffusionKind::Fourtakas);
+        assert_eq!(c.numerics.density_diffusion.delta, 0.05);
         assert_eq!(c.numerics.shifting.kind, ShiftingKind::None);
         assert_eq!(c.numerics.shifting.coefficient, 2.0);
         assert_eq!(c.numerics.shifting.surface_threshold, 1.5);
@@ -489,11 +490,12 @@ times = [1.0]
     }
 
     /// `numerics.scheme` sets the defaults of h, the density diffusion, the wall density floor
-    /// and the viscous operator; a key the case gives wins; the paper's scheme is the default;
+    /// and the viscous operator; a key the case gives wins; the robust scheme is the default;
     /// a bad name is refused with the valid ones.
     #[test]
     fn scheme_sets_the_defaults_and_keys_override_it() {
-        let paper = parse_ok(MINIMAL).numerics;
+        assert_eq!(parse_ok(MINIMAL).numerics.scheme, Scheme::Robust, "the default scheme");
+        let paper = parse_ok(&edit(MINIMAL, "[numerics]\n", "[numerics]\nscheme = \"paper\"\n")).numerics;
         assert_eq!(paper.scheme, Scheme::Paper);
         assert_eq!(paper.density_diffusion.kind, DiffusionKind::None);
         assert!(!paper.wall_density_floor);
@@ -504,7 +506,8 @@ times = [1.0]
         let n = &robust.numerics;
         assert_eq!(n.scheme, Scheme::Robust);
         assert_eq!(n.density_diffusion.kind, DiffusionKind::Fourtakas);
-        assert_eq!(n.density_diffusion.delta, 0.1);
+        assert_eq!(n.density_diffusion.delta, Scheme::ROBUST_DELTA);
+        assert_eq!(Scheme::ROBUST_DELTA, 0.05);
         assert!(n.wall_density_floor);
         assert_eq!(n.viscous_operator, ViscousOperator::MorrisRenormalised);
         assert_eq!(n.h, Scheme::ROBUST_H);
@@ -513,13 +516,26 @@ times = [1.0]
         let text = edit(
             &robust_text,
             "scheme = \"robust\"\n",
-            "scheme = \"robust\"\nwall_density_floor = false\nviscous_operator = \"monaghan\"\nh = 1.3\n",
+            "scheme = \"robust\"\nwall_density_floor = false\nviscous_operator = \"monaghan\"\nh = 1.3\n\
+             density_diffusion = { delta = 0.1 }\n",
         );
         let n = parse_ok(&text).numerics;
         assert!(!n.wall_density_floor);
         assert_eq!(n.viscous_operator, ViscousOperator::Monaghan);
         assert_eq!(n.h, 1.3);
         assert_eq!(n.density_diffusion.kind, DiffusionKind::Fourtakas);
+        assert_eq!(n.density_diffusion.delta, 0.1);
+        // The paper's scheme given a diffusion term takes the literature's δ = 0.1.
+        let text = edit(
+            MINIMAL,
+            "[numerics]\n",
+            "[numerics]\nscheme = \"paper\"\ndensity_diffusion = { kind = \"fourtakas\" }\n",
+        );
+        let n = parse_ok(&text).numerics;
+        assert_eq!(
+            (n.density_diffusion.kind, n.density_diffusion.delta),
+            (DiffusionKind::Fourtakas, 0.1)
+        );
         let m = parse_err(&edit(MINIMAL, "[numerics]\n", "[numerics]\nscheme = \"robst\"\n")).to_string();
         assert_has(&m, &["numerics.scheme", "robst", "\"robust\"", "\"paper\""]);
     }
@@ -1347,7 +1363,11 @@ times = [1.0]
     #[test]
     fn viscous_operator_is_monaghan_or_morris() {
         use plunge::case::schema::ViscousOperator;
-        assert_eq!(parse_ok(MINIMAL).numerics.viscous_operator, ViscousOperator::Monaghan);
+        assert_eq!(
+            parse_ok(MINIMAL).numerics.viscous_operator,
+            ViscousOperator::MorrisRenormalised,
+            "the default (robust) scheme's"
+        );
         let with = |v: &str| edit(MINIMAL, "dx = 0.01", &format!("dx = 0.01\nviscous_operator = {v}"));
         assert_eq!(
             parse_ok(&with("\"monaghan\"")).numerics.viscous_operator,

@@ -16,6 +16,7 @@ const COLLAPSE: &str = r#"
 name = "collapse"
 end_time = 0.3
 [numerics]
+scheme = "paper"
 dx = 0.01
 cfl = CFL
 [turbulence]

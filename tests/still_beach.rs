@@ -6,12 +6,15 @@
 use plunge::particles::Kind;
 use std::path::Path;
 
-/// The small beach with `numerics.artificial_viscosity = alpha`, run to `t_end`: the largest
-/// fluid speed over the last second (m/s).
+/// The small beach with the paper's scheme and `numerics.artificial_viscosity = alpha`, run
+/// to `t_end`: the largest fluid speed over the last second (m/s).
 fn small_beach_last_second(alpha: f64, t_end: f64) -> f64 {
     let text = SMALL_BEACH
         .replace("end_time = 0.6", &format!("end_time = {t_end}"))
-        .replace("dx = 0.05", &format!("dx = 0.05\nartificial_viscosity = {alpha}"));
+        .replace(
+            "dx = 0.05",
+            &format!("dx = 0.05\nscheme = \"paper\"\nartificial_viscosity = {alpha}"),
+        );
     let c = plunge::case::parse(&text, Path::new("small_beach.toml")).unwrap();
     let mut sim = plunge::setup::build(&c).unwrap().0;
     let mut worst = 0.0f64;
@@ -35,6 +38,7 @@ fn small_beach_last_second(alpha: f64, t_end: f64) -> f64 {
 /// 1.8 m/s by 30 s). Monaghan's artificial viscosity, α = 0.01, damps it. Measured on this
 /// small beach:
 /// over 3–4 s, 0.0024 m/s with α = 0.01 and 0.0261 m/s without; by 20 s 0.0003 and 0.17 m/s.
+/// (The robust scheme, the default, without α: 0.0201 m/s over 3–4 s.)
 #[test]
 fn still_beach_noise_is_damped_by_the_artificial_viscosity() {
     let limit = 0.01 * (9.81f64 * 0.3).sqrt();

@@ -207,9 +207,10 @@ pub enum PairPrecision {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Scheme {
-    /// The robust scheme (`"robust"`): [`Scheme::ROBUST_H`] dx, Fourtakas et al. 2019 density
-    /// diffusion (δ = 0.1), the wall density floor ρ ≥ ρ0, and Morris' renormalised viscous
-    /// operator (docs/schemes.md: what it gives on the library).
+    /// The robust scheme (`"robust"`, the default): [`Scheme::ROBUST_H`] dx, Fourtakas et al.
+    /// 2019 density diffusion with δ = [`Scheme::ROBUST_DELTA`], the wall density floor
+    /// ρ ≥ ρ0, and Morris' renormalised viscous operator (docs/schemes.md: what it gives on
+    /// the library, and why δ is 0.05).
     Robust,
     /// Issa & Violeau's scheme as the paper writes it (`"paper"`): continuity without
     /// diffusion (eq. 20), the walls' density by continuity, unbounded (section 5), eq. 23's
@@ -219,9 +220,10 @@ pub enum Scheme {
 }
 
 impl Scheme {
-    /// The scheme of a case that does not name one: the paper's, until the robust scheme
-    /// has passed the whole validation library (docs/schemes.md).
-    pub const DEFAULT: Scheme = Scheme::Paper;
+    /// The scheme of a case that does not name one: the robust scheme, which runs the dam
+    /// breaks, swash and still water of the validation library to their end where the
+    /// paper's stops them (docs/schemes.md).
+    pub const DEFAULT: Scheme = Scheme::Robust;
 
     /// The robust scheme's smoothing length, h/dx.
     pub const ROBUST_H: f64 = 1.5;
@@ -242,7 +244,22 @@ impl Scheme {
         }
     }
 
-    /// Default of `numerics.wall_density_floor`.
+    /// The robust scheme's density diffusion coefficient δ.
+    pub const ROBUST_DELTA: f64 = 0.05;
+
+    /// Default of `numerics.density_diffusion.delta`: [`Scheme::ROBUST_DELTA`] for the robust
+    /// scheme; 0.1 (Molteni & Colagrossi's, Antuono's and Fourtakas' value) where the paper's
+    /// scheme is given a diffusion term by the case.
+    pub fn diffusion_delta(self) -> f64 {
+        match self {
+            Scheme::Robust => Self::ROBUST_DELTA,
+            Scheme::Paper => 0.1,
+        }
+    }
+
+    /// Default of `numerics.wall_density_floor`: on for the robust scheme (without it a
+    /// piston's corner particle is drawn behind the piston by the bed it uncovers), off for
+    /// the paper's.
     pub fn wall_density_floor(self) -> bool {
         matches!(self, Scheme::Robust)
     }

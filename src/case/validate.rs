@@ -425,7 +425,7 @@ fn numerics(t: &Tbl) -> Result<Numerics, CaseError> {
         )?,
         delta: dd.num_or(
             "delta",
-            0.1,
+            scheme.diffusion_delta(),
             Lim::NonNeg,
             "the density diffusion coefficient δ, a number ≥ 0 (usually 0.1)",
         )?,
