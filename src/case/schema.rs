@@ -131,13 +131,15 @@ pub struct Numerics {
     /// default): 3 × `max_density_deviation`, see [`Numerics::density_hard_limit`].
     #[serde(skip_serializing_if = "Option::is_none")]
     pub density_hard_limit: Option<f64>,
-    /// Density diffusion term in the continuity equation. Default none.
+    /// Density diffusion term in the continuity equation. Default: the scheme's
+    /// ([`Scheme::density_diffusion`], [`Scheme::diffusion_delta`]).
     pub density_diffusion: DensityDiffusion,
     /// Particle shifting. Default none.
     pub shifting: Shifting,
     /// Keep the wall particles' density at or above ρ0 (their pressure ≥ 0: a wall pushes the
-    /// fluid, never pulls it), as DualSPHysics does for its boundary particles. Default false
-    /// (the paper's scheme: the walls' density follows continuity unbounded).
+    /// fluid, never pulls it), as DualSPHysics does for its boundary particles. Default: the
+    /// scheme's ([`Scheme::wall_density_floor`]; the paper's scheme lets the walls' density
+    /// follow continuity unbounded).
     pub wall_density_floor: bool,
     /// Where the wall particles' pressure comes from. Default [`WallPressure::Continuity`]
     /// (the paper's).
@@ -149,7 +151,8 @@ pub struct Numerics {
     pub artificial_viscosity: f64,
     /// Arithmetic of the fluid–fluid pair terms of continuity and momentum. Default single.
     pub pair_precision: PairPrecision,
-    /// The SPH form of the viscous term of the momentum equation. Default Monaghan's (eq. 23).
+    /// The SPH form of the viscous term of the momentum equation. Default: the scheme's
+    /// ([`Scheme::viscous_operator`]).
     pub viscous_operator: ViscousOperator,
     /// Rebuild the neighbour list at every step. Default false: it is rebuilt only when a
     /// particle could otherwise leave its cell by more than half the list's margin.
