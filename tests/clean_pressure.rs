@@ -621,7 +621,10 @@ fn diffusion_and_shifting_are_deterministic() {
 /// the fluid neighbours alone, it pointed into the side walls at the two top corners, the
 /// part of ∇C it left pushed the corner particles along the wall at every step, and the tank
 /// reached 0.04 m/s in 1 s (0.29 m/s in 2 s, 0.50 m/s in 4 s). With the normal of the full
-/// (fluid + wall) concentration gradient it stays at the plain scheme's level.
+/// (fluid + wall) concentration gradient it stays at the plain scheme's level (the paper's
+/// scheme: 0.0042 m/s over 1 s with and without shifting). The robust scheme's wall density
+/// floor moves this tank at 0.0198 m/s with or without shifting (0.0043 m/s without the
+/// floor; docs/schemes.md), so the test runs the plain scheme.
 #[test]
 fn shifting_keeps_a_still_tank_still() {
     let mut sim = build(
@@ -632,6 +635,7 @@ end_time = 1.0
 [physics]
 viscosity = 0.0
 [numerics]
+scheme = "paper"
 dx = 0.02
 cfl = 0.2
 shifting = { kind = "delta_plus" }
