@@ -121,7 +121,10 @@ fn a_wall_accelerating_into_the_fluid_raises_its_pressure() {
 #[test]
 fn the_wall_density_floor_keeps_fluid_walls_from_pulling() {
     // fluid in tension (ρ < ρ0) without gravity: its walls would pull, the floor stops that
-    for (floor, expect_tension) in [("", true), ("wall_density_floor = true", false)] {
+    for (floor, expect_tension) in [
+        ("wall_density_floor = false", true),
+        ("wall_density_floor = true", false),
+    ] {
         let mut sim = tank(floor, 0.0);
         let p = &mut sim.particles;
         for i in 0..p.len() {
