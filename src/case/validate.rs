@@ -427,7 +427,7 @@ fn numerics(t: &Tbl) -> Result<Numerics, CaseError> {
             "delta",
             scheme.diffusion_delta(),
             Lim::NonNeg,
-            "the density diffusion coefficient δ, a number ≥ 0 (usually 0.1)",
+            "the density diffusion coefficient δ, a number ≥ 0 (0.05 in the robust scheme, 0.1 in the literature)",
         )?,
     };
     let sh = t.sub(
