@@ -627,8 +627,9 @@ fn diffusion_and_shifting_are_deterministic() {
 /// floor; docs/schemes.md), so the test runs the plain scheme.
 #[test]
 fn shifting_keeps_a_still_tank_still() {
-    let mut sim = build(
-        r#"
+    crate::on_one_thread(|| {
+        let mut sim = build(
+            r#"
 [case]
 name = "still_tank_shifting"
 end_time = 1.0
@@ -646,12 +647,13 @@ box = { min = [0.0, 0.0], max = [0.4, 0.3] }
 [[wall]]
 polyline = [[0.0, 0.5], [0.0, 0.0], [0.4, 0.0], [0.4, 0.5]]
 "#,
-    );
-    let mut fastest: f64 = 0.0;
-    while sim.time < 1.0 {
-        let info = sim.advance().expect("stable");
-        fastest = fastest.max(info.max_speed);
-    }
-    println!("largest fluid speed over 1 s: {fastest:.5} m/s");
-    assert!(fastest < 0.01, "still tank with δ⁺ shifting moved at {fastest} m/s");
+        );
+        let mut fastest: f64 = 0.0;
+        while sim.time < 1.0 {
+            let info = sim.advance().expect("stable");
+            fastest = fastest.max(info.max_speed);
+        }
+        println!("largest fluid speed over 1 s: {fastest:.5} m/s");
+        assert!(fastest < 0.01, "still tank with δ⁺ shifting moved at {fastest} m/s");
+    })
 }

@@ -63,33 +63,37 @@ fn the_probe_sums_the_columns_energies_at_rest() {
 
 #[test]
 fn without_viscosity_the_energy_is_conserved_to_the_integrators_error() {
-    let (start, end, worst_coarse) = collapse(0.0, 0.2);
-    let released = start.potential - end.potential;
-    assert!(released > 10.0, "the column falls: {released} J/m released");
-    assert!(end.kinetic > 0.3 * released, "into motion: {} J/m", end.kinetic);
-    let (_, _, worst_fine) = *inviscid_fine();
-    // Second order or better: halving the step divides the error by at least 3.
-    assert!(
-        worst_fine < worst_coarse / 3.0,
-        "drift {worst_coarse} J/m at cfl 0.2, {worst_fine} J/m at cfl 0.1"
-    );
-    assert!(
-        worst_fine < 2e-3 * released,
-        "drift {worst_fine} J/m of {released} released"
-    );
+    crate::on_one_thread(|| {
+        let (start, end, worst_coarse) = collapse(0.0, 0.2);
+        let released = start.potential - end.potential;
+        assert!(released > 10.0, "the column falls: {released} J/m released");
+        assert!(end.kinetic > 0.3 * released, "into motion: {} J/m", end.kinetic);
+        let (_, _, worst_fine) = *inviscid_fine();
+        // Second order or better: halving the step divides the error by at least 3.
+        assert!(
+            worst_fine < worst_coarse / 3.0,
+            "drift {worst_coarse} J/m at cfl 0.2, {worst_fine} J/m at cfl 0.1"
+        );
+        assert!(
+            worst_fine < 2e-3 * released,
+            "drift {worst_fine} J/m of {released} released"
+        );
+    })
 }
 
 #[test]
 fn viscosity_only_dissipates() {
-    let (start, end, _) = collapse(1e-2, 0.1);
-    let (_, inviscid, _) = *inviscid_fine();
-    let lost = start.total() - end.total();
-    let drift = (start.total() - inviscid.total()).abs();
-    assert!(lost > 20.0 * drift, "dissipated {lost} J/m, inviscid drift {drift} J/m");
-    assert!(
-        end.kinetic < inviscid.kinetic,
-        "{} vs {}",
-        end.kinetic,
-        inviscid.kinetic
-    );
+    crate::on_one_thread(|| {
+        let (start, end, _) = collapse(1e-2, 0.1);
+        let (_, inviscid, _) = *inviscid_fine();
+        let lost = start.total() - end.total();
+        let drift = (start.total() - inviscid.total()).abs();
+        assert!(lost > 20.0 * drift, "dissipated {lost} J/m, inviscid drift {drift} J/m");
+        assert!(
+            end.kinetic < inviscid.kinetic,
+            "{} vs {}",
+            end.kinetic,
+            inviscid.kinetic
+        );
+    })
 }

@@ -80,7 +80,8 @@ fn goring_piston_through_the_wall_particles() {
 /// touch the wall line; the edge layer is what must not be crossed.
 #[test]
 fn piston_pushing_a_still_tank_loses_no_particle() {
-    let text = r#"
+    crate::on_one_thread(|| {
+        let text = r#"
 [case]
 name = "piston_tank"
 end_time = 2.5
@@ -98,45 +99,46 @@ motion = { kind = "solitary_piston", height = 0.06, depth = 0.2 }
 [[wall]]
 polyline = [[-0.2, 0.0], [1.2, 0.0], [1.2, 0.4]]
 "#;
-    let (mut sim, rep) = build(text);
-    assert_eq!(rep.fluid, 60 * 10);
-    let v0 = sim.fluid_volume();
-    let stroke = match &sim.motions[0] {
-        WallMotion::Solitary(m) => m.stroke(),
-        _ => unreachable!(),
-    };
-    let mut max_travel: f64 = 0.0;
-    let (mut gap_x, mut gap_z) = (f64::INFINITY, f64::INFINITY);
-    while sim.time < 2.5 {
-        sim.advance().expect("stable");
-        let face = wall_state(&sim, 0).unwrap().x; // the piston's wall line is at x = X(t)
-        max_travel = max_travel.max(face);
-        let p = &sim.particles;
-        let n_fluid = (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid).count();
-        assert_eq!(n_fluid, 600);
-        for i in 0..p.len() {
-            if p.kind[i] != Kind::Fluid {
-                continue;
+        let (mut sim, rep) = build(text);
+        assert_eq!(rep.fluid, 60 * 10);
+        let v0 = sim.fluid_volume();
+        let stroke = match &sim.motions[0] {
+            WallMotion::Solitary(m) => m.stroke(),
+            _ => unreachable!(),
+        };
+        let mut max_travel: f64 = 0.0;
+        let (mut gap_x, mut gap_z) = (f64::INFINITY, f64::INFINITY);
+        while sim.time < 2.5 {
+            sim.advance().expect("stable");
+            let face = wall_state(&sim, 0).unwrap().x; // the piston's wall line is at x = X(t)
+            max_travel = max_travel.max(face);
+            let p = &sim.particles;
+            let n_fluid = (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid).count();
+            assert_eq!(n_fluid, 600);
+            for i in 0..p.len() {
+                if p.kind[i] != Kind::Fluid {
+                    continue;
+                }
+                let (x, z) = (p.pos[0][i], p.pos[1][i]);
+                gap_x = gap_x.min(x - face);
+                gap_z = gap_z.min(z);
+                let edge = 0.5 * 0.02; // the edge layer, dx/2 behind each wall line
+                assert!(
+                    x > face - edge && x < 1.2 + edge && z > -edge,
+                    "t = {:.3} s: fluid particle {} at ({x:.4}, {z:.4}) through the piston (line {face:.4}) or a wall",
+                    sim.time,
+                    p.id[i]
+                );
             }
-            let (x, z) = (p.pos[0][i], p.pos[1][i]);
-            gap_x = gap_x.min(x - face);
-            gap_z = gap_z.min(z);
-            let edge = 0.5 * 0.02; // the edge layer, dx/2 behind each wall line
-            assert!(
-                x > face - edge && x < 1.2 + edge && z > -edge,
-                "t = {:.3} s: fluid particle {} at ({x:.4}, {z:.4}) through the piston (line {face:.4}) or a wall",
-                sim.time,
-                p.id[i]
-            );
         }
-    }
-    println!("closest approach: {gap_x:.5} m to the piston line, {gap_z:.5} m to the bottom line");
-    assert!(
-        max_travel > 0.95 * stroke,
-        "the piston travelled {max_travel} of {stroke} m"
-    );
-    let dv = (sim.fluid_volume() - v0) / v0;
-    assert!(dv.abs() < 0.01, "volume change {dv}");
+        println!("closest approach: {gap_x:.5} m to the piston line, {gap_z:.5} m to the bottom line");
+        assert!(
+            max_travel > 0.95 * stroke,
+            "the piston travelled {max_travel} of {stroke} m"
+        );
+        let dv = (sim.fluid_volume() - v0) / v0;
+        assert!(dv.abs() < 0.01, "volume change {dv}");
+    })
 }
 
 /// A piston written from the bed up, `polyline = [[0, 0], [0, 0.25]]`, over a bed that starts
@@ -147,7 +149,8 @@ polyline = [[-0.2, 0.0], [1.2, 0.0], [1.2, 0.4]]
 /// at z = −0.6 mm, t = 0.67 s, at dx = 5 mm).
 #[test]
 fn piston_standing_on_the_bed_is_extended_through_it() {
-    let text = r#"
+    crate::on_one_thread(|| {
+        let text = r#"
 [case]
 name = "piston_on_bed"
 end_time = 0.75
@@ -165,44 +168,45 @@ motion = { kind = "solitary_piston", height = 0.03, depth = 0.1 }
 [[wall]]
 polyline = [[-0.03, 0.0], [0.3, 0.0], [0.3, 0.25]]
 "#;
-    let (mut sim, rep) = build(text);
-    let dx = 0.005;
-    let support = sim.params.support();
-    assert_eq!(rep.wall_joins.len(), 1, "one join: {:?}", rep.wall_joins);
-    let j = &rep.wall_joins[0];
-    assert_eq!((j.moving, j.fixed, j.at), (0, 1, [0.0, 0.0]));
-    assert!(
-        j.length >= support && j.length < support + dx,
-        "extension {} m, support {support} m",
-        j.length
-    );
-    assert!(j.to_string().contains("wall[0] (moving) ends on wall[1]"), "{j}");
-    // The fixed bed keeps its particles; the piston's edge layer reaches below the corner.
-    let p = &sim.particles;
-    let piston_low = (0..p.len())
-        .filter(|&i| p.kind[i] == Kind::Edge && sim.walls.wall[p.id[i] as usize] == 0)
-        .map(|i| p.pos[1][i])
-        .fold(f64::INFINITY, f64::min);
-    assert!(
-        piston_low < 0.5 * dx - support,
-        "the piston's lowest edge particle is at z = {piston_low} m"
-    );
-    // Through the corner (most of the stroke is done by 0.75 s): no fluid particle is pushed
-    // below the bed.
-    let mut lowest = f64::INFINITY;
-    while sim.time < 0.75 {
-        sim.advance().expect("the corner stays stable");
-        let p = &sim.particles;
-        for i in (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid) {
-            lowest = lowest.min(p.pos[1][i]);
-        }
+        let (mut sim, rep) = build(text);
+        let dx = 0.005;
+        let support = sim.params.support();
+        assert_eq!(rep.wall_joins.len(), 1, "one join: {:?}", rep.wall_joins);
+        let j = &rep.wall_joins[0];
+        assert_eq!((j.moving, j.fixed, j.at), (0, 1, [0.0, 0.0]));
         assert!(
-            lowest > 0.0,
-            "t = {:.3} s: a fluid particle at z = {lowest} m, below the bed",
-            sim.time
+            j.length >= support && j.length < support + dx,
+            "extension {} m, support {support} m",
+            j.length
         );
-    }
-    println!("lowest fluid particle over the stroke: z = {lowest:.5} m");
+        assert!(j.to_string().contains("wall[0] (moving) ends on wall[1]"), "{j}");
+        // The fixed bed keeps its particles; the piston's edge layer reaches below the corner.
+        let p = &sim.particles;
+        let piston_low = (0..p.len())
+            .filter(|&i| p.kind[i] == Kind::Edge && sim.walls.wall[p.id[i] as usize] == 0)
+            .map(|i| p.pos[1][i])
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            piston_low < 0.5 * dx - support,
+            "the piston's lowest edge particle is at z = {piston_low} m"
+        );
+        // Through the corner (most of the stroke is done by 0.75 s): no fluid particle is pushed
+        // below the bed.
+        let mut lowest = f64::INFINITY;
+        while sim.time < 0.75 {
+            sim.advance().expect("the corner stays stable");
+            let p = &sim.particles;
+            for i in (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid) {
+                lowest = lowest.min(p.pos[1][i]);
+            }
+            assert!(
+                lowest > 0.0,
+                "t = {:.3} s: a fluid particle at z = {lowest} m, below the bed",
+                sim.time
+            );
+        }
+        println!("lowest fluid particle over the stroke: z = {lowest:.5} m");
+    })
 }
 
 /// The beach of the paper's case at dx = 0.05 m: the fluid follows the 1:15 slope, no fluid
@@ -274,7 +278,8 @@ fn beach_geometry_of_the_paper_case() {
 /// the motion law), the pictures at the listed times and the gauge figure.
 #[test]
 fn a_flume_run_writes_piston_record_pictures_and_profiles() {
-    let text = r#"
+    crate::on_one_thread(|| {
+        let text = r#"
 [case]
 name = "flume_outputs"
 end_time = 0.3
@@ -309,36 +314,37 @@ name = "surface"
 kind = "profile"
 times = [0.1]
 "#;
-    let c = case::parse(text, Path::new("test.toml")).unwrap();
-    let out = std::env::temp_dir().join(format!("plunge_flume_outputs_{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&out);
-    plunge::run::run(&c, Path::new("test.toml"), &out, &mut plunge::run::Silent).expect("run completes");
-    let piston = std::fs::read_to_string(out.join("piston.csv")).unwrap();
-    let mut lines = piston.lines();
-    assert_eq!(lines.next(), Some("t,wall0.x,wall0.u"));
-    let law = match setup::wall_motion(&c.walls[0].motion, 9.81, "wall[0]").unwrap() {
-        m @ WallMotion::Sine(_) => m,
-        _ => unreachable!(),
-    };
-    let mut rows = 0;
-    for l in lines {
-        let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
-        assert!((v[1] - law.displacement(v[0])).abs() < 1e-12, "x at t = {}", v[0]);
-        assert!((v[2] - law.velocity(v[0])).abs() < 1e-12, "u at t = {}", v[0]);
-        rows += 1;
-    }
-    assert!(rows >= 6, "{rows} rows");
-    for f in [
-        "pictures/velocity_0.0000.png",
-        "pictures/velocity_0.2000.png",
-        "pictures/probes.png",
-    ] {
-        let bytes = std::fs::read(out.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
-        assert_eq!(&bytes[1..4], b"PNG", "{f}");
-    }
-    let prof = std::fs::read_to_string(out.join("profiles/surface_0.1000.csv")).unwrap();
-    assert!(prof.starts_with("x,z\n") && prof.lines().count() > 30);
-    let probes_csv = std::fs::read_to_string(out.join("probes.csv")).unwrap();
-    assert!(probes_csv.starts_with("t,eta_mid,runup,crest.x,crest.z\n"));
-    let _ = std::fs::remove_dir_all(&out);
+        let c = case::parse(text, Path::new("test.toml")).unwrap();
+        let out = std::env::temp_dir().join(format!("plunge_flume_outputs_{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&out);
+        plunge::run::run(&c, Path::new("test.toml"), &out, &mut plunge::run::Silent).expect("run completes");
+        let piston = std::fs::read_to_string(out.join("piston.csv")).unwrap();
+        let mut lines = piston.lines();
+        assert_eq!(lines.next(), Some("t,wall0.x,wall0.u"));
+        let law = match setup::wall_motion(&c.walls[0].motion, 9.81, "wall[0]").unwrap() {
+            m @ WallMotion::Sine(_) => m,
+            _ => unreachable!(),
+        };
+        let mut rows = 0;
+        for l in lines {
+            let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+            assert!((v[1] - law.displacement(v[0])).abs() < 1e-12, "x at t = {}", v[0]);
+            assert!((v[2] - law.velocity(v[0])).abs() < 1e-12, "u at t = {}", v[0]);
+            rows += 1;
+        }
+        assert!(rows >= 6, "{rows} rows");
+        for f in [
+            "pictures/velocity_0.0000.png",
+            "pictures/velocity_0.2000.png",
+            "pictures/probes.png",
+        ] {
+            let bytes = std::fs::read(out.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
+            assert_eq!(&bytes[1..4], b"PNG", "{f}");
+        }
+        let prof = std::fs::read_to_string(out.join("profiles/surface_0.1000.csv")).unwrap();
+        assert!(prof.starts_with("x,z\n") && prof.lines().count() > 30);
+        let probes_csv = std::fs::read_to_string(out.join("probes.csv")).unwrap();
+        assert!(probes_csv.starts_with("t,eta_mid,runup,crest.x,crest.z\n"));
+        let _ = std::fs::remove_dir_all(&out);
+    })
 }

@@ -90,53 +90,57 @@ fn assert_complete(sim: &Simulation<2>, when: &str) {
 /// is in fact kept: fewer rebuilds than steps.
 #[test]
 fn kept_list_finds_every_pair_in_the_dam_break() {
-    let mut sim = build(DAM_BREAK);
-    let steps = 400;
-    for s in 0..steps {
-        sim.advance().unwrap();
-        assert_complete(&sim, &format!("dam break step {s}"));
-    }
-    let (rebuilds, repairs) = sim.rebuild_count;
-    println!("dam break: {rebuilds} rebuilds ({repairs} after a step) in {steps} steps");
-    assert!(
-        rebuilds < steps as u64 / 2,
-        "{rebuilds} rebuilds in {steps} steps: the list is not kept"
-    );
-    assert!(
-        rebuilds > 1,
-        "{rebuilds} rebuilds: the particles moved, the list must be renewed"
-    );
+    crate::on_one_thread(|| {
+        let mut sim = build(DAM_BREAK);
+        let steps = 400;
+        for s in 0..steps {
+            sim.advance().unwrap();
+            assert_complete(&sim, &format!("dam break step {s}"));
+        }
+        let (rebuilds, repairs) = sim.rebuild_count;
+        println!("dam break: {rebuilds} rebuilds ({repairs} after a step) in {steps} steps");
+        assert!(
+            rebuilds < steps as u64 / 2,
+            "{rebuilds} rebuilds in {steps} steps: the list is not kept"
+        );
+        assert!(
+            rebuilds > 1,
+            "{rebuilds} rebuilds: the particles moved, the list must be renewed"
+        );
+    })
 }
 
 /// The same across periodic boundaries in both directions, with δ⁺ shifting (which moves
 /// the particles after the integration, on the kept list).
 #[test]
 fn kept_list_finds_every_pair_across_periodic_boundaries() {
-    let mut sim = build(PERIODIC);
-    let steps = 300;
-    let x0: Vec<f64> = {
-        let mut v: Vec<(u32, f64)> = (0..sim.particles.len())
-            .map(|i| (sim.particles.id[i], sim.particles.pos[0][i]))
-            .collect();
-        v.sort_by_key(|e| e.0);
-        v.into_iter().map(|e| e.1).collect()
-    };
-    for s in 0..steps {
-        sim.advance().unwrap();
-        assert_complete(&sim, &format!("periodic step {s}"));
-    }
-    // The layers crossed the boundary: some particles wrapped (x jumped by over half the
-    // period, 0.4 m, from where it began).
-    let p = &sim.particles;
-    let wrapped = (0..p.len())
-        .filter(|&i| p.kind[i] == Kind::Fluid && (p.pos[0][i] - x0[p.id[i] as usize]).abs() > 0.2)
-        .count();
-    assert!(
-        wrapped > 10,
-        "{wrapped} particles wrapped: the test must cross the boundary"
-    );
-    let (rebuilds, _) = sim.rebuild_count;
-    assert!(rebuilds < steps as u64 / 2, "{rebuilds} rebuilds in {steps} steps");
+    crate::on_one_thread(|| {
+        let mut sim = build(PERIODIC);
+        let steps = 300;
+        let x0: Vec<f64> = {
+            let mut v: Vec<(u32, f64)> = (0..sim.particles.len())
+                .map(|i| (sim.particles.id[i], sim.particles.pos[0][i]))
+                .collect();
+            v.sort_by_key(|e| e.0);
+            v.into_iter().map(|e| e.1).collect()
+        };
+        for s in 0..steps {
+            sim.advance().unwrap();
+            assert_complete(&sim, &format!("periodic step {s}"));
+        }
+        // The layers crossed the boundary: some particles wrapped (x jumped by over half the
+        // period, 0.4 m, from where it began).
+        let p = &sim.particles;
+        let wrapped = (0..p.len())
+            .filter(|&i| p.kind[i] == Kind::Fluid && (p.pos[0][i] - x0[p.id[i] as usize]).abs() > 0.2)
+            .count();
+        assert!(
+            wrapped > 10,
+            "{wrapped} particles wrapped: the test must cross the boundary"
+        );
+        let (rebuilds, _) = sim.rebuild_count;
+        assert!(rebuilds < steps as u64 / 2, "{rebuilds} rebuilds in {steps} steps");
+    })
 }
 
 /// Positions, velocities and densities by particle id.

@@ -18,22 +18,24 @@ fn case_files(dir: &Path, out: &mut Vec<PathBuf>) {
 
 #[test]
 fn every_shipped_case_parses_and_builds() {
-    let mut files = Vec::new();
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    case_files(&root.join("cases"), &mut files);
-    case_files(&root.join("validation"), &mut files);
-    files.sort();
-    assert!(files.len() >= 20, "found only {} case files", files.len());
-    let mut failures = Vec::new();
-    for f in &files {
-        match plunge::case::load(f) {
-            Err(e) => failures.push(format!("{}: {e}", f.display())),
-            Ok(c) => {
-                if let Err(e) = plunge::setup::build(&c) {
-                    failures.push(format!("{}: {e:?}", f.display()));
+    crate::on_one_thread(|| {
+        let mut files = Vec::new();
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        case_files(&root.join("cases"), &mut files);
+        case_files(&root.join("validation"), &mut files);
+        files.sort();
+        assert!(files.len() >= 20, "found only {} case files", files.len());
+        let mut failures = Vec::new();
+        for f in &files {
+            match plunge::case::load(f) {
+                Err(e) => failures.push(format!("{}: {e}", f.display())),
+                Ok(c) => {
+                    if let Err(e) = plunge::setup::build(&c) {
+                        failures.push(format!("{}: {e:?}", f.display()));
+                    }
                 }
             }
         }
-    }
-    assert!(failures.is_empty(), "cases that do not build:\n{}", failures.join("\n"));
+        assert!(failures.is_empty(), "cases that do not build:\n{}", failures.join("\n"));
+    })
 }

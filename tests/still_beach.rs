@@ -41,15 +41,19 @@ fn small_beach_last_second(alpha: f64, t_end: f64) -> f64 {
 /// (The robust scheme, the default, without α: 0.0201 m/s over 3–4 s.)
 #[test]
 fn still_beach_noise_is_damped_by_the_artificial_viscosity() {
-    let limit = 0.01 * (9.81f64 * 0.3).sqrt();
-    let with = small_beach_last_second(0.01, 4.0);
-    let without = small_beach_last_second(0.0, 4.0);
-    println!("largest fluid speed over 3–4 s: {with:.4} m/s with α = 0.01, {without:.4} without (limit {limit:.4})");
-    assert!(with < 0.35 * limit, "with α = 0.01 the still water moves at {with} m/s");
-    assert!(
-        without > 0.8 * limit,
-        "without α: {without} m/s (the undamped noise, 0.026, expected)"
-    );
+    crate::on_one_thread(|| {
+        let limit = 0.01 * (9.81f64 * 0.3).sqrt();
+        let with = small_beach_last_second(0.01, 4.0);
+        let without = small_beach_last_second(0.0, 4.0);
+        println!(
+            "largest fluid speed over 3–4 s: {with:.4} m/s with α = 0.01, {without:.4} without (limit {limit:.4})"
+        );
+        assert!(with < 0.35 * limit, "with α = 0.01 the still water moves at {with} m/s");
+        assert!(
+            without > 0.8 * limit,
+            "without α: {without} m/s (the undamped noise, 0.026, expected)"
+        );
+    })
 }
 
 const SMALL_BEACH: &str = r#"
@@ -72,22 +76,24 @@ polyline = [[0.0, 0.6], [0.0, 0.0], [1.0, 0.0], [7.0, 0.4]]
 
 #[test]
 fn still_water_over_a_gentle_slope_has_no_lattice_step_fountains() {
-    let c = plunge::case::parse(SMALL_BEACH, Path::new("small_beach.toml")).unwrap();
-    let mut sim = plunge::setup::build(&c).unwrap().0;
-    let mut worst = 0.0f64;
-    while sim.time < 0.6 {
-        sim.advance().unwrap();
-        let p = &sim.particles;
-        for i in 0..p.len() {
-            if p.kind[i] == Kind::Fluid {
-                worst = worst.max(p.vel[0][i].hypot(p.vel[1][i]));
+    crate::on_one_thread(|| {
+        let c = plunge::case::parse(SMALL_BEACH, Path::new("small_beach.toml")).unwrap();
+        let mut sim = plunge::setup::build(&c).unwrap().0;
+        let mut worst = 0.0f64;
+        while sim.time < 0.6 {
+            sim.advance().unwrap();
+            let p = &sim.particles;
+            for i in 0..p.len() {
+                if p.kind[i] == Kind::Fluid {
+                    worst = worst.max(p.vel[0][i].hypot(p.vel[1][i]));
+                }
             }
         }
-    }
-    // Measured over the first 0.6 s, start-up included: 0.030 m/s with the terrain-following
-    // columns, 0.339 m/s with the old lattice fill (the same test with the columns disabled).
-    // The issue's still-water criterion 0.01 √(g d) = 0.017 m/s (d = 0.3 m) applies after the
-    // start-up and over 30 s: docs/validation.md, case `still_beach`.
-    println!("largest fluid speed over 0.6 s: {worst:.4} m/s");
-    assert!(worst < 0.05, "still water over the slope moves at {worst} m/s");
+        // Measured over the first 0.6 s, start-up included: 0.030 m/s with the terrain-following
+        // columns, 0.339 m/s with the old lattice fill (the same test with the columns disabled).
+        // The issue's still-water criterion 0.01 √(g d) = 0.017 m/s (d = 0.3 m) applies after the
+        // start-up and over 30 s: docs/validation.md, case `still_beach`.
+        println!("largest fluid speed over 0.6 s: {worst:.4} m/s");
+        assert!(worst < 0.05, "still water over the slope moves at {worst} m/s");
+    })
 }

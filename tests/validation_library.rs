@@ -9,10 +9,12 @@ impl Reporter for Quiet {
     fn line(&mut self, _: &str) {}
 }
 
+/// Runs one case at its quick size on one thread (`crate::on_one_thread`).
 fn quick(name: &str) {
     let entry = validation::select(&[name.to_string()]).expect("the case exists")[0];
     let dir = tempfile::tempdir().unwrap();
-    let report = validation::run_case(entry, Size::Quick, &[], dir.path(), &mut Quiet).expect("the case runs");
+    let report = crate::on_one_thread(|| validation::run_case(entry, Size::Quick, &[], dir.path(), &mut Quiet))
+        .expect("the case runs");
     assert!(!report.rows.is_empty(), "{name}: no row is judged at the quick size");
     let failed: Vec<String> = report
         .rows

@@ -136,14 +136,16 @@ fn centre_ratio(sim: &Simulation<2>, across: usize) -> f64 {
 /// state (t = 1 s, 2 % target) is the long test `poiseuille_steady_state`.
 #[test]
 fn poiseuille_flow_follows_morris_series_solution() {
-    assert!((poiseuille_exact(0.5e-3, 1e3) - 1.25e-5).abs() < 1e-12);
-    let r = poiseuille_exact(0.5e-3, 0.1125) / 1.25e-5;
-    assert!((r - 0.660).abs() < 0.0015, "series: {r}");
-    let res = run_poiseuille("quintic", 2.0, 5, 40, &[0.0225, 0.045, 0.1125]);
-    for &(t, l2, c) in &res {
-        println!("t = {t:.4} s: L2/peak = {:.2} %, centre/exact = {c:.4}", 100.0 * l2);
-        assert!(l2 <= 0.03, "t = {t}: L2 = {:.2} % of the peak (limit 3 %)", 100.0 * l2);
-    }
+    crate::on_one_thread(|| {
+        assert!((poiseuille_exact(0.5e-3, 1e3) - 1.25e-5).abs() < 1e-12);
+        let r = poiseuille_exact(0.5e-3, 0.1125) / 1.25e-5;
+        assert!((r - 0.660).abs() < 0.0015, "series: {r}");
+        let res = run_poiseuille("quintic", 2.0, 5, 40, &[0.0225, 0.045, 0.1125]);
+        for &(t, l2, c) in &res {
+            println!("t = {t:.4} s: L2/peak = {:.2} %, centre/exact = {c:.4}", 100.0 * l2);
+            assert!(l2 <= 0.03, "t = {t}: L2 = {:.2} % of the peak (limit 3 %)", 100.0 * l2);
+        }
+    })
 }
 
 /// No-slip walls (Morris et al.'s extrapolated wall velocity, `wall_functions::no_slip_factor`)
@@ -261,19 +263,21 @@ fn poiseuille_kernel_sweep() {
 /// `poiseuille_operator_sweep`.
 #[test]
 fn poiseuille_steady_with_morris_viscous_term() {
-    for op in ["morris", "morris_renormalised"] {
-        let res = run_poiseuille_with("quartic", 1.3, 3, 20, Some(op), &[1.0]);
-        let (t, l2, c) = res[0];
-        println!(
-            "{op} quartic h = 1.3 dx, 20 across, t = {t:.4} s: L2/peak = {:.2} %, centre/exact = {c:.4}",
-            100.0 * l2
-        );
-        assert!(
-            l2 <= 0.02,
-            "{op}: steady L2 = {:.2} % of the peak (limit 2 %)",
-            100.0 * l2
-        );
-    }
+    crate::on_one_thread(|| {
+        for op in ["morris", "morris_renormalised"] {
+            let res = run_poiseuille_with("quartic", 1.3, 3, 20, Some(op), &[1.0]);
+            let (t, l2, c) = res[0];
+            println!(
+                "{op} quartic h = 1.3 dx, 20 across, t = {t:.4} s: L2/peak = {:.2} %, centre/exact = {c:.4}",
+                100.0 * l2
+            );
+            assert!(
+                l2 <= 0.02,
+                "{op}: steady L2 = {:.2} % of the peak (limit 2 %)",
+                100.0 * l2
+            );
+        }
+    })
 }
 
 /// The steady Poiseuille error (t = 1 s) of the viscous operators for the four kernels at
