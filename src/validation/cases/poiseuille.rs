@@ -129,7 +129,8 @@ pub fn run(ctx: &mut Ctx) -> Result<Measured, ValidationError> {
         &["cubic", "quartic", "quintic", "wendland2"]
     };
     let hs: &[&str] = if quick { &["1.5"] } else { &["1.3", "1.5"] };
-    // The default operator (eq. 23) for every kernel and h, then Morris' renormalised form.
+    // The paper's operator (eq. 23) for every kernel and h, then Morris' renormalised form (the
+    // default).
     for (op, prefix) in [("monaghan", ""), ("morris_renormalised", "morris_")] {
         for &kernel in kernels {
             for &h in hs {
