@@ -56,7 +56,7 @@ mod watch;
 /// Runs `f` on a pool of one thread. The harness runs tests side by side, one per core; a
 /// solver run on the global pool would spread every test over all the cores, and the tests
 /// would wait on each other's threads. Results do not depend on the thread count
-/// (`determinism`), which the tests that need several threads build pools for.
+/// (`determinism`); the tests that check several thread counts build their own pools.
 pub fn on_one_thread<R: Send>(f: impl FnOnce() -> R + Send) -> R {
     rayon::ThreadPoolBuilder::new()
         .num_threads(1)
