@@ -21,11 +21,11 @@ fn u_star() -> f64 {
     (G * DEPTH * SLOPE).sqrt()
 }
 
-/// The parabola of constant ν_T = (κ/6) u* h: u = (u*²/ν_T)(y − y²/2h).
-fn parabola(y: f64) -> f64 {
+/// The parabola of a constant viscosity `nu` (m²/s): u = (u*²/ν)(y − y²/2h). The case's ν is
+/// its ν_T = (κ/6) u* h plus the molecular ν, which the momentum equation adds to it.
+fn parabola(y: f64, nu: f64) -> f64 {
     let us = u_star();
-    let nu_t = KAPPA / 6.0 * us * DEPTH;
-    us * us / nu_t * (y - y * y / (2.0 * DEPTH))
+    us * us / nu * (y - y * y / (2.0 * DEPTH))
 }
 
 /// The rough log law u/u* = (1/κ) ln(y/ξ) + 8.5.
@@ -46,12 +46,16 @@ struct Stats {
     k: Vec<f64>,
     /// Mean u* of the edge particles (m/s).
     u_star: f64,
+    /// The case's constant viscosity ν_T + ν (m²/s): the constant closure's eddy viscosity
+    /// plus the molecular viscosity.
+    nu: f64,
 }
 
 /// Runs `file` for `case.end_time`, averaging over its last `average` seconds; `Err` with the
 /// reason if it went unstable.
 fn run_channel(ctx: &mut Ctx, file: &str, average: f64) -> Result<Result<Stats, String>, ValidationError> {
     let (c, mut sim) = ctx.build(file, &[])?;
+    let nu = c.turbulence.eddy_viscosity + c.physics.viscosity;
     let spin_up = c.end_time - average;
     let dx = sim.params.dx;
     let len = sim.params.periodic[0].map_or(1.0, |p| p.1 - p.0);
@@ -63,6 +67,7 @@ fn run_channel(ctx: &mut Ctx, file: &str, average: f64) -> Result<Result<Stats, 
         y: vec![0.0; n + 2],
         k: vec![0.0; n + 2],
         u_star: 0.0,
+        nu,
     };
     let mut counts = vec![0usize; n + 2];
     let (mut samples, mut steps) = (0usize, 0u64);
@@ -114,7 +119,7 @@ fn run_channel(ctx: &mut Ctx, file: &str, average: f64) -> Result<Result<Stats, 
 }
 
 /// Largest |u/u_exact − 1| over the visited layers whose mean height has a < y/h < b.
-fn profile_error(st: &Stats, exact: fn(f64) -> f64, a: f64, b: f64) -> f64 {
+fn profile_error(st: &Stats, exact: &dyn Fn(f64) -> f64, a: f64, b: f64) -> f64 {
     let mut e: f64 = 0.0;
     for j in 0..LAYERS {
         let y = st.y[j];
@@ -133,8 +138,8 @@ fn profile(st: &Stats) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// A closure's key prefix, case file, label and exact profile.
-type Closure = (&'static str, &'static str, &'static str, fn(f64) -> f64);
+/// A closure's key prefix, case file and label.
+type Closure = (&'static str, &'static str, &'static str);
 
 /// Runs the three closures and measures their rows.
 pub fn run(ctx: &mut Ctx) -> Result<Measured, ValidationError> {
@@ -149,11 +154,13 @@ pub fn run(ctx: &mut Ctx) -> Result<Measured, ValidationError> {
     let k1 = us * us * (1.0 - y1 / DEPTH) / 0.09f64.sqrt();
     let mut curves = Vec::new();
     let closures: [Closure; 3] = [
-        ("constant", "constant.toml", "constant ν_T", parabola),
-        ("mixing_length", "mixing_length.toml", "mixing length", log_law),
-        ("k", "k.toml", "k model", log_law),
+        ("constant", "constant.toml", "constant ν_T"),
+        ("mixing_length", "mixing_length.toml", "mixing length"),
+        ("k", "k.toml", "k model"),
     ];
-    for (prefix, file, label, exact) in closures {
+    // The constant closure's ν (m²/s), for the figure's parabola.
+    let mut nu_constant = KAPPA / 6.0 * us * DEPTH;
+    for (prefix, file, label) in closures {
         ctx.progress(&format!("  channel: {label}"));
         let st = match run_channel(ctx, file, average)? {
             Ok(st) => st,
@@ -164,6 +171,13 @@ pub fn run(ctx: &mut Ctx) -> Result<Measured, ValidationError> {
                 m.note(format!("{label}: {why}"));
                 continue;
             }
+        };
+        let nu = st.nu;
+        let exact: &dyn Fn(f64) -> f64 = if prefix == "constant" {
+            nu_constant = nu;
+            &move |y| parabola(y, nu)
+        } else {
+            &log_law
         };
         m.num(&format!("{prefix}_bed_shear"), st.tau / tau0);
         m.num(&format!("{prefix}_profile"), profile_error(&st, exact, 0.1, 0.8));
@@ -192,7 +206,7 @@ pub fn run(ctx: &mut Ctx) -> Result<Measured, ValidationError> {
             style: SeriesStyle::Markers,
         });
     }
-    let line = |name: &str, f: fn(f64) -> f64, from: f64| Series {
+    let line = |name: &str, f: &dyn Fn(f64) -> f64, from: f64| Series {
         name: name.into(),
         points: (0..=100)
             .map(|i| from + (1.0 - from) * i as f64 / 100.0)
@@ -200,8 +214,8 @@ pub fn run(ctx: &mut Ctx) -> Result<Measured, ValidationError> {
             .collect(),
         style: SeriesStyle::Line,
     };
-    curves.push(line("parabola of constant ν_T", parabola, 0.0));
-    curves.push(line("rough log law", log_law, XI / DEPTH));
+    curves.push(line("parabola of constant ν_T", &|y| parabola(y, nu_constant), 0.0));
+    curves.push(line("rough log law", &log_law, XI / DEPTH));
     // The figure's axes are u/u* across and y/h up: swap.
     let curves: Vec<Series> = curves
         .into_iter()
@@ -218,8 +232,31 @@ pub fn run(ctx: &mut Ctx) -> Result<Measured, ValidationError> {
         "y / h",
         &curves,
         &format!(
-            "Mean u per layer (markers, averaged over the last {average} s) of each closure against its exact profile: the parabola of constant ν_T = 0.0683 u* h and the rough log law u/u* = (1/κ) ln(y/ξ) + 8.5"
+            "Mean u per layer (markers, averaged over the last {average} s) of each closure against its exact profile: the parabola of constant ν_T = 0.0683 u* h (plus the molecular ν) and the rough log law u/u* = (1/κ) ln(y/ξ) + 8.5"
         ),
     )?;
     Ok(m)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The parabola solves the uniform-flow balance ν u'' = −g S (the body force per unit
+    /// mass, u*²/h) with no slip at the bed and no stress at the surface, for the ν it is given.
+    #[test]
+    fn parabola_solves_the_uniform_flow_balance() {
+        let nu = 1.3206e-4;
+        let e = 1e-5;
+        let u = |y: f64| parabola(y, nu);
+        for y in [0.1 * DEPTH, 0.5 * DEPTH, 0.9 * DEPTH] {
+            let u2 = (u(y + e) - 2.0 * u(y) + u(y - e)) / (e * e);
+            assert!((nu * u2 + G * SLOPE).abs() < 1e-6 * G * SLOPE, "ν u'' = {}", nu * u2);
+        }
+        assert_eq!(u(0.0), 0.0);
+        let slope_at_surface = (u(DEPTH + e) - u(DEPTH - e)) / (2.0 * e);
+        assert!(slope_at_surface.abs() < 1e-9, "u'(h) = {slope_at_surface}");
+        // Twice the viscosity, half the speed.
+        assert!((parabola(0.5 * DEPTH, 2.0 * nu) / u(0.5 * DEPTH) - 0.5).abs() < 1e-12);
+    }
 }
