@@ -46,16 +46,12 @@ struct Stats {
     k: Vec<f64>,
     /// Mean u* of the edge particles (m/s).
     u_star: f64,
-    /// The case's constant viscosity ν_T + ν (m²/s): the constant closure's eddy viscosity
-    /// plus the molecular viscosity.
-    nu: f64,
 }
 
 /// Runs `file` for `case.end_time`, averaging over its last `average` seconds; `Err` with the
 /// reason if it went unstable.
 fn run_channel(ctx: &mut Ctx, file: &str, average: f64) -> Result<Result<Stats, String>, ValidationError> {
     let (c, mut sim) = ctx.build(file, &[])?;
-    let nu = c.turbulence.eddy_viscosity + c.physics.viscosity;
     let spin_up = c.end_time - average;
     let dx = sim.params.dx;
     let len = sim.params.periodic[0].map_or(1.0, |p| p.1 - p.0);
@@ -67,7 +63,6 @@ fn run_channel(ctx: &mut Ctx, file: &str, average: f64) -> Result<Result<Stats, 
         y: vec![0.0; n + 2],
         k: vec![0.0; n + 2],
         u_star: 0.0,
-        nu,
     };
     let mut counts = vec![0usize; n + 2];
     let (mut samples, mut steps) = (0usize, 0u64);
@@ -158,8 +153,12 @@ pub fn run(ctx: &mut Ctx) -> Result<Measured, ValidationError> {
         ("mixing_length", "mixing_length.toml", "mixing length"),
         ("k", "k.toml", "k model"),
     ];
-    // The constant closure's ν (m²/s), for the figure's parabola.
-    let mut nu_constant = KAPPA / 6.0 * us * DEPTH;
+    // The constant closure's ν (m²/s): its eddy viscosity plus the molecular ν.
+    let nu_constant = {
+        let c = ctx.case("constant.toml", &[])?;
+        c.turbulence.eddy_viscosity + c.physics.viscosity
+    };
+    let parabola_of_case = |y: f64| parabola(y, nu_constant);
     for (prefix, file, label) in closures {
         ctx.progress(&format!("  channel: {label}"));
         let st = match run_channel(ctx, file, average)? {
@@ -172,10 +171,8 @@ pub fn run(ctx: &mut Ctx) -> Result<Measured, ValidationError> {
                 continue;
             }
         };
-        let nu = st.nu;
         let exact: &dyn Fn(f64) -> f64 = if prefix == "constant" {
-            nu_constant = nu;
-            &move |y| parabola(y, nu)
+            &parabola_of_case
         } else {
             &log_law
         };
@@ -214,7 +211,7 @@ pub fn run(ctx: &mut Ctx) -> Result<Measured, ValidationError> {
             .collect(),
         style: SeriesStyle::Line,
     };
-    curves.push(line("parabola of constant ν_T", &|y| parabola(y, nu_constant), 0.0));
+    curves.push(line("parabola of constant ν_T", &parabola_of_case, 0.0));
     curves.push(line("rough log law", &log_law, XI / DEPTH));
     // The figure's axes are u/u* across and y/h up: swap.
     let curves: Vec<Series> = curves
