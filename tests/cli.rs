@@ -6,11 +6,23 @@ use std::process::Command;
 
 const BIN: &str = env!("CARGO_BIN_EXE_plunge");
 
-fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("plunge-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+/// A scratch folder for one test, removed when the test ends (pass or fail).
+struct Scratch(tempfile::TempDir);
+
+impl std::ops::Deref for Scratch {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        self.0.path()
+    }
+}
+
+fn dir(name: &str) -> Scratch {
+    Scratch(
+        tempfile::Builder::new()
+            .prefix(&format!("plunge-cli-{name}-"))
+            .tempdir()
+            .unwrap(),
+    )
 }
 
 fn example() -> String {
@@ -250,7 +262,7 @@ fn validate_lists_refuses_and_reports() {
             "1",
             "--out",
         ])
-        .arg(&d)
+        .arg(&*d)
         .output()
         .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
