@@ -95,3 +95,43 @@ pub fn run(ctx: &mut Ctx) -> Result<Measured, ValidationError> {
     )?;
     Ok(m)
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::validation::{self, Band};
+    use std::path::Path;
+
+    /// The crest loss of a solitary wave of height `h_over_d` in water of depth `d` (m) and
+    /// kinematic viscosity `nu` (m²/s) over `depths` depths of travel on a no-slip bed, by
+    /// Keulegan's (1948) laminar boundary layer: (H/d)^{−1/4} grows by
+    /// (1/12) (ν²/(g d³))^{1/4} per depth.
+    fn keulegan_loss(h_over_d: f64, nu: f64, g: f64, d: f64, depths: f64) -> f64 {
+        let rate = (nu * nu / (g * d.powi(3))).powf(0.25) / 12.0;
+        let after = (h_over_d.powf(-0.25) + rate * depths).powi(-4);
+        1.0 - after / h_over_d
+    }
+
+    /// The crest-loss row compares the run with the inviscid wave (reference 0), so the case's
+    /// own viscosity may take only a small share of the band. With ν_T = 1e-4 m²/s over the
+    /// no-slip bed, Keulegan's boundary layer alone took 2.5 % of the crest over 10 d, against
+    /// a band of 3 %.
+    #[test]
+    fn the_case_viscosity_takes_a_tenth_of_the_loss_band_at_most() {
+        assert!((keulegan_loss(0.4, 1e-4, 9.81, 0.5, 10.0) - 0.025).abs() < 1e-3);
+        assert!((keulegan_loss(0.4, 1e-6, 9.81, 0.5, 10.0) - 0.0025).abs() < 1e-4);
+        let entry = validation::select(&["solitary_flat".to_string()]).unwrap()[0];
+        let path = Path::new("validation/solitary_flat/case.toml");
+        let case = crate::case::parse(entry.file("case.toml").unwrap(), path).unwrap();
+        let nu = case.turbulence.eddy_viscosity + case.physics.viscosity;
+        let spec = entry.spec().unwrap();
+        let row = spec.rows.iter().find(|r| r.key == "loss_10d").expect("the loss row");
+        let Band::Range([_, high]) = row.band else {
+            panic!("the loss row's band is not a range")
+        };
+        let loss = keulegan_loss(0.4, nu, 9.81, 0.5, 10.0);
+        assert!(
+            loss <= 0.1 * high,
+            "ν = {nu} m²/s: Keulegan's boundary layer takes {loss} of the crest over 10 d, more than a tenth of the band {high}"
+        );
+    }
+}
