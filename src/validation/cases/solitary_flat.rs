@@ -98,6 +98,7 @@ pub fn run(ctx: &mut Ctx) -> Result<Measured, ValidationError> {
 
 #[cfg(test)]
 mod tests {
+    use crate::case::schema::Motion;
     use crate::validation::{self, Band};
     use std::path::Path;
 
@@ -123,12 +124,21 @@ mod tests {
         let path = Path::new("validation/solitary_flat/case.toml");
         let case = crate::case::parse(entry.file("case.toml").unwrap(), path).unwrap();
         let nu = case.turbulence.eddy_viscosity + case.physics.viscosity;
+        let (h, d) = case
+            .walls
+            .iter()
+            .find_map(|w| match w.motion {
+                Motion::SolitaryPiston { height, depth, .. } => Some((height, depth)),
+                _ => None,
+            })
+            .expect("the case's piston");
+        let g = case.physics.gravity[1].abs();
         let spec = entry.spec().unwrap();
         let row = spec.rows.iter().find(|r| r.key == "loss_10d").expect("the loss row");
         let Band::Range([_, high]) = row.band else {
             panic!("the loss row's band is not a range")
         };
-        let loss = keulegan_loss(0.4, nu, 9.81, 0.5, 10.0);
+        let loss = keulegan_loss(h / d, nu, g, d, 10.0);
         assert!(
             loss <= 0.1 * high,
             "ν = {nu} m²/s: Keulegan's boundary layer takes {loss} of the crest over 10 d, more than a tenth of the band {high}"
