@@ -453,6 +453,7 @@ pub fn build(case: &Case) -> Result<(Simulation<2>, SetupReport), SetupError> {
     sim.wall_pressure = case.numerics.wall_pressure;
     sim.pair_precision = case.numerics.pair_precision;
     sim.viscous_operator = case.numerics.viscous_operator;
+    sim.pressure_gradient = case.numerics.pressure_gradient;
     sim.rebuild_every_step = case.numerics.rebuild_every_step;
     sim.pair_once = case.numerics.pair_once;
     let sh = &case.numerics.shifting;

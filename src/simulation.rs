@@ -23,7 +23,8 @@ use crate::physics::continuity::continuity_term;
 use crate::physics::density_diffusion::{density_gradient, DensityDiffusion};
 use crate::physics::equation_of_state::Tait;
 use crate::physics::momentum::{
-    momentum_coefficient, morris_coefficient, morris_normalisation, pressure_over_rho2, viscous_pi,
+    kernel_correction, mat_vec, momentum_coefficient, morris_coefficient, morris_normalisation, pressure_over_rho2,
+    viscous_pi,
 };
 use crate::physics::motion::WallMotion;
 use crate::physics::pair_lanes::{fluid_pairs, fluid_pairs_both, LaneDiffusion, PairConstants, PairFields, Transport};
@@ -39,7 +40,7 @@ use std::sync::Mutex;
 use std::time::Instant;
 
 pub use crate::case::schema::{
-    Integrator, KernelKind, PairPrecision, TimeStep, TurbulenceModel, ViscousOperator, WallPressure,
+    Integrator, KernelKind, PairPrecision, PressureGradient, TimeStep, TurbulenceModel, ViscousOperator, WallPressure,
 };
 
 /// Resolved numerical and physical parameters of a run (SI units).
@@ -230,6 +231,14 @@ pub struct Simulation<const D: usize> {
     /// `c_a` of `viscous_operator = "morris_renormalised"` per particle
     /// (`momentum::morris_normalisation`), refreshed at every momentum pass; empty otherwise.
     viscous_norm: Vec<Real>,
+    /// The form of the pressure term (`numerics.pressure_gradient`; default eq. 21's
+    /// symmetric form). The corrected form is computed on the double-precision path only:
+    /// with it the pass takes that path whatever `pair_precision` says (the case format
+    /// refuses the combination).
+    pub pressure_gradient: PressureGradient,
+    /// `B_a` of `pressure_gradient = "corrected"` per particle
+    /// (`momentum::kernel_correction`), refreshed at every momentum pass; empty otherwise.
+    kernel_correction: Vec<[[f64; D]; D]>,
     /// Evaluate each pair once for both of its particles (the default, where it applies:
     /// single-precision fluid pairs, 2D, no periodic dimension, no Antuono diffusion (the
     /// lanes carry Molteni–Colagrossi's and Fourtakas' terms), no k or
@@ -412,6 +421,8 @@ impl<const D: usize> Simulation<D> {
             pair_precision: PairPrecision::Single,
             viscous_operator: ViscousOperator::Monaghan,
             viscous_norm: Vec::new(),
+            pressure_gradient: PressureGradient::Symmetric,
+            kernel_correction: Vec::new(),
             pair_once: true,
             rebuild_every_step: false,
             rebuild_count: (0, 0),
@@ -690,8 +701,14 @@ impl<const D: usize> Simulation<D> {
                 &mut self.viscous_norm,
             );
         }
+        let corrected = MOMENTUM && self.pressure_gradient == PressureGradient::Corrected;
+        if corrected {
+            let kern = Kernel::<K>::new(self.params.h, D);
+            kernel_correction(&kern, &self.grid, &self.particles, &mut self.kernel_correction);
+        }
         let once = MOMENTUM
             && CONTINUITY
+            && !corrected
             && self.pair_once
             && D == 2
             && self.pair_precision == PairPrecision::Single
@@ -771,7 +788,8 @@ impl<const D: usize> Simulation<D> {
         let support2 = kern.support2;
         // Fluid pairs in single-precision lanes unless a term they do not carry is on.
         let lane_diffusion = diffusion.lane_terms();
-        let lanes = self.pair_precision == PairPrecision::Single && lane_diffusion.is_some();
+        let lanes = self.pair_precision == PairPrecision::Single && lane_diffusion.is_some() && !corrected;
+        let corr: &[[[f64; D]; D]] = if corrected { &self.kernel_correction } else { &[] };
         let lane_diffusion = lane_diffusion.unwrap_or(LaneDiffusion::OFF);
         let lane_transport = match (transport, keps) {
             (false, _) => Transport::None,
@@ -875,9 +893,21 @@ impl<const D: usize> Simulation<D> {
                             eta2,
                         )
                     };
-                    let c = momentum_coefficient(m_b, pa, pr2[b] as Real, pi, fw);
-                    for d in 0..D {
-                        acc[d] -= c * r[d] as Real;
+                    if corrected {
+                        // −m_b (p_a/ρ_a² B_a + p_b/ρ_b² B_b) ∇_a w_ab between fluid particles,
+                        // −m_b (p_a/ρ_a² + p_b/ρ_b²) B_a ∇_a w_ab with a wall
+                        let (pb, f) = (pr2[b] as f64, (m_b * fw) as f64);
+                        let ba = mat_vec(&corr[a], &r);
+                        let bb = if fluid_b { mat_vec(&corr[b], &r) } else { ba };
+                        let c = momentum_coefficient(m_b, 0.0, 0.0, pi, fw);
+                        for d in 0..D {
+                            acc[d] -= (f * (pa as f64 * ba[d] + pb * bb[d])) as Real + c * r[d] as Real;
+                        }
+                    } else {
+                        let c = momentum_coefficient(m_b, pa, pr2[b] as Real, pi, fw);
+                        for d in 0..D {
+                            acc[d] -= c * r[d] as Real;
+                        }
                     }
                     if morris {
                         for d in 0..D {
@@ -1558,6 +1588,10 @@ impl<const D: usize> Simulation<D> {
             ("p/ρ² buffer", b(&self.pressure_term)),
             ("density gradient (δ-SPH)", b(&self.density_gradient)),
             ("viscous renormalisation (Morris)", b(&self.viscous_norm)),
+            (
+                "kernel correction",
+                self.kernel_correction.capacity() * std::mem::size_of::<[[f64; D]; D]>(),
+            ),
             ("wall kinematics", b(&self.wall_kinematics)),
             ("cell list and permutation", self.grid.heap_bytes()),
             ("wall table", self.walls.heap_bytes()),

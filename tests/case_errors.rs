@@ -679,6 +679,34 @@ times = [1.0]
     }
 
     #[test]
+    fn corrected_pressure_gradient_in_single_precision_is_refused_with_the_fix() {
+        let with = |extra: &str| {
+            edit(
+                EXAMPLE,
+                "time_step = \"adaptive\"",
+                &format!("time_step = \"adaptive\"\n{extra}"),
+            )
+        };
+        let e = parse_err(&with("pressure_gradient = \"corrected\""));
+        assert_eq!(e.kind, CaseErrorKind::InvalidValue);
+        assert_has(
+            &e.to_string(),
+            &[
+                "numerics.pressure_gradient = \"corrected\"",
+                "numerics.pair_precision = \"double\"",
+            ],
+        );
+        let c = parse(
+            &with("pressure_gradient = \"corrected\"\npair_precision = \"double\""),
+            Path::new("c.toml"),
+        )
+        .expect("corrected with double precision is a valid case");
+        assert_eq!(c.numerics.pressure_gradient, PressureGradient::Corrected);
+        let c = parse(EXAMPLE, Path::new("c.toml")).unwrap();
+        assert_eq!(c.numerics.pressure_gradient, PressureGradient::Symmetric);
+    }
+
+    #[test]
     fn bad_enum_value_lists_the_choices() {
         let e = parse_err(&edit(EXAMPLE, "\"quartic\"", "\"quartik\""));
         assert_eq!(e.kind, CaseErrorKind::InvalidValue);

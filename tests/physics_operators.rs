@@ -5,7 +5,7 @@ use plunge::particles::{Kind, Particles, WallTable};
 use plunge::physics::equation_of_state::Tait;
 use plunge::physics::time_step::StepLimits;
 use plunge::physics::turbulence::TurbulenceParams;
-use plunge::simulation::{PairPrecision, Params, Simulation, ViscousOperator};
+use plunge::simulation::{PairPrecision, Params, PressureGradient, Simulation, ViscousOperator};
 
 fn params(kernel: KernelKind, nu: f64, gravity: [f64; 2]) -> Params<2> {
     let dx = 0.01;
@@ -166,6 +166,75 @@ fn pressure_gradient_accelerates_down_the_gradient() {
         );
         assert!(s.particles.acc[0][i].abs() < 1e-6 * expect.abs());
     }
+}
+
+#[test]
+fn corrected_pressure_gradient_is_exact_for_a_linear_pressure() {
+    // The symmetric form gives −(1/ρ) dp/dz times the lattice moment m2 (0.97–1.03 of 1); the
+    // corrected form (`numerics.pressure_gradient = "corrected"`) gives −(1/ρ) dp/dz itself.
+    for k in KERNELS {
+        let eos = Tait::new(1000.0, 20.0, 7.0);
+        let grad = 5000.0; // Pa/m
+        let mut s = Simulation::new(
+            params(k, 0.0, [0.0, 0.0]),
+            lattice(21, |_, _| [0.0, 0.0], |_, z| eos.density(grad * (z - 0.1))),
+            WallTable::default(),
+            Vec::new(),
+        );
+        s.pair_precision = PairPrecision::Double;
+        s.pressure_gradient = PressureGradient::Corrected;
+        s.rebuild_neighbours();
+        s.evaluate();
+        let i = centre(&s, 0.1, 0.1);
+        let expect = -grad / s.particles.rho[i];
+        let got = s.particles.acc[1][i];
+        let m2 = moments(k).0;
+        // 1.3–1.8e-8 off measured (the non-linearity of ρ(p) enters only at second order);
+        // the symmetric form is off by |m2 − 1| = 6e-4 (quintic) to 2.6e-2 (Wendland C2).
+        assert!((m2 - 1.0).abs() > 1e-4, "{k:?}: m2 = {m2}");
+        assert!(
+            (got - expect).abs() < 1e-6 * expect.abs(),
+            "{k:?}: a_z = {got}, expected {expect} (symmetric: {})",
+            expect * m2
+        );
+        assert!(s.particles.acc[0][i].abs() < 1e-6 * expect.abs());
+    }
+}
+
+#[test]
+fn corrected_pressure_carries_no_shear_through_a_sheared_lattice() {
+    // A lattice sheared by x → x + 0.3 z under a vertical pressure gradient: the symmetric
+    // form pushes the particles along x (its pair forces carry a shear stress through the
+    // arrangement, −(1/ρ) dp/dz Σ V F x z ≠ 0); the corrected form does not.
+    let eos = Tait::new(1000.0, 20.0, 7.0);
+    let grad = 5000.0;
+    let mut p = lattice(25, |_, _| [0.0, 0.0], |_, z| eos.density(grad * (z - 0.12)));
+    for i in 0..p.len() {
+        p.pos[0][i] += 0.3 * p.pos[1][i];
+    }
+    let run = |pg: PressureGradient| {
+        let mut s = Simulation::new(
+            params(KernelKind::Quartic, 0.0, [0.0, 0.0]),
+            p.clone(),
+            WallTable::default(),
+            Vec::new(),
+        );
+        s.pair_precision = PairPrecision::Double;
+        s.pressure_gradient = pg;
+        s.rebuild_neighbours();
+        s.evaluate();
+        let i = centre(&s, 0.12 + 0.3 * 0.12, 0.12);
+        (s.particles.acc[0][i], s.particles.acc[1][i], grad / s.particles.rho[i])
+    };
+    let (ax_sym, _, g) = run(PressureGradient::Symmetric);
+    let (ax, az, _) = run(PressureGradient::Corrected);
+    // Measured: a_x/g = −2.5e-3 symmetric, 1e-11 corrected; a_z/g + 1 = 1.5e-8.
+    assert!(
+        ax_sym.abs() > 1e-3 * g,
+        "symmetric: a_x = {ax_sym} (the test needs a sheared lattice)"
+    );
+    assert!(ax.abs() < 1e-8 * g, "corrected: a_x = {ax}, symmetric {ax_sym}");
+    assert!((az + g).abs() < 1e-6 * g, "corrected: a_z = {az}, expected {}", -g);
 }
 
 #[test]
@@ -394,20 +463,32 @@ fn pair_forces_conserve_momentum_to_round_off() {
     // round-off of the forces' magnitude (1.2e-9 of it measured), not exactly zero.
     // Every viscous operator (Morris': a scalar symmetric in a, b times u_ab; renormalised,
     // (c_a + c_b)/2 of it, with c = 1 near the block's edges and ≠ 1 inside).
-    for (prec, loose, op) in PRECISIONS.iter().flat_map(|&(p, l)| {
-        [
-            ViscousOperator::Monaghan,
-            ViscousOperator::Morris,
+    // The corrected pressure term (p_a/ρ_a² B_a + p_b/ρ_b² B_b, double precision only) with
+    // B ≠ I inside the block and B = I at its edges.
+    let cases = PRECISIONS
+        .iter()
+        .flat_map(|&(p, l)| {
+            [
+                ViscousOperator::Monaghan,
+                ViscousOperator::Morris,
+                ViscousOperator::MorrisRenormalised,
+            ]
+            .map(|o| (p, l, o, PressureGradient::Symmetric))
+        })
+        .chain([(
+            PairPrecision::Double,
+            1.0,
             ViscousOperator::MorrisRenormalised,
-        ]
-        .map(|o| (p, l, o))
-    }) {
+            PressureGradient::Corrected,
+        )]);
+    for (prec, loose, op, pg) in cases {
         for integ in [Integrator::Euler, Integrator::Symplectic, Integrator::Verlet] {
             let mut prm = params(KernelKind::Quartic, 1e-2, [0.0, 0.0]);
             prm.integrator = integ;
             let mut s = Simulation::new(prm, p.clone(), WallTable::default(), Vec::new());
             s.pair_precision = prec;
             s.viscous_operator = op;
+            s.pressure_gradient = pg;
             s.rebuild_neighbours();
             s.evaluate();
             let (mut fx, mut fz, mut scale) = (0.0, 0.0, 0.0);
@@ -420,7 +501,7 @@ fn pair_forces_conserve_momentum_to_round_off() {
             let tol = 1e-12 * loose;
             assert!(
                 fx.abs() < tol * scale && fz.abs() < tol * scale,
-                "{prec:?} {op:?}: net force {fx} {fz} vs {scale}"
+                "{prec:?} {op:?} {pg:?}: net force {fx} {fz} vs {scale}"
             );
             // The momentum changes by ∫ Σ m du/dt dt: at most Σ_n δt_n · tol · Σ m |du/dt|.
             let m0 = s.momentum();
@@ -440,7 +521,7 @@ fn pair_forces_conserve_momentum_to_round_off() {
             let bound = bound.max(1e-12 * mag);
             assert!(
                 (m1[0] - m0[0]).abs() < bound && (m1[1] - m0[1]).abs() < bound,
-                "{prec:?} {op:?} {integ:?}: {m0:?} → {m1:?}"
+                "{prec:?} {op:?} {pg:?} {integ:?}: {m0:?} → {m1:?}"
             );
         }
     }

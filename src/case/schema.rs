@@ -154,6 +154,9 @@ pub struct Numerics {
     /// The SPH form of the viscous term of the momentum equation. Default: the scheme's
     /// ([`Scheme::viscous_operator`]).
     pub viscous_operator: ViscousOperator,
+    /// The SPH form of the pressure term of the momentum equation. Default
+    /// [`PressureGradient::Symmetric`] (eq. 21, the paper's).
+    pub pressure_gradient: PressureGradient,
     /// Rebuild the neighbour list at every step. Default false: it is rebuilt only when a
     /// particle could otherwise leave its cell by more than half the list's margin.
     pub rebuild_every_step: bool,
@@ -307,6 +310,23 @@ pub enum ViscousOperator {
     /// `physics::momentum::morris_normalisation`): exact for a quadratic field on any
     /// symmetric lattice with full support.
     MorrisRenormalised,
+}
+
+/// The SPH form of the pressure term of the momentum equation (`numerics.pressure_gradient`,
+/// `crate::physics::momentum`). Both give antisymmetric pair forces (linear momentum is
+/// conserved to round-off).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PressureGradient {
+    /// `−Σ_b m_b (p_a/ρ_a² + p_b/ρ_b²) ∇_a w_ab` (`"symmetric"`, eq. 21, the paper's).
+    Symmetric,
+    /// `−Σ_b m_b (p_a/ρ_a² B_a + p_b/ρ_b² B_b) ∇_a w_ab` (`"corrected"`), `B_a` the particle's
+    /// kernel-gradient correction matrix (`physics::momentum::kernel_correction`), the identity
+    /// where its support is not full. In a sheared particle arrangement the symmetric form's
+    /// pair forces carry part of the shear stress through the pressure; with `B` the
+    /// arrangement's second moment is the identity and they carry none. Needs
+    /// `pair_precision = "double"`.
+    Corrected,
 }
 
 /// Time integrator (`numerics.integrator`).

@@ -51,6 +51,7 @@ const NUMERICS_KEYS: &[&str] = &[
     "artificial_viscosity",
     "pair_precision",
     "viscous_operator",
+    "pressure_gradient",
     "rebuild_every_step",
     "pair_once",
     "scheme",
@@ -500,6 +501,24 @@ fn numerics(t: &Tbl) -> Result<Numerics, CaseError> {
         ],
         "viscous operator",
     )?;
+    let pressure_gradient = t.choice_or(
+        "pressure_gradient",
+        PressureGradient::Symmetric,
+        &[
+            ("symmetric", PressureGradient::Symmetric),
+            ("corrected", PressureGradient::Corrected),
+        ],
+        "form of the pressure term",
+    )?;
+    if pressure_gradient == PressureGradient::Corrected && pair_precision != PairPrecision::Double {
+        let n = t.get("pressure_gradient").expect("a non-default choice was given");
+        return Err(t.ctx.invalid(
+            "numerics.pressure_gradient",
+            n,
+            "needs numerics.pair_precision = \"double\" (the corrected pressure term is computed in double \
+             precision only), or pressure_gradient = \"symmetric\"",
+        ));
+    }
     let rebuild_every_step = t.bool_or(
         "rebuild_every_step",
         false,
@@ -531,6 +550,7 @@ fn numerics(t: &Tbl) -> Result<Numerics, CaseError> {
         artificial_viscosity,
         pair_precision,
         viscous_operator,
+        pressure_gradient,
         rebuild_every_step,
         pair_once,
     })

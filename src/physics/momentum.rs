@@ -133,6 +133,160 @@ pub fn morris_normalisation<K: SphKernel, const D: usize>(
         });
 }
 
+/// The smallest eigenvalue of `A_a` (dimensionless; 1 in a full, isotropic support) at and
+/// below which [`kernel_correction`] leaves `B_a` the identity: the support lacks a tenth or
+/// more in some direction, a truncated support (the free surface, a corner of a wall and the
+/// surface), which the symmetric form already handles (its pressure vanishes at the surface).
+pub const CORRECTION_TRUNCATED: f64 = 0.9;
+
+/// The smallest eigenvalue of `A_a` at and above which [`kernel_correction`] applies the full
+/// `A_a⁻¹`; between [`CORRECTION_TRUNCATED`] and this, `B_a` goes linearly from the identity to
+/// `A_a⁻¹`, so that no particle's force jumps as the surface comes near. A full support in a
+/// disordered or sheared arrangement has its eigenvalues within a few per cent of 1 (0.97–1.0
+/// in the channel, docs/schemes.md).
+pub const CORRECTION_FULL: f64 = 0.95;
+
+/// The kernel-gradient correction matrix of each particle (`numerics.pressure_gradient =
+/// "corrected"`), into `out` (one per particle, row-major `D × D`, dimensionless):
+///
+/// ```text
+/// A_a = Σ_b V_b ∇_a w_ab ⊗ (x_b − x_a) = − Σ_b V_b F_ab r_ab ⊗ r_ab
+/// B_a = I + s_a (A_a⁻¹ − I),   s_a = clamp((λ_min(A_a) − λ_t)/(λ_f − λ_t), 0, 1)
+/// ```
+///
+/// over every neighbour, fluid and wall (`V_b = m_b/ρ_b`, `F = w'(r)/r`, `r_ab = x_a − x_b`,
+/// `λ_t` = [`CORRECTION_TRUNCATED`], `λ_f` = [`CORRECTION_FULL`]). `A_a⁻¹ ∇_a w_ab`
+/// differentiates every linear field exactly (Bonet & Lok 1999, Comput. Methods Appl. Mech.
+/// Engrg. 180, 97–115). `A_a` is symmetric and the identity in the continuum. The correction
+/// is meant for the anisotropy of a full support, not for a truncated one: where `A_a` has an
+/// eigenvalue below `λ_t` `B_a = I`. Wall particles get `I` (not read).
+///
+/// In the pressure term `−Σ_b m_b (p_a/ρ_a² B_a + p_b/ρ_b² B_b) ∇_a w_ab` (the conservative
+/// form of the kernel correction of Zhang, Adams & Hu in SPHinXsys) the pair force stays
+/// antisymmetric. Its virial in a uniform pressure, `Σ_b V_b (B_a F_ab r_ab) ⊗ r_ab = −B_a A_a
+/// = −I` where `s_a = 1`, has no off-diagonal part whatever the arrangement: the pressure
+/// carries no shear stress through a sheared lattice, which the symmetric form does
+/// (docs/schemes.md, the channel).
+pub fn kernel_correction<K: SphKernel, const D: usize>(
+    kern: &Kernel<K>,
+    grid: &CellGrid<D>,
+    p: &Particles<D>,
+    out: &mut Vec<[[f64; D]; D]>,
+) {
+    let n = p.len();
+    out.resize(n, identity());
+    let (pos, rho, mass, kind, cell) = (&p.pos, &p.rho, &p.mass, &p.kind, &p.cell);
+    let support2 = kern.support2;
+    let any_periodic = grid.periodic.iter().any(Option::is_some);
+    out.par_iter_mut()
+        .with_min_len(512)
+        .enumerate()
+        .for_each_init(NeighbourList::<D>::default, |list, (a, b_a)| {
+            *b_a = identity();
+            if kind[a] != Kind::Fluid {
+                return;
+            }
+            let xa: [f64; D] = std::array::from_fn(|d| pos[d][a]);
+            let mut m = [[0.0f64; D]; D];
+            grid.gather_neighbours(pos, xa, cell[a] as usize, support2, a, list);
+            for &b in &list.idx[..list.len] {
+                let b = b as usize;
+                let (r, r2) = grid.separation(pos, xa, b, any_periodic);
+                let f = mass[b] as f64 / rho[b] as f64 * kern.grad_factor(r2.sqrt());
+                for i in 0..D {
+                    for j in 0..D {
+                        m[i][j] -= f * r[i] * r[j];
+                    }
+                }
+            }
+            let s = ((smallest_eigenvalue(&m) - CORRECTION_TRUNCATED) / (CORRECTION_FULL - CORRECTION_TRUNCATED))
+                .clamp(0.0, 1.0);
+            if s > 0.0 {
+                if let Some(inv) = invert(m) {
+                    *b_a = std::array::from_fn(|i| {
+                        std::array::from_fn(|j| {
+                            let id = if i == j { 1.0 } else { 0.0 };
+                            id + s * (inv[i][j] - id)
+                        })
+                    });
+                }
+            }
+        });
+}
+
+/// The smallest eigenvalue of a symmetric `D × D` matrix (`D` ≤ 3; closed forms: the
+/// quadratic's root in 2D, the trigonometric form of the cubic's in 3D).
+pub fn smallest_eigenvalue<const D: usize>(m: &[[f64; D]; D]) -> f64 {
+    match D {
+        1 => m[0][0],
+        2 => {
+            let (a, b, c) = (m[0][0], m[0][1], m[1][1]);
+            0.5 * (a + c) - (0.25 * (a - c) * (a - c) + b * b).sqrt()
+        }
+        3 => {
+            let p1 = m[0][1] * m[0][1] + m[0][2] * m[0][2] + m[1][2] * m[1][2];
+            let q = (m[0][0] + m[1][1] + m[2][2]) / 3.0;
+            if p1 == 0.0 {
+                return m[0][0].min(m[1][1]).min(m[2][2]);
+            }
+            let p2 = (m[0][0] - q).powi(2) + (m[1][1] - q).powi(2) + (m[2][2] - q).powi(2) + 2.0 * p1;
+            let p = (p2 / 6.0).sqrt();
+            let bm: [[f64; 3]; 3] =
+                std::array::from_fn(|i| std::array::from_fn(|j| (m[i][j] - if i == j { q } else { 0.0 }) / p));
+            let det = bm[0][0] * (bm[1][1] * bm[2][2] - bm[1][2] * bm[2][1])
+                - bm[0][1] * (bm[1][0] * bm[2][2] - bm[1][2] * bm[2][0])
+                + bm[0][2] * (bm[1][0] * bm[2][1] - bm[1][1] * bm[2][0]);
+            let phi = (0.5 * det).clamp(-1.0, 1.0).acos() / 3.0;
+            q + 2.0 * p * (phi + 2.0 * std::f64::consts::PI / 3.0).cos()
+        }
+        _ => unimplemented!("smallest_eigenvalue: D = {D}"),
+    }
+}
+
+/// The `D × D` identity.
+pub fn identity<const D: usize>() -> [[f64; D]; D] {
+    std::array::from_fn(|i| std::array::from_fn(|j| if i == j { 1.0 } else { 0.0 }))
+}
+
+/// `m⁻¹` by Gauss–Jordan elimination with partial pivoting, or `None` when `m` is singular.
+pub fn invert<const D: usize>(m: [[f64; D]; D]) -> Option<[[f64; D]; D]> {
+    let mut a = m;
+    let mut inv = identity::<D>();
+    for c in 0..D {
+        let piv = (c..D).max_by(|&i, &j| a[i][c].abs().total_cmp(&a[j][c].abs()))?;
+        if a[piv][c] == 0.0 {
+            return None;
+        }
+        if piv != c {
+            a.swap(piv, c);
+            inv.swap(piv, c);
+        }
+        let d = a[c][c];
+        for j in 0..D {
+            a[c][j] /= d;
+            inv[c][j] /= d;
+        }
+        for i in 0..D {
+            if i != c {
+                let f = a[i][c];
+                if f != 0.0 {
+                    for j in 0..D {
+                        a[i][j] -= f * a[c][j];
+                        inv[i][j] -= f * inv[c][j];
+                    }
+                }
+            }
+        }
+    }
+    inv.iter().flatten().all(|x| x.is_finite()).then_some(inv)
+}
+
+/// `m v` for a `D × D` matrix and a vector.
+#[inline(always)]
+pub fn mat_vec<const D: usize>(m: &[[f64; D]; D], v: &[f64; D]) -> [f64; D] {
+    std::array::from_fn(|i| (0..D).map(|j| m[i][j] * v[j]).sum())
+}
+
 /// The kinematic viscosity (m²/s) that stands for an artificial viscosity of coefficient
 /// `alpha` = α (dimensionless) in the viscous term Π_ab of eq. 23:
 ///
@@ -154,4 +308,51 @@ pub fn artificial_viscosity(alpha: f64, h: f64, c0: f64, dim: usize) -> f64 {
 #[inline(always)]
 pub fn momentum_coefficient(m_b: Real, pa_rho2: Real, pb_rho2: Real, pi_ab: Real, grad_factor: Real) -> Real {
     m_b * (pa_rho2 + pb_rho2 + pi_ab) * grad_factor
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn invert_gives_the_inverse() {
+        let m = [[2.0, 1.0, 0.5], [1.0, 3.0, -0.2], [0.5, -0.2, 1.5]];
+        let inv = invert(m).unwrap();
+        for i in 0..3 {
+            for j in 0..3 {
+                let p: f64 = (0..3).map(|k| m[i][k] * inv[k][j]).sum();
+                assert!((p - if i == j { 1.0 } else { 0.0 }).abs() < 1e-14, "({i}, {j}): {p}");
+            }
+        }
+        // a zero leading entry needs the pivot swap
+        let inv = invert([[0.0, 2.0], [4.0, 1.0]]).unwrap();
+        assert_eq!(inv, [[-0.125, 0.25], [0.5, 0.0]]);
+        assert!(invert([[1.0, 2.0], [2.0, 4.0]]).is_none());
+    }
+
+    #[test]
+    fn smallest_eigenvalue_of_rotated_diagonals() {
+        // R diag(λ) Rᵀ with a rotation R: the eigenvalues are λ.
+        let (c, s) = (0.6f64, 0.8f64);
+        let (l1, l2) = (0.93, 1.07);
+        let m2 = [
+            [c * c * l1 + s * s * l2, c * s * (l1 - l2)],
+            [c * s * (l1 - l2), s * s * l1 + c * c * l2],
+        ];
+        assert!((smallest_eigenvalue(&m2) - l1).abs() < 1e-14);
+        // 3D: a rotation about z, then about x; eigenvalues 1.1, 0.8, 1.3
+        let r = [[c, -s, 0.0], [s * c, c * c, -s], [s * s, s * c, c]];
+        let l = [1.1, 0.8, 1.3];
+        let m3: [[f64; 3]; 3] =
+            std::array::from_fn(|i| std::array::from_fn(|j| (0..3).map(|k| r[i][k] * l[k] * r[j][k]).sum()));
+        assert!(
+            (smallest_eigenvalue(&m3) - 0.8).abs() < 1e-12,
+            "{}",
+            smallest_eigenvalue(&m3)
+        );
+        assert_eq!(
+            smallest_eigenvalue(&[[0.9, 0.0, 0.0], [0.0, 0.7, 0.0], [0.0, 0.0, 1.0]]),
+            0.7
+        );
+    }
 }
