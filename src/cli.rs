@@ -731,7 +731,7 @@ pub use crate::resources::BYTES_PER_PARTICLE;
 /// The numerical scheme of a case as `plunge check` states it: the scheme's name and the
 /// settings it decides, as the case resolves them.
 fn scheme_line(n: &crate::case::schema::Numerics) -> String {
-    use crate::case::schema::{DiffusionKind, Scheme, ViscousOperator, WallPressure};
+    use crate::case::schema::{DiffusionKind, PressureGradient, Scheme, ViscousOperator, WallPressure};
     let diffusion = match n.density_diffusion.kind {
         DiffusionKind::None => "no density diffusion".to_string(),
         DiffusionKind::MolteniColagrossi => {
@@ -745,8 +745,12 @@ fn scheme_line(n: &crate::case::schema::Numerics) -> String {
         ViscousOperator::Morris => "Morris viscous term",
         ViscousOperator::MorrisRenormalised => "renormalised Morris viscous term",
     };
+    let pressure = match n.pressure_gradient {
+        PressureGradient::Symmetric => "",
+        PressureGradient::Corrected => ", kernel-corrected pressure term",
+    };
     format!(
-        "{} (h = {} dx, {diffusion}, {}, {viscous})",
+        "{} (h = {} dx, {diffusion}, {}, {viscous}{pressure})",
         match n.scheme {
             Scheme::Robust => "robust",
             Scheme::Paper => "paper",

@@ -133,33 +133,33 @@ pub fn morris_normalisation<K: SphKernel, const D: usize>(
         });
 }
 
-/// The smallest eigenvalue of `A_a` (dimensionless; 1 in a full, isotropic support) at and
-/// below which [`kernel_correction`] leaves `B_a` the identity: the support lacks a tenth or
-/// more in some direction, a truncated support (the free surface, a corner of a wall and the
-/// surface), which the symmetric form already handles (its pressure vanishes at the surface).
-pub const CORRECTION_TRUNCATED: f64 = 0.9;
+/// The truncation `h |Σ_b V_b ∇_a w_ab|` (dimensionless: the kernel's first moment, zero in a
+/// full support) at and above which [`kernel_correction`] leaves `B_a` the identity. In the
+/// hydrostatic tank at h = 1.5 dx it is 0.3–0.56 on the surface, 0.12–0.24 one row below, at
+/// most 0.04 two rows below and under 0.01 deeper; in the sheared channel's bulk under 0.01.
+pub const CORRECTION_TRUNCATED: f64 = 0.1;
 
-/// The smallest eigenvalue of `A_a` at and above which [`kernel_correction`] applies the full
-/// `A_a⁻¹`; between [`CORRECTION_TRUNCATED`] and this, `B_a` goes linearly from the identity to
-/// `A_a⁻¹`, so that no particle's force jumps as the surface comes near. A full support in a
-/// disordered or sheared arrangement has its eigenvalues within a few per cent of 1 (0.97–1.0
-/// in the channel, docs/schemes.md).
-pub const CORRECTION_FULL: f64 = 0.95;
+/// The truncation at and below which [`kernel_correction`] applies the full `A_a⁻¹`; between
+/// this and [`CORRECTION_TRUNCATED`], `B_a` goes linearly from `A_a⁻¹` to the identity, so that
+/// no particle's force jumps as the surface comes near.
+pub const CORRECTION_FULL: f64 = 0.05;
 
 /// The kernel-gradient correction matrix of each particle (`numerics.pressure_gradient =
 /// "corrected"`), into `out` (one per particle, row-major `D × D`, dimensionless):
 ///
 /// ```text
 /// A_a = Σ_b V_b ∇_a w_ab ⊗ (x_b − x_a) = − Σ_b V_b F_ab r_ab ⊗ r_ab
-/// B_a = I + s_a (A_a⁻¹ − I),   s_a = clamp((λ_min(A_a) − λ_t)/(λ_f − λ_t), 0, 1)
+/// g_a = h |Σ_b V_b ∇_a w_ab|
+/// B_a = I + s_a (A_a⁻¹ − I),   s_a = clamp((g_t − g_a)/(g_t − g_f), 0, 1)
 /// ```
 ///
 /// over every neighbour, fluid and wall (`V_b = m_b/ρ_b`, `F = w'(r)/r`, `r_ab = x_a − x_b`,
-/// `λ_t` = [`CORRECTION_TRUNCATED`], `λ_f` = [`CORRECTION_FULL`]). `A_a⁻¹ ∇_a w_ab`
+/// `g_t` = [`CORRECTION_TRUNCATED`], `g_f` = [`CORRECTION_FULL`]). `A_a⁻¹ ∇_a w_ab`
 /// differentiates every linear field exactly (Bonet & Lok 1999, Comput. Methods Appl. Mech.
 /// Engrg. 180, 97–115). `A_a` is symmetric and the identity in the continuum. The correction
-/// is meant for the anisotropy of a full support, not for a truncated one: where `A_a` has an
-/// eigenvalue below `λ_t` `B_a = I`. Wall particles get `I` (not read).
+/// is meant for the anisotropy of a full support (a sheared or stretched arrangement, where
+/// `A_a ≠ I` but `g_a ≈ 0`), not for a truncated one (the free surface, where the symmetric
+/// form already does right: its pressure vanishes there). Wall particles get `I` (not read).
 ///
 /// In the pressure term `−Σ_b m_b (p_a/ρ_a² B_a + p_b/ρ_b² B_b) ∇_a w_ab` (the conservative
 /// form of the kernel correction of Zhang, Adams & Hu in SPHinXsys) the pair force stays
@@ -176,7 +176,7 @@ pub fn kernel_correction<K: SphKernel, const D: usize>(
     let n = p.len();
     out.resize(n, identity());
     let (pos, rho, mass, kind, cell) = (&p.pos, &p.rho, &p.mass, &p.kind, &p.cell);
-    let support2 = kern.support2;
+    let (support2, h) = (kern.support2, kern.h);
     let any_periodic = grid.periodic.iter().any(Option::is_some);
     out.par_iter_mut()
         .with_min_len(512)
@@ -188,19 +188,21 @@ pub fn kernel_correction<K: SphKernel, const D: usize>(
             }
             let xa: [f64; D] = std::array::from_fn(|d| pos[d][a]);
             let mut m = [[0.0f64; D]; D];
+            let mut grad_c = [0.0f64; D];
             grid.gather_neighbours(pos, xa, cell[a] as usize, support2, a, list);
             for &b in &list.idx[..list.len] {
                 let b = b as usize;
                 let (r, r2) = grid.separation(pos, xa, b, any_periodic);
                 let f = mass[b] as f64 / rho[b] as f64 * kern.grad_factor(r2.sqrt());
                 for i in 0..D {
+                    grad_c[i] += f * r[i];
                     for j in 0..D {
                         m[i][j] -= f * r[i] * r[j];
                     }
                 }
             }
-            let s = ((smallest_eigenvalue(&m) - CORRECTION_TRUNCATED) / (CORRECTION_FULL - CORRECTION_TRUNCATED))
-                .clamp(0.0, 1.0);
+            let g = h * grad_c.iter().map(|x| x * x).sum::<f64>().sqrt();
+            let s = ((CORRECTION_TRUNCATED - g) / (CORRECTION_TRUNCATED - CORRECTION_FULL)).clamp(0.0, 1.0);
             if s > 0.0 {
                 if let Some(inv) = invert(m) {
                     *b_a = std::array::from_fn(|i| {
@@ -212,35 +214,6 @@ pub fn kernel_correction<K: SphKernel, const D: usize>(
                 }
             }
         });
-}
-
-/// The smallest eigenvalue of a symmetric `D × D` matrix (`D` ≤ 3; closed forms: the
-/// quadratic's root in 2D, the trigonometric form of the cubic's in 3D).
-pub fn smallest_eigenvalue<const D: usize>(m: &[[f64; D]; D]) -> f64 {
-    match D {
-        1 => m[0][0],
-        2 => {
-            let (a, b, c) = (m[0][0], m[0][1], m[1][1]);
-            0.5 * (a + c) - (0.25 * (a - c) * (a - c) + b * b).sqrt()
-        }
-        3 => {
-            let p1 = m[0][1] * m[0][1] + m[0][2] * m[0][2] + m[1][2] * m[1][2];
-            let q = (m[0][0] + m[1][1] + m[2][2]) / 3.0;
-            if p1 == 0.0 {
-                return m[0][0].min(m[1][1]).min(m[2][2]);
-            }
-            let p2 = (m[0][0] - q).powi(2) + (m[1][1] - q).powi(2) + (m[2][2] - q).powi(2) + 2.0 * p1;
-            let p = (p2 / 6.0).sqrt();
-            let bm: [[f64; 3]; 3] =
-                std::array::from_fn(|i| std::array::from_fn(|j| (m[i][j] - if i == j { q } else { 0.0 }) / p));
-            let det = bm[0][0] * (bm[1][1] * bm[2][2] - bm[1][2] * bm[2][1])
-                - bm[0][1] * (bm[1][0] * bm[2][2] - bm[1][2] * bm[2][0])
-                + bm[0][2] * (bm[1][0] * bm[2][1] - bm[1][1] * bm[2][0]);
-            let phi = (0.5 * det).clamp(-1.0, 1.0).acos() / 3.0;
-            q + 2.0 * p * (phi + 2.0 * std::f64::consts::PI / 3.0).cos()
-        }
-        _ => unimplemented!("smallest_eigenvalue: D = {D}"),
-    }
 }
 
 /// The `D × D` identity.
@@ -328,31 +301,5 @@ mod tests {
         let inv = invert([[0.0, 2.0], [4.0, 1.0]]).unwrap();
         assert_eq!(inv, [[-0.125, 0.25], [0.5, 0.0]]);
         assert!(invert([[1.0, 2.0], [2.0, 4.0]]).is_none());
-    }
-
-    #[test]
-    fn smallest_eigenvalue_of_rotated_diagonals() {
-        // R diag(λ) Rᵀ with a rotation R: the eigenvalues are λ.
-        let (c, s) = (0.6f64, 0.8f64);
-        let (l1, l2) = (0.93, 1.07);
-        let m2 = [
-            [c * c * l1 + s * s * l2, c * s * (l1 - l2)],
-            [c * s * (l1 - l2), s * s * l1 + c * c * l2],
-        ];
-        assert!((smallest_eigenvalue(&m2) - l1).abs() < 1e-14);
-        // 3D: a rotation about z, then about x; eigenvalues 1.1, 0.8, 1.3
-        let r = [[c, -s, 0.0], [s * c, c * c, -s], [s * s, s * c, c]];
-        let l = [1.1, 0.8, 1.3];
-        let m3: [[f64; 3]; 3] =
-            std::array::from_fn(|i| std::array::from_fn(|j| (0..3).map(|k| r[i][k] * l[k] * r[j][k]).sum()));
-        assert!(
-            (smallest_eigenvalue(&m3) - 0.8).abs() < 1e-12,
-            "{}",
-            smallest_eigenvalue(&m3)
-        );
-        assert_eq!(
-            smallest_eigenvalue(&[[0.9, 0.0, 0.0], [0.0, 0.7, 0.0], [0.0, 0.0, 1.0]]),
-            0.7
-        );
     }
 }
