@@ -202,6 +202,57 @@ fn corrected_pressure_gradient_is_exact_for_a_linear_pressure() {
 }
 
 #[test]
+fn kernel_correction_is_the_identity_at_a_free_surface_and_the_inverse_moment_inside() {
+    // A free block: the top row (a truncated support, h|∇C| ≈ 0.5) keeps B = I; the centre,
+    // on a lattice stretched by 8 % along x (full support, ∇C = 0, A ≠ I), gets B = A⁻¹,
+    // which makes B A = I.
+    use plunge::kernel::{Kernel, QuarticSpline};
+    use plunge::physics::momentum::kernel_correction;
+    let mut p = lattice(21, |_, _| [0.0, 0.0], |_, _| 1000.0);
+    for i in 0..p.len() {
+        p.pos[0][i] *= 1.08;
+    }
+    let mut s = Simulation::new(
+        params(KernelKind::Quartic, 0.0, [0.0, 0.0]),
+        p,
+        WallTable::default(),
+        Vec::new(),
+    );
+    s.rebuild_neighbours();
+    let kern = Kernel::<QuarticSpline>::new(s.params.h, 2);
+    let mut b = Vec::new();
+    kernel_correction(&kern, &s.grid, &s.particles, &mut b);
+    let top = centre(&s, 0.108, 0.2);
+    assert_eq!(b[top], [[1.0, 0.0], [0.0, 1.0]], "top row: {:?}", b[top]);
+    let c = centre(&s, 0.108, 0.1);
+    // A of the centre, summed here independently of the solver.
+    let pp = &s.particles;
+    let (xa, za) = (pp.pos[0][c], pp.pos[1][c]);
+    let mut a = [[0.0f64; 2]; 2];
+    for j in 0..pp.len() {
+        let r = [xa - pp.pos[0][j], za - pp.pos[1][j]];
+        let r2 = r[0] * r[0] + r[1] * r[1];
+        if j == c || r2 >= kern.support2 {
+            continue;
+        }
+        let f = pp.mass[j] / pp.rho[j] * kern.grad_factor(r2.sqrt());
+        for (u, row) in a.iter_mut().enumerate() {
+            for (v, x) in row.iter_mut().enumerate() {
+                *x -= f * r[u] * r[v];
+            }
+        }
+    }
+    assert!((a[0][0] - 1.0).abs() > 0.05, "the stretched lattice's A = {a:?}");
+    for u in 0..2 {
+        for v in 0..2 {
+            let ba: f64 = (0..2).map(|k| b[c][u][k] * a[k][v]).sum();
+            let id = if u == v { 1.0 } else { 0.0 };
+            assert!((ba - id).abs() < 1e-12, "B A = {ba} at ({u}, {v}); B = {:?}", b[c]);
+        }
+    }
+}
+
+#[test]
 fn corrected_pressure_carries_no_shear_through_a_sheared_lattice() {
     // A lattice sheared by x → x + 0.3 z under a vertical pressure gradient: the symmetric
     // form pushes the particles along x (its pair forces carry a shear stress through the
