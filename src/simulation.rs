@@ -23,12 +23,12 @@ use crate::physics::continuity::continuity_term;
 use crate::physics::density_diffusion::{density_gradient, DensityDiffusion};
 use crate::physics::equation_of_state::Tait;
 use crate::physics::momentum::{
-    kernel_correction, mat_vec, momentum_coefficient, morris_coefficient, morris_normalisation, pressure_over_rho2,
-    viscous_pi,
+    kernel_correction, momentum_coefficient, morris_coefficient, morris_normalisation, pressure_over_rho2, viscous_pi,
 };
 use crate::physics::motion::WallMotion;
 use crate::physics::pair_lanes::{fluid_pairs, fluid_pairs_both, LaneDiffusion, PairConstants, PairFields, Transport};
 use crate::physics::shifting::Shifting;
+use crate::physics::small_matrix::mat_vec;
 use crate::physics::time_step::{Limiter, StepLimits};
 use crate::physics::turbulence::{self, TurbulenceParams, TurbulenceState};
 use crate::physics::wall_functions::no_slip_factor;

@@ -12,6 +12,7 @@ pub mod momentum;
 pub mod motion;
 pub mod pair_lanes;
 pub mod shifting;
+pub mod small_matrix;
 pub mod time_step;
 pub mod turbulence;
 pub mod wall_functions;

@@ -32,6 +32,7 @@
 use crate::kernel::{Kernel, SphKernel};
 use crate::neighbours::{CellGrid, NeighbourList};
 use crate::particles::{Kind, Particles, Real};
+use crate::physics::small_matrix::{identity, invert};
 use rayon::prelude::*;
 
 /// `p_a / ρ_a²` (m⁵/(kg s²)), precomputed once per particle.
@@ -204,7 +205,7 @@ pub fn kernel_correction<K: SphKernel, const D: usize>(
             let g = h * grad_c.iter().map(|x| x * x).sum::<f64>().sqrt();
             let s = ((CORRECTION_TRUNCATED - g) / (CORRECTION_TRUNCATED - CORRECTION_FULL)).clamp(0.0, 1.0);
             if s > 0.0 {
-                if let Some(inv) = invert(m) {
+                if let Some(inv) = invert(&m) {
                     *b_a = std::array::from_fn(|i| {
                         std::array::from_fn(|j| {
                             let id = if i == j { 1.0 } else { 0.0 };
@@ -214,50 +215,6 @@ pub fn kernel_correction<K: SphKernel, const D: usize>(
                 }
             }
         });
-}
-
-/// The `D × D` identity.
-pub fn identity<const D: usize>() -> [[f64; D]; D] {
-    std::array::from_fn(|i| std::array::from_fn(|j| if i == j { 1.0 } else { 0.0 }))
-}
-
-/// `m⁻¹` by Gauss–Jordan elimination with partial pivoting, or `None` when `m` is singular.
-pub fn invert<const D: usize>(m: [[f64; D]; D]) -> Option<[[f64; D]; D]> {
-    let mut a = m;
-    let mut inv = identity::<D>();
-    for c in 0..D {
-        let piv = (c..D).max_by(|&i, &j| a[i][c].abs().total_cmp(&a[j][c].abs()))?;
-        if a[piv][c] == 0.0 {
-            return None;
-        }
-        if piv != c {
-            a.swap(piv, c);
-            inv.swap(piv, c);
-        }
-        let d = a[c][c];
-        for j in 0..D {
-            a[c][j] /= d;
-            inv[c][j] /= d;
-        }
-        for i in 0..D {
-            if i != c {
-                let f = a[i][c];
-                if f != 0.0 {
-                    for j in 0..D {
-                        a[i][j] -= f * a[c][j];
-                        inv[i][j] -= f * inv[c][j];
-                    }
-                }
-            }
-        }
-    }
-    inv.iter().flatten().all(|x| x.is_finite()).then_some(inv)
-}
-
-/// `m v` for a `D × D` matrix and a vector.
-#[inline(always)]
-pub fn mat_vec<const D: usize>(m: &[[f64; D]; D], v: &[f64; D]) -> [f64; D] {
-    std::array::from_fn(|i| (0..D).map(|j| m[i][j] * v[j]).sum())
 }
 
 /// The kinematic viscosity (m²/s) that stands for an artificial viscosity of coefficient
@@ -281,25 +238,4 @@ pub fn artificial_viscosity(alpha: f64, h: f64, c0: f64, dim: usize) -> f64 {
 #[inline(always)]
 pub fn momentum_coefficient(m_b: Real, pa_rho2: Real, pb_rho2: Real, pi_ab: Real, grad_factor: Real) -> Real {
     m_b * (pa_rho2 + pb_rho2 + pi_ab) * grad_factor
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn invert_gives_the_inverse() {
-        let m = [[2.0, 1.0, 0.5], [1.0, 3.0, -0.2], [0.5, -0.2, 1.5]];
-        let inv = invert(m).unwrap();
-        for i in 0..3 {
-            for j in 0..3 {
-                let p: f64 = (0..3).map(|k| m[i][k] * inv[k][j]).sum();
-                assert!((p - if i == j { 1.0 } else { 0.0 }).abs() < 1e-14, "({i}, {j}): {p}");
-            }
-        }
-        // a zero leading entry needs the pivot swap
-        let inv = invert([[0.0, 2.0], [4.0, 1.0]]).unwrap();
-        assert_eq!(inv, [[-0.125, 0.25], [0.5, 0.0]]);
-        assert!(invert([[1.0, 2.0], [2.0, 4.0]]).is_none());
-    }
 }

@@ -69,6 +69,7 @@ use crate::kernel::{Kernel, SphKernel};
 use crate::neighbours::NeighbourList;
 use crate::particles::{Kind, Particles, Real, TurbReal, WallTable};
 use crate::physics::pair_lanes::{gradient_pairs, PairConstants, PairFields};
+use crate::physics::small_matrix::{determinant, invert};
 use crate::physics::wall_functions::WallFunctionParams;
 use crate::simulation::{PairPrecision, Simulation};
 use crate::with_kernel;
@@ -1329,48 +1330,4 @@ pub fn integrate_k_eps<const D: usize>(
                 *ev = (eb + dt * re).max(EPS_FLOOR as f64) as TurbReal;
             }
         });
-}
-
-fn determinant<const D: usize>(m: &[[f64; D]; D]) -> f64 {
-    match D {
-        1 => m[0][0],
-        2 => m[0][0] * m[1][1] - m[0][1] * m[1][0],
-        3 => {
-            m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
-                + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
-        }
-        _ => f64::NAN,
-    }
-}
-
-/// Inverse of a small matrix by Gauss–Jordan elimination with partial pivoting.
-fn invert<const D: usize>(m: &[[f64; D]; D]) -> Option<[[f64; D]; D]> {
-    let mut a = *m;
-    let mut inv = [[0.0; D]; D];
-    for (i, row) in inv.iter_mut().enumerate() {
-        row[i] = 1.0;
-    }
-    for col in 0..D {
-        let piv = (col..D).max_by(|&x, &y| a[x][col].abs().total_cmp(&a[y][col].abs()))?;
-        if a[piv][col].abs() < 1e-300 {
-            return None;
-        }
-        a.swap(col, piv);
-        inv.swap(col, piv);
-        let d = a[col][col];
-        for j in 0..D {
-            a[col][j] /= d;
-            inv[col][j] /= d;
-        }
-        for r in 0..D {
-            if r != col {
-                let f = a[r][col];
-                for j in 0..D {
-                    a[r][j] -= f * a[col][j];
-                    inv[r][j] -= f * inv[col][j];
-                }
-            }
-        }
-    }
-    Some(inv)
 }
