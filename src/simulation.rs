@@ -1588,10 +1588,7 @@ impl<const D: usize> Simulation<D> {
             ("p/ρ² buffer", b(&self.pressure_term)),
             ("density gradient (δ-SPH)", b(&self.density_gradient)),
             ("viscous renormalisation (Morris)", b(&self.viscous_norm)),
-            (
-                "kernel correction",
-                self.kernel_correction.capacity() * std::mem::size_of::<[[f64; D]; D]>(),
-            ),
+            ("kernel correction", b(&self.kernel_correction)),
             ("wall kinematics", b(&self.wall_kinematics)),
             ("cell list and permutation", self.grid.heap_bytes()),
             ("wall table", self.walls.heap_bytes()),
