@@ -717,3 +717,73 @@ fn symplectic_is_exact_for_free_fall() {
         );
     }
 }
+
+#[test]
+fn kernel_correction_blends_linearly_to_the_identity_between_the_two_truncations() {
+    // Every particle of a free block whose lattice is stretched along x and compressed along
+    // z: B must be I + s (A⁻¹ − I), s = (g_t − g)/(g_t − g_f) clamped to [0, 1], g = h|∇C|,
+    // with A and ∇C summed here independently of the solver. The rows near the surface give
+    // particles inside the ramp (0 < s < 1), so a ramp of the wrong slope, offset or sense
+    // fails.
+    use plunge::kernel::{Kernel, QuarticSpline};
+    use plunge::physics::momentum::{kernel_correction, CORRECTION_FULL, CORRECTION_TRUNCATED};
+    let mut p = lattice(21, |_, _| [0.0, 0.0], |_, _| 1000.0);
+    for i in 0..p.len() {
+        p.pos[0][i] *= 1.08;
+        p.pos[1][i] *= 0.97 + 0.001 * (p.pos[0][i] * 300.0).sin();
+    }
+    let mut s = Simulation::new(
+        params(KernelKind::Quartic, 0.0, [0.0, 0.0]),
+        p,
+        WallTable::default(),
+        Vec::new(),
+    );
+    s.rebuild_neighbours();
+    let kern = Kernel::<QuarticSpline>::new(s.params.h, 2);
+    let mut b = Vec::new();
+    kernel_correction(&kern, &s.grid, &s.particles, &mut b);
+    let pp = &s.particles;
+    let mut in_ramp = 0;
+    for c in 0..pp.len() {
+        let (xa, za) = (pp.pos[0][c], pp.pos[1][c]);
+        let mut a = [[0.0f64; 2]; 2];
+        let mut grad_c = [0.0f64; 2];
+        for j in 0..pp.len() {
+            let r = [xa - pp.pos[0][j], za - pp.pos[1][j]];
+            let r2 = r[0] * r[0] + r[1] * r[1];
+            if j == c || r2 >= kern.support2 {
+                continue;
+            }
+            let f = pp.mass[j] / pp.rho[j] * kern.grad_factor(r2.sqrt());
+            for u in 0..2 {
+                grad_c[u] += f * r[u];
+                for v in 0..2 {
+                    a[u][v] -= f * r[u] * r[v];
+                }
+            }
+        }
+        let g = s.params.h * (grad_c[0].powi(2) + grad_c[1].powi(2)).sqrt();
+        let ramp = ((CORRECTION_TRUNCATED - g) / (CORRECTION_TRUNCATED - CORRECTION_FULL)).clamp(0.0, 1.0);
+        if ramp > 0.01 && ramp < 0.99 {
+            in_ramp += 1;
+        }
+        let det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
+        let inv = [[a[1][1] / det, -a[0][1] / det], [-a[1][0] / det, a[0][0] / det]];
+        for u in 0..2 {
+            for v in 0..2 {
+                let id = if u == v { 1.0 } else { 0.0 };
+                let want = id + ramp * (inv[u][v] - id);
+                assert!(
+                    (b[c][u][v] - want).abs() < 1e-10,
+                    "particle {c} (g = {g:.4}, s = {ramp:.3}): B[{u}][{v}] = {}, want {want}",
+                    b[c][u][v]
+                );
+            }
+        }
+    }
+    assert!(
+        in_ramp >= 4,
+        "only {in_ramp} particles inside the ramp: the test needs more"
+    );
+    println!("{in_ramp} particles inside the blend");
+}
