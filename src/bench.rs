@@ -75,7 +75,7 @@ pub fn problems() -> Vec<Problem> {
         },
         Problem {
             // The paper's case with the k model (symplectic, adaptive step, eq. 27-31, wall
-            // functions): the "paper's flume with the k model".
+            // functions): the paper's flume with the paper's k model.
             name: "flume",
             source: "cases/issa_violeau_2008_k.toml",
             text: FLUME,

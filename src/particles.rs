@@ -12,12 +12,12 @@
 pub type Real = f64;
 
 /// Floating-point type of the stored turbulence fields k, ε, S, ν_T, dk/dt and dε/dt (and the
-/// symplectic backup of k and ε): single precision, to halve their memory (issue 5). Every
+/// symplectic backup of k and ε): single precision, to halve their memory. Every
 /// operation on them is done in `f64`; only the stored values are rounded.
 pub type TurbReal = f32;
 
 /// Floating-point type of `p/ρ²`, stored per particle between the equation of state and the
-/// momentum pass. Single precision (issue 5: 4 bytes per particle): the pair sum is done in
+/// momentum pass. Single precision (4 bytes per particle): the pair sum is done in
 /// `f64`, only the stored value is rounded (relative 6e-8, far below the scheme's truncation
 /// error), and the same rounded value enters both particles of a pair, so the pair force
 /// stays exactly antisymmetric.

@@ -4,10 +4,9 @@
 //!
 //! Rayon's work-stealing hands a pass's pieces to whichever worker is free, so consecutive
 //! passes over the same arrays touch a particle from different cores, and its cache lines
-//! travel between them. On the 2-core benchmark machine two threads of one process ran the
-//! pair pass with 18–23 % more CPU time than one thread, where two independent processes
-//! lost 0–6 % each (docs/performance.md, "Each core keeps its own particles"). The ranges follow the rows of
-//! cells (the last dimension's slabs of the grid), so the pair-once pass can hand out rows,
+//! travel between them: two threads of one process then spend more CPU time on the pair pass
+//! than one thread does (docs/performance.md, "Each core keeps its own particles"). The ranges
+//! follow the rows of cells (the last dimension's slabs of the grid), so the pair-once pass can hand out rows,
 //! and they balance the particle count.
 //!
 //! Nothing physical depends on the ranges: every sum's order is fixed by the cells and the

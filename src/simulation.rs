@@ -385,7 +385,7 @@ impl<const D: usize> Simulation<D> {
     pub fn new(params: Params<D>, particles: Particles<D>, walls: WallTable<D>, motions: Vec<WallMotion>) -> Self {
         let mut particles = particles;
         if !params.turbulence.transports_eps() {
-            // dε/dt is a k-ε rate only (memory, issue 5); `interactions` sizes it on demand.
+            // dε/dt is a k-ε rate only (memory); `interactions` sizes it on demand.
             particles.deps = Vec::new();
         }
         particles.shrink_to_fit();

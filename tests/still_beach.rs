@@ -91,7 +91,7 @@ fn still_water_over_a_gentle_slope_has_no_lattice_step_fountains() {
         }
         // Measured over the first 0.6 s, start-up included: 0.030 m/s with the terrain-following
         // columns, 0.339 m/s with the old lattice fill (the same test with the columns disabled).
-        // The still-water criterion 0.01 √(g d) = 0.017 m/s (d = 0.3 m) applies after the
+        // The still-water criterion 0.01 √(g d) = 0.017 m/s (d = 0.3 m) applies after the
         // start-up and over 30 s: docs/validation.md, case `still_beach`.
         println!("largest fluid speed over 0.6 s: {worst:.4} m/s");
         assert!(worst < 0.05, "still water over the slope moves at {worst} m/s");

@@ -629,7 +629,7 @@ pub struct WallUpdate<const D: usize> {
 #[derive(Clone, Debug, Default)]
 pub struct TurbulenceState<const D: usize> {
     /// Store the per-particle intermediates `mixing_length`, `wall_distance` and `div_r`
-    /// (tests, diagnosis). Off in runs (memory, issue 5): they are then computed and used
+    /// (tests, diagnosis). Off in runs (memory): they are then computed and used
     /// per particle without being kept, and the three arrays are empty (except
     /// `wall_distance`, kept with `nearest_edge` when `wall_functions.log_law_strain` is on).
     pub diagnostics: bool,
@@ -876,7 +876,7 @@ impl<const D: usize> Simulation<D> {
     fn strain_and_flags(&mut self) {
         let n = self.particles.len();
         let tp = &self.params.turbulence;
-        // Per-particle arrays only for the closures that use them (memory, issue 5).
+        // Per-particle arrays only for the closures that use them (memory).
         let st = &mut self.turb;
         st.strain_stale = false;
         let keep = st.diagnostics;
