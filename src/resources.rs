@@ -20,8 +20,8 @@ const F: usize = std::mem::size_of::<f64>();
 /// reorder scratch and permutation (25 B), the turbulence scratch (mixing length, wall
 /// distance, ∇·r, free-surface flag: 25 B), the shifting and δ-SPH buffers (∇C, n, ∇·r, δr,
 /// ∇ρ: 72 B) and the largest transient, the arrays gathered to write a frame (97 B). An upper
-/// bound: `Simulation::heap_bytes` measures 167 B per particle (the benchmark dam break) to
-/// 172 B (the k flume at the paper's dx) without the scratch of the options and the frame
+/// bound: `Simulation::heap_bytes` measures 151 B per particle (the benchmark dam break) to
+/// 156 B (the k flume at the paper's dx) without the scratch of the options and the frame
 /// (docs/performance.md).
 pub const BYTES_PER_PARTICLE: usize = {
     let arrays = 2 * F + 2 * R + 2 * R + 10 * R + 1 + 4 + 4;

@@ -656,16 +656,14 @@ impl<const D: usize> Simulation<D> {
     }
 
     /// Antuono's renormalised density gradient, for the δ-SPH diffusion term only (one gather
-    /// pass; for another diffusion term the buffer is kept at zero, without diffusion it is
-    /// left empty).
+    /// pass). The other diffusion terms do not read it: the buffer stays empty and the pair
+    /// term takes a zero gradient.
     fn density_gradient(&mut self) {
-        let n = self.particles.len();
         if self.diffusion.needs_gradient() {
             let (grid, p, out) = (&self.grid, &self.particles, &mut self.density_gradient);
             with_kernel!(self.params.kernel, K => density_gradient(&Kernel::<K>::new(self.params.h, D), grid, p, out));
-        } else if self.diffusion.is_on() && self.density_gradient.len() != n {
-            self.density_gradient.clear();
-            self.density_gradient.resize(n, [0.0; D]);
+        } else if !self.density_gradient.is_empty() {
+            self.density_gradient = Vec::new();
         }
     }
 
@@ -758,6 +756,7 @@ impl<const D: usize> Simulation<D> {
         let g = self.params.gravity;
         let grid = &self.grid;
         let (diffusion, grad) = (&self.diffusion, &self.density_gradient);
+        let no_gradient = [0.0 as Real; D];
         let diffuses = diffusion.is_on();
         let (walls, no_slip) = (&self.walls, self.params.turbulence.wall_functions.is_none());
         let half_dx = 0.5 * self.params.dx;
@@ -843,7 +842,9 @@ impl<const D: usize> Simulation<D> {
                 if CONTINUITY {
                     *drho += continuity_term(m_b, u_dot_r, fw);
                     if diffuses && fluid_b {
-                        *drho += diffusion.term(true, fluid_b, rho_a, rho[b], m_b, &r, fw, &grad[a], &grad[b]);
+                        // Only Antuono's term reads the gradients; for the others the buffer is empty.
+                        let (ga, gb) = (grad.get(a).unwrap_or(&no_gradient), grad.get(b).unwrap_or(&no_gradient));
+                        *drho += diffusion.term(true, fluid_b, rho_a, rho[b], m_b, &r, fw, ga, gb);
                     }
                 }
                 if MOMENTUM {
