@@ -4,10 +4,9 @@
 //!
 //! Rayon's work-stealing hands a pass's pieces to whichever worker is free, so consecutive
 //! passes over the same arrays touch a particle from different cores, and its cache lines
-//! travel between them: two threads of one process then spend more CPU time on the pair pass
-//! than one thread does (docs/performance.md, "Each core keeps its own particles"). The ranges
-//! follow the rows of cells (the last dimension's slabs of the grid), so the pair-once pass can hand out rows,
-//! and they balance the particle count.
+//! travel between them (docs/performance.md, "Each core keeps its own particles"). The ranges
+//! follow the rows of cells (the last dimension's slabs of the grid), so the pair-once pass
+//! can hand out rows, and they balance the particle count.
 //!
 //! Nothing physical depends on the ranges: every sum's order is fixed by the cells and the
 //! blocks, never by which thread runs them.
