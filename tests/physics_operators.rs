@@ -201,17 +201,10 @@ fn corrected_pressure_gradient_is_exact_for_a_linear_pressure() {
     }
 }
 
-#[test]
-fn kernel_correction_is_the_identity_at_a_free_surface_and_the_inverse_moment_inside() {
-    // A free block: the top row (a truncated support, h|∇C| ≈ 0.5) keeps B = I; the centre,
-    // on a lattice stretched by 8 % along x (full support, ∇C = 0, A ≠ I), gets B = A⁻¹,
-    // which makes B A = I.
+/// A free block of the quartic kernel's particles `p` and the kernel correction's matrix B of
+/// each particle (`physics::momentum::kernel_correction`).
+fn corrected_block(p: Particles<2>) -> (Simulation<2>, Vec<[[f64; 2]; 2]>) {
     use plunge::kernel::{Kernel, QuarticSpline};
-    use plunge::physics::momentum::kernel_correction;
-    let mut p = lattice(21, |_, _| [0.0, 0.0], |_, _| 1000.0);
-    for i in 0..p.len() {
-        p.pos[0][i] *= 1.08;
-    }
     let mut s = Simulation::new(
         params(KernelKind::Quartic, 0.0, [0.0, 0.0]),
         p,
@@ -221,14 +214,20 @@ fn kernel_correction_is_the_identity_at_a_free_surface_and_the_inverse_moment_in
     s.rebuild_neighbours();
     let kern = Kernel::<QuarticSpline>::new(s.params.h, 2);
     let mut b = Vec::new();
-    kernel_correction(&kern, &s.grid, &s.particles, &mut b);
-    let top = centre(&s, 0.108, 0.2);
-    assert_eq!(b[top], [[1.0, 0.0], [0.0, 1.0]], "top row: {:?}", b[top]);
-    let c = centre(&s, 0.108, 0.1);
-    // A of the centre, summed here independently of the solver.
+    plunge::physics::momentum::kernel_correction(&kern, &s.grid, &s.particles, &mut b);
+    (s, b)
+}
+
+/// The moment `A = −Σ_b V_b F r ⊗ r` and the kernel gradient sum `∇C = Σ_b V_b F r` of
+/// particle `c` (quartic kernel), summed over every other particle, independently of the
+/// solver's neighbour search.
+fn moment_and_gradient(s: &Simulation<2>, c: usize) -> ([[f64; 2]; 2], [f64; 2]) {
+    use plunge::kernel::{Kernel, QuarticSpline};
+    let kern = Kernel::<QuarticSpline>::new(s.params.h, 2);
     let pp = &s.particles;
     let (xa, za) = (pp.pos[0][c], pp.pos[1][c]);
     let mut a = [[0.0f64; 2]; 2];
+    let mut grad_c = [0.0f64; 2];
     for j in 0..pp.len() {
         let r = [xa - pp.pos[0][j], za - pp.pos[1][j]];
         let r2 = r[0] * r[0] + r[1] * r[1];
@@ -236,12 +235,30 @@ fn kernel_correction_is_the_identity_at_a_free_surface_and_the_inverse_moment_in
             continue;
         }
         let f = pp.mass[j] / pp.rho[j] * kern.grad_factor(r2.sqrt());
-        for (u, row) in a.iter_mut().enumerate() {
-            for (v, x) in row.iter_mut().enumerate() {
-                *x -= f * r[u] * r[v];
+        for u in 0..2 {
+            grad_c[u] += f * r[u];
+            for v in 0..2 {
+                a[u][v] -= f * r[u] * r[v];
             }
         }
     }
+    (a, grad_c)
+}
+
+#[test]
+fn kernel_correction_is_the_identity_at_a_free_surface_and_the_inverse_moment_inside() {
+    // A free block: the top row (a truncated support, h|∇C| ≈ 0.5) keeps B = I; the centre,
+    // on a lattice stretched by 8 % along x (full support, ∇C = 0, A ≠ I), gets B = A⁻¹,
+    // which makes B A = I.
+    let mut p = lattice(21, |_, _| [0.0, 0.0], |_, _| 1000.0);
+    for i in 0..p.len() {
+        p.pos[0][i] *= 1.08;
+    }
+    let (s, b) = corrected_block(p);
+    let top = centre(&s, 0.108, 0.2);
+    assert_eq!(b[top], [[1.0, 0.0], [0.0, 1.0]], "top row: {:?}", b[top]);
+    let c = centre(&s, 0.108, 0.1);
+    let (a, _) = moment_and_gradient(&s, c);
     assert!((a[0][0] - 1.0).abs() > 0.05, "the stretched lattice's A = {a:?}");
     for u in 0..2 {
         for v in 0..2 {
@@ -725,43 +742,16 @@ fn kernel_correction_blends_linearly_to_the_identity_between_the_two_truncations
     // with A and ∇C summed here independently of the solver. The rows near the surface give
     // particles inside the ramp (0 < s < 1), so a ramp of the wrong slope, offset or sense
     // fails.
-    use plunge::kernel::{Kernel, QuarticSpline};
-    use plunge::physics::momentum::{kernel_correction, CORRECTION_FULL, CORRECTION_TRUNCATED};
+    use plunge::physics::momentum::{CORRECTION_FULL, CORRECTION_TRUNCATED};
     let mut p = lattice(21, |_, _| [0.0, 0.0], |_, _| 1000.0);
     for i in 0..p.len() {
         p.pos[0][i] *= 1.08;
         p.pos[1][i] *= 0.97 + 0.001 * (p.pos[0][i] * 300.0).sin();
     }
-    let mut s = Simulation::new(
-        params(KernelKind::Quartic, 0.0, [0.0, 0.0]),
-        p,
-        WallTable::default(),
-        Vec::new(),
-    );
-    s.rebuild_neighbours();
-    let kern = Kernel::<QuarticSpline>::new(s.params.h, 2);
-    let mut b = Vec::new();
-    kernel_correction(&kern, &s.grid, &s.particles, &mut b);
-    let pp = &s.particles;
+    let (s, b) = corrected_block(p);
     let mut in_ramp = 0;
-    for c in 0..pp.len() {
-        let (xa, za) = (pp.pos[0][c], pp.pos[1][c]);
-        let mut a = [[0.0f64; 2]; 2];
-        let mut grad_c = [0.0f64; 2];
-        for j in 0..pp.len() {
-            let r = [xa - pp.pos[0][j], za - pp.pos[1][j]];
-            let r2 = r[0] * r[0] + r[1] * r[1];
-            if j == c || r2 >= kern.support2 {
-                continue;
-            }
-            let f = pp.mass[j] / pp.rho[j] * kern.grad_factor(r2.sqrt());
-            for u in 0..2 {
-                grad_c[u] += f * r[u];
-                for v in 0..2 {
-                    a[u][v] -= f * r[u] * r[v];
-                }
-            }
-        }
+    for c in 0..s.particles.len() {
+        let (a, grad_c) = moment_and_gradient(&s, c);
         let g = s.params.h * (grad_c[0].powi(2) + grad_c[1].powi(2)).sqrt();
         let ramp = ((CORRECTION_TRUNCATED - g) / (CORRECTION_TRUNCATED - CORRECTION_FULL)).clamp(0.0, 1.0);
         if ramp > 0.01 && ramp < 0.99 {
