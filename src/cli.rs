@@ -761,6 +761,9 @@ fn scheme_line(n: &crate::case::schema::Numerics) -> String {
             (WallPressure::Continuity, true) => "wall density by continuity, floor ρ ≥ ρ0",
             (WallPressure::Fluid, false) => "wall pressure from the fluid (Adami et al. 2012)",
             (WallPressure::Fluid, true) => "wall pressure from the fluid (Adami et al. 2012), floor p ≥ 0",
+            (WallPressure::Mdbc, false) => "wall density extrapolated from the fluid (mDBC, English et al. 2021)",
+            (WallPressure::Mdbc, true) =>
+                "wall density extrapolated from the fluid (mDBC, English et al. 2021), floor ρ ≥ ρ0",
         },
     )
 }

@@ -620,30 +620,44 @@ impl<const D: usize> Simulation<D> {
 
     /// `numerics.wall_pressure = "fluid"`: the wall particles' density from the pressure of
     /// the fluid around them (`physics::wall_pressure`, Adami et al. 2012 eq. 27), with each
-    /// moving wall's prescribed acceleration at the walls' time. Nothing with `"continuity"`.
+    /// moving wall's prescribed acceleration at the walls' time; `"mdbc"`: their density
+    /// extrapolated from the fluid around their ghost nodes (`wall_pressure::mdbc`, English
+    /// et al. 2021). Nothing with `"continuity"`.
     fn wall_pressure_from_fluid(&mut self) {
-        if self.wall_pressure != WallPressure::Fluid {
-            return;
-        }
-        let t = self.wall_time;
-        let accel: Vec<f64> = self.motions.iter().map(|m| m.acceleration(t)).collect();
-        let walls = &self.walls;
-        // the motions are horizontal translations (`move_walls`)
-        let wall_acceleration = |id: u32| -> [f64; D] {
-            let mut a = [0.0; D];
-            a[0] = accel[walls.wall[id as usize] as usize];
-            a
-        };
         let kern_h = self.params.h;
-        with_kernel!(self.params.kernel, K => wall_pressure::from_fluid(
-            &Kernel::<K>::new(kern_h, D),
-            &self.grid,
-            &mut self.particles,
-            &self.params.eos,
-            self.params.gravity,
-            wall_acceleration,
-            self.wall_density_floor,
-        ));
+        match self.wall_pressure {
+            WallPressure::Continuity => {}
+            WallPressure::Mdbc => {
+                with_kernel!(self.params.kernel, K => wall_pressure::mdbc(
+                    &Kernel::<K>::new(kern_h, D),
+                    &self.grid,
+                    &mut self.particles,
+                    &self.walls,
+                    self.params.eos.rho0,
+                    self.wall_density_floor,
+                ));
+            }
+            WallPressure::Fluid => {
+                let t = self.wall_time;
+                let accel: Vec<f64> = self.motions.iter().map(|m| m.acceleration(t)).collect();
+                let walls = &self.walls;
+                // the motions are horizontal translations (`move_walls`)
+                let wall_acceleration = |id: u32| -> [f64; D] {
+                    let mut a = [0.0; D];
+                    a[0] = accel[walls.wall[id as usize] as usize];
+                    a
+                };
+                with_kernel!(self.params.kernel, K => wall_pressure::from_fluid(
+                    &Kernel::<K>::new(kern_h, D),
+                    &self.grid,
+                    &mut self.particles,
+                    &self.params.eos,
+                    self.params.gravity,
+                    wall_acceleration,
+                    self.wall_density_floor,
+                ));
+            }
+        }
     }
 
     /// Only the continuity part of the evaluation (dρ/dt) at the current velocities.

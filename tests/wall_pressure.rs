@@ -1,6 +1,9 @@
 //! `numerics.wall_pressure = "fluid"` (Adami, Hu & Adams 2012, eq. 27): the wall particles
 //! take the fluid's pressure carried to them by the hydrostatic and wall-acceleration head,
 //! keep ρ0 where no fluid reaches them, and respect the wall density floor.
+//! `numerics.wall_pressure = "mdbc"` (English et al. 2021): the wall particles take the
+//! fluid's density extrapolated to first order from their ghost nodes, exact for a linear
+//! field, ρ0 where no fluid reaches the ghost node, and the floor.
 
 use plunge::case;
 use plunge::kernel::{Kernel, QuarticSpline};
@@ -17,9 +20,14 @@ const DEPTH: f64 = 0.2;
 /// The tank of `watch` with `wall_pressure = "fluid"` and `extra_numerics`, its fluid set to
 /// the hydrostatic density of `gravity` (m/s², downwards), its first evaluation done.
 fn tank(extra_numerics: &str, gravity: f64) -> Simulation<2> {
+    tank_with("fluid", extra_numerics, gravity)
+}
+
+/// [`tank`] with the wall pressure `source` (`"fluid"` or `"mdbc"`).
+fn tank_with(source: &str, extra_numerics: &str, gravity: f64) -> Simulation<2> {
     let text = TANK.replace(
         "[numerics]\n",
-        &format!("[numerics]\nwall_pressure = \"fluid\"\n{extra_numerics}\n"),
+        &format!("[numerics]\nwall_pressure = \"{source}\"\n{extra_numerics}\n"),
     );
     let c = case::parse(&text, Path::new("still.toml")).unwrap();
     let (mut sim, _) = setup::build(&c).unwrap();
@@ -141,6 +149,78 @@ fn the_wall_density_floor_keeps_fluid_walls_from_pulling() {
             } else {
                 assert!(p >= 0.0, "{floor:?}: wall particle {i} at {p} Pa");
             }
+        }
+    }
+}
+
+/// The tank with mDBC walls and its fluid set to the linear density `rho(x, z)`, evaluated.
+fn mdbc_tank(extra_numerics: &str, rho: impl Fn(f64, f64) -> f64) -> Simulation<2> {
+    let mut sim = tank_with("mdbc", extra_numerics, 0.0);
+    let p = &mut sim.particles;
+    for i in 0..p.len() {
+        if p.kind[i] == Kind::Fluid {
+            p.rho[i] = rho(p.pos[0][i], p.pos[1][i]) as _;
+        }
+    }
+    sim.evaluate();
+    sim
+}
+
+#[test]
+fn mdbc_walls_extrapolate_a_linear_density_field_exactly() {
+    let rho0 = 1000.0;
+    // 3.5 % of ρ0 from the bottom's ghost nodes to its deepest layer, and a slope along x
+    let field = |x: f64, z: f64| rho0 * (1.0 + 0.05 * x - 0.25 * z);
+    let sim = mdbc_tank("wall_density_floor = false", field);
+    // the bottom's edge and dummy layers under the middle of the tank, and the left wall's
+    // under water, the deepest (that no fluid particle reaches) included
+    let every = |xs, zs| [walls_where(&sim, xs, zs, true), walls_where(&sim, xs, zs, false)].concat();
+    let bottom = every((0.1, 0.3), (-0.1, 0.001));
+    let left = every((-0.1, 0.0), (0.08, 0.12));
+    assert!(
+        bottom.len() >= 4 * 10 && left.len() >= 4 * 2,
+        "{} + {}",
+        bottom.len(),
+        left.len()
+    );
+    for &i in bottom.iter().chain(&left) {
+        let (x, z) = (sim.particles.pos[0][i], sim.particles.pos[1][i]);
+        let got = sim.particles.rho[i] as f64;
+        // ρ is stored in single precision: the field is linear to ~1e-7 ρ0
+        assert!(
+            (got - field(x, z)).abs() < 2e-5 * rho0,
+            "wall particle at ({x:.3}, {z:.3}) m: ρ = {got:.4}, the field {:.4} kg/m³",
+            field(x, z)
+        );
+    }
+}
+
+#[test]
+fn mdbc_walls_that_no_fluid_reaches_keep_rho0_and_the_floor_holds() {
+    let rho0 = 1000.0;
+    for (floor, tension) in [
+        ("wall_density_floor = false", true),
+        ("wall_density_floor = true", false),
+    ] {
+        // fluid in tension: its walls would pull, the floor stops that
+        let sim = mdbc_tank(floor, |_, _| 0.995 * rho0);
+        for &i in &walls_in(&sim, (0.1, 0.3), (-0.1, 0.001)) {
+            let r = sim.particles.rho[i] as f64;
+            if tension {
+                assert!((r - 0.995 * rho0).abs() < 1e-3, "{floor:?}: wall particle {i} at {r}");
+            } else {
+                assert_eq!(r, rho0, "{floor:?}: wall particle {i}");
+            }
+        }
+        // the side walls above the water: their ghost nodes see no fluid
+        let p = &sim.particles;
+        let s = sim.params.support();
+        let dry: Vec<usize> = (0..p.len())
+            .filter(|&i| p.kind[i] != Kind::Fluid && p.pos[1][i] > DEPTH + s + 0.01)
+            .collect();
+        assert!(dry.len() >= 20, "{} dry wall particles", dry.len());
+        for &i in &dry {
+            assert_eq!(p.rho[i] as f64, rho0, "dry wall particle {i}");
         }
     }
 }

@@ -291,6 +291,11 @@ pub enum WallPressure {
     /// and wall-acceleration head to the wall particle, `crate::physics::wall_pressure`), and
     /// Tait's law inverted gives their density (`"fluid"`).
     Fluid,
+    /// Their density is extrapolated to first order from the fluid around a ghost node
+    /// mirrored across the wall line (English et al. 2021's modified dynamic boundary
+    /// condition, mDBC, `crate::physics::wall_pressure::mdbc`), and Tait's law gives their
+    /// pressure (`"mdbc"`).
+    Mdbc,
 }
 
 /// The SPH form of the viscous term of the momentum equation (`numerics.viscous_operator`,

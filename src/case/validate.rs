@@ -476,7 +476,11 @@ fn numerics(t: &Tbl) -> Result<Numerics, CaseError> {
     let wall_pressure = t.choice_or(
         "wall_pressure",
         WallPressure::Continuity,
-        &[("continuity", WallPressure::Continuity), ("fluid", WallPressure::Fluid)],
+        &[
+            ("continuity", WallPressure::Continuity),
+            ("fluid", WallPressure::Fluid),
+            ("mdbc", WallPressure::Mdbc),
+        ],
         "source of the wall particles' pressure",
     )?;
     let artificial_viscosity = t.num_or(

@@ -58,6 +58,45 @@ pub fn mat_vec<const D: usize>(m: &[[f64; D]; D], v: &[f64; D]) -> [f64; D] {
     std::array::from_fn(|i| (0..D).map(|j| m[i][j] * v[j]).sum())
 }
 
+/// Solves `m x = b` for the leading `n × n` block (`n` ≤ 4) by Gaussian elimination with
+/// partial pivoting, and gives the block's determinant with it: `(x, det)`. When a pivot
+/// vanishes (below 1e-300 in magnitude) the determinant is 0 and `x` is all zeros.
+pub fn solve_leading(m: &[[f64; 4]; 4], b: &[f64; 4], n: usize) -> ([f64; 4], f64) {
+    assert!(n <= 4, "solve_leading: n ≤ 4");
+    let (mut a, mut y) = (*m, *b);
+    let mut det = 1.0;
+    for col in 0..n {
+        let piv = (col..n)
+            .max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))
+            .unwrap_or(col);
+        if a[piv][col].abs() < 1e-300 {
+            return ([0.0; 4], 0.0);
+        }
+        if piv != col {
+            a.swap(col, piv);
+            y.swap(col, piv);
+            det = -det;
+        }
+        det *= a[col][col];
+        for r in col + 1..n {
+            let f = a[r][col] / a[col][col];
+            for j in col..n {
+                a[r][j] -= f * a[col][j];
+            }
+            y[r] -= f * y[col];
+        }
+    }
+    let mut x = [0.0; 4];
+    for r in (0..n).rev() {
+        let mut s = y[r];
+        for j in r + 1..n {
+            s -= a[r][j] * x[j];
+        }
+        x[r] = s / a[r][r];
+    }
+    (x, det)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -79,5 +118,29 @@ mod tests {
         assert!(invert(&[[1.0, 2.0], [2.0, 4.0]]).is_none());
         assert_eq!(mat_vec(&[[1.0, 2.0], [3.0, 4.0]], &[1.0, -1.0]), [-1.0, -1.0]);
         assert_eq!(identity::<2>(), [[1.0, 0.0], [0.0, 1.0]]);
+    }
+
+    #[test]
+    fn solve_leading_solves_and_gives_the_determinant() {
+        // a 3 × 3 block inside the 4 × 4 array, with a zero first pivot to force a swap
+        let m = [
+            [0.0, 2.0, 1.0, 9.0],
+            [1.0, 1.0, 0.0, 9.0],
+            [3.0, 0.0, 2.0, 9.0],
+            [9.0; 4],
+        ];
+        let x_true = [1.5, -2.0, 0.25, 0.0];
+        let mut b = [0.0; 4];
+        for i in 0..3 {
+            b[i] = (0..3).map(|j| m[i][j] * x_true[j]).sum();
+        }
+        let (x, det) = solve_leading(&m, &b, 3);
+        for i in 0..3 {
+            assert!((x[i] - x_true[i]).abs() < 1e-12, "x[{i}] = {}", x[i]);
+        }
+        // det by cofactors along the first row: 0·(2) − 2·(2 − 0) + 1·(0 − 3) = −7
+        assert!((det + 7.0).abs() < 1e-12, "det = {det}");
+        let singular = [[1.0, 2.0, 0.0, 0.0], [2.0, 4.0, 0.0, 0.0], [0.0; 4], [0.0; 4]];
+        assert_eq!(solve_leading(&singular, &[1.0, 2.0, 0.0, 0.0], 2).1, 0.0);
     }
 }
