@@ -623,8 +623,15 @@ pub fn resume(dir: &Path, obs: &mut dyn Observer, opts: RunOptions) -> Result<Su
 /// Folder of the checkpoints inside an output folder.
 pub const CHECKPOINT_DIR: &str = "checkpoints";
 
+/// The longest wall-clock time (s) a probe row stays in the writers' buffers: `probes.csv`
+/// and `piston.csv` reach the operating system at least this often, so that `tail -f` or a
+/// plotting script follows a run between its frames and checkpoints.
+pub const PROBE_FLUSH_SECONDS: f64 = 1.0;
+
 /// The streamed outputs of a run.
 struct Outputs {
+    /// When the streamed CSV files were last handed to the operating system.
+    flushed: std::time::Instant,
     probes_path: PathBuf,
     csv: io::csv::CsvWriter,
     /// Moving walls: their record, streamed like probes.csv (none if every wall is fixed).
@@ -690,6 +697,7 @@ impl Outputs {
             }
         };
         Ok(Outputs {
+            flushed: std::time::Instant::now(),
             csv,
             pistons,
             piston_path,
@@ -704,6 +712,7 @@ impl Outputs {
 
     /// Hands buffered rows to the OS (`sync`: and to the disk, before a checkpoint).
     fn flush(&mut self, sync: bool) -> Result<(), RunError> {
+        self.flushed = std::time::Instant::now();
         let (csv, path) = (&mut self.csv, &self.probes_path);
         if sync { csv.sync() } else { csv.flush() }.map_err(ioe(path))?;
         if let Some(w) = self.piston_csv.as_mut() {
@@ -761,6 +770,9 @@ fn write_due_outputs(
         }
         while cur.next_probe <= sim.time + 1e-12 {
             cur.next_probe += case.probe_every;
+        }
+        if o.flushed.elapsed().as_secs_f64() >= PROBE_FLUSH_SECONDS {
+            o.flush(false)?;
         }
     }
     if case.output_every > 0.0 && sim.time >= cur.next_frame - 1e-12 {

@@ -329,3 +329,60 @@ fn io_csv_header_from_vec_of_strings() {
     let w = CsvWriter::open_append(&path, &header, Some(0.0)).unwrap();
     assert_eq!(w.path(), path.as_path());
 }
+
+/// Stops a run once it has gone on for `after` wall-clock seconds, reading `probes.csv` then.
+struct ReadProbesAfter {
+    after: f64,
+    path: std::path::PathBuf,
+    lines: Option<usize>,
+}
+
+impl plunge::run::Observer for ReadProbesAfter {
+    fn progress(&mut self, p: &plunge::run::Progress) {
+        if self.lines.is_none() && p.elapsed >= self.after {
+            self.lines = Some(fs::read_to_string(&self.path).map(|t| t.lines().count()).unwrap_or(0));
+        }
+    }
+    fn message(&mut self, _: &str) {}
+    fn stop_requested(&mut self) -> Option<i32> {
+        self.lines.map(|_| 15)
+    }
+}
+
+#[test]
+fn probes_reach_the_file_while_the_run_goes_on() {
+    // no frames and no checkpoint within the run: only the periodic flush writes the rows
+    let text = r#"
+[case]
+name = "streamed"
+end_time = 100.0
+probe_every = 0.001
+output_every = 0.0
+checkpoint_every = 600.0
+[numerics]
+dx = 0.02
+[[fluid]]
+box = { min = [0.0, 0.0], max = [0.4, 0.2] }
+[[wall]]
+polyline = [[0.0, 0.4], [0.0, 0.0], [0.4, 0.0], [0.4, 0.4]]
+[[probe]]
+name = "h"
+kind = "elevation"
+x = 0.2
+"#;
+    let c = plunge::case::parse(text, Path::new("streamed.toml")).unwrap();
+    let out = std::env::temp_dir().join(format!("plunge-streamed-{}", std::process::id()));
+    let _ = fs::remove_dir_all(&out);
+    let after = 1.5 * plunge::run::PROBE_FLUSH_SECONDS;
+    let mut obs = ReadProbesAfter {
+        after,
+        path: out.join("probes.csv"),
+        lines: None,
+    };
+    let r = plunge::run::run(&c, Path::new("streamed.toml"), &out, &mut obs);
+    assert!(r.is_err(), "the run stops when asked, before its end");
+    let lines = obs.lines.expect("the observer read probes.csv");
+    // the header and at least one row per flush interval (rows come every simulated ms)
+    assert!(lines >= 2, "probes.csv held {lines} line(s) after {after} s of running");
+    let _ = fs::remove_dir_all(&out);
+}
