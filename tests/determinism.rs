@@ -112,3 +112,20 @@ fn a_third_order_piston_gives_identical_results_with_1_and_2_threads() {
     let x1: f64 = sa.chunks(4).map(|s| f64::from_bits(s[1])).sum();
     assert!(x1 > x0, "the piston moved: Σx {x0} → {x1}");
 }
+
+/// The same with the walls' density taken from the fluid, by Adami et al.'s pressure and by
+/// mDBC's extrapolation (both parallel passes over the wall particles).
+#[test]
+fn walls_from_the_fluid_give_identical_results_with_1_and_2_threads() {
+    let continuity = run(1, CASE).1;
+    for source in ["fluid", "mdbc"] {
+        let text = CASE.replace(
+            "integrator = \"symplectic\"",
+            &format!("integrator = \"symplectic\"\nwall_pressure = \"{source}\""),
+        );
+        assert!(text.contains(source));
+        let state = same_on_1_and_2_threads(&text);
+        // the walls' density changed from the continuity run's: the option was read
+        assert_ne!(state, continuity, "{source}");
+    }
+}
