@@ -70,7 +70,11 @@ fn bits(sim: &Simulation<2>) -> Vec<u64> {
 }
 
 fn advanced(steps: usize) -> (case::Case, Simulation<2>) {
-    let c = case();
+    advanced_case(case(), steps)
+}
+
+/// `c` built, evaluated and advanced by `steps` steps.
+fn advanced_case(c: case::Case, steps: usize) -> (case::Case, Simulation<2>) {
     let (mut sim, _) = setup::build(&c).unwrap();
     sim.rebuild_neighbours();
     sim.evaluate();
@@ -101,7 +105,33 @@ fn round_trip_keeps_every_persistent_field_and_the_run_state() {
 /// takes its checkpoints), run 30 more == 30 more without stopping, bit for bit.
 #[test]
 fn restart_continues_bit_identically() {
-    let (c, mut sim) = advanced(30);
+    restart_at_a_rebuild(case());
+}
+
+/// The same with the walls' density taken from the fluid (Adami et al.'s pressure, mDBC's
+/// extrapolation), which a resumed run recomputes from the checkpointed fluid.
+#[test]
+fn walls_from_the_fluid_restart_bit_identically() {
+    for source in ["fluid", "mdbc"] {
+        let text = CASE.replace(
+            "integrator = \"symplectic\"",
+            &format!("integrator = \"symplectic\"\nwall_pressure = \"{source}\""),
+        );
+        assert!(text.contains(source));
+        restart_at_a_rebuild(case::parse(&text, Path::new("walls.toml")).unwrap());
+        // and under `verlet`, whose n−1 state holds the walls' density too
+        let verlet = text.replace(
+            "integrator = \"symplectic\"",
+            "integrator = \"verlet\"\nrebuild_every_step = true",
+        );
+        verlet_restart(case::parse(&verlet, Path::new("walls_verlet.toml")).unwrap());
+    }
+}
+
+/// Advances `c` 30 steps and on to the next step that rebuilds, checkpoints there, and checks
+/// that 30 steps from the checkpoint == 30 more without stopping, bit for bit.
+fn restart_at_a_rebuild(c: case::Case) {
+    let (c, mut sim) = advanced_case(c, 30);
     let mut waited = 0;
     while !sim.next_step_rebuilds() {
         sim.advance().unwrap();
