@@ -352,25 +352,12 @@ impl plunge::run::Observer for ReadProbesAfter {
 #[test]
 fn probes_reach_the_file_while_the_run_goes_on() {
     // no frames and no checkpoint within the run: only the periodic flush writes the rows
-    let text = r#"
-[case]
-name = "streamed"
-end_time = 100.0
-probe_every = 0.001
-output_every = 0.0
-checkpoint_every = 600.0
-[numerics]
-dx = 0.02
-[[fluid]]
-box = { min = [0.0, 0.0], max = [0.4, 0.2] }
-[[wall]]
-polyline = [[0.0, 0.4], [0.0, 0.0], [0.4, 0.0], [0.4, 0.4]]
-[[probe]]
-name = "h"
-kind = "elevation"
-x = 0.2
-"#;
-    let c = plunge::case::parse(text, Path::new("streamed.toml")).unwrap();
+    let text = super::watch::TANK.replace(
+        "end_time = 1.0\n",
+        "end_time = 100.0\nprobe_every = 0.001\noutput_every = 0.0\ncheckpoint_every = 600.0\n",
+    ) + "[[probe]]\nname = \"h\"\nkind = \"elevation\"\nx = 0.2\n";
+    assert!(text.contains("end_time = 100.0"));
+    let c = plunge::case::parse(&text, Path::new("streamed.toml")).unwrap();
     let out = std::env::temp_dir().join(format!("plunge-streamed-{}", std::process::id()));
     let _ = fs::remove_dir_all(&out);
     let after = 1.5 * plunge::run::PROBE_FLUSH_SECONDS;

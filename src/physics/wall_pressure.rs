@@ -96,8 +96,8 @@ pub fn from_fluid<K: SphKernel, const D: usize, A: Fn(u32) -> [f64; D] + Sync>(
 }
 
 /// The determinant of mDBC's first-order system below which a ghost node falls back to the
-/// Shepard average (the system is dimensionless, 1 for a full support; English et al. 2021
-/// and DualSPHysics use 10⁻³).
+/// Shepard average (the system is dimensionless, 1 for a full support;
+/// DualSPHysics' mDBC uses 10⁻³ too).
 pub const MDBC_DETERMINANT_LIMIT: f64 = 1e-3;
 
 /// mDBC (English et al. 2021): the density of every wall particle extrapolated to first
