@@ -29,7 +29,7 @@
 //! and the wall particle takes `ρ_w = ρ_g + (r_w − r_g) · ∇ρ_g`, a density field exact to
 //! first order across the wall (the hydrostatic and the piston's inertial gradient included,
 //! without naming them). Where the system is ill-conditioned (its determinant below
-//! [`MDBC_DETERMINANT_LIMIT`], a ghost node with fluid on one side only) the ghost node takes
+//! [`MDBC_DETERMINANT_LIMIT`]: too little fluid around the ghost node) the ghost node takes
 //! the Shepard average `Σ m_f W / Σ V_f W` and the wall particle that density; a ghost node
 //! that no fluid reaches leaves ρ0. With the wall density floor `ρ_w` is kept ≥ ρ0.
 
