@@ -224,3 +224,33 @@ fn mdbc_walls_that_no_fluid_reaches_keep_rho0_and_the_floor_holds() {
         }
     }
 }
+
+#[test]
+fn mdbc_ghost_nodes_mirror_the_wall_particles_across_the_wall_line() {
+    let sim = tank_with("mdbc", "", 9.81);
+    let p = &sim.particles;
+    let (mut bottom, mut left) = (0, 0);
+    for i in (0..p.len()).filter(|&i| p.kind[i] != Kind::Fluid) {
+        let id = p.id[i] as usize;
+        let (x, z) = (p.pos[0][i], p.pos[1][i]);
+        let g = wall_pressure::ghost_node([x, z], sim.walls.normal[id], sim.walls.depth[id]);
+        // the bottom (z = 0) away from the corners, and the left wall (x = 0) under the top
+        if z < 0.0 && (0.02..0.38).contains(&x) {
+            assert!(
+                (g[0] - x).abs() < 1e-12 && (g[1] + z).abs() < 1e-12,
+                "bottom ({x}, {z}) → {g:?}"
+            );
+            bottom += 1;
+        } else if x < 0.0 && (0.02..0.38).contains(&z) {
+            assert!(
+                (g[0] + x).abs() < 1e-12 && (g[1] - z).abs() < 1e-12,
+                "left ({x}, {z}) → {g:?}"
+            );
+            left += 1;
+        }
+    }
+    assert!(
+        bottom >= 4 * 18 && left >= 4 * 18,
+        "{bottom} bottom, {left} left wall particles"
+    );
+}

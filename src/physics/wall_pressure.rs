@@ -58,41 +58,54 @@ pub fn from_fluid<K: SphKernel, const D: usize, A: Fn(u32) -> [f64; D] + Sync>(
     let (pos, kind, cell, id) = (&p.pos, &p.kind, &p.cell, &p.id);
     let rho_in = &p.rho;
     let support2 = kern.support2;
-    let walls: Vec<(usize, Real)> = (0..p.len())
-        .into_par_iter()
-        .with_min_len(256)
-        .filter(|&w| kind[w] != Kind::Fluid)
-        .map(|w| {
-            let xw: [f64; D] = std::array::from_fn(|d| pos[d][w]);
-            let a = wall_acceleration(id[w]);
-            let body: [f64; D] = std::array::from_fn(|d| gravity[d] - a[d]);
-            let (mut sw, mut swp) = (0.0f64, 0.0f64);
-            grid.for_each_neighbour(pos, xw, cell[w] as usize, support2, |f, r, r2| {
-                if kind[f] != Kind::Fluid {
-                    return;
-                }
-                let wgt = kern.w(r2.sqrt());
-                let rho_f = rho_in[f] as f64;
-                let mut hydro = 0.0;
-                for d in 0..D {
-                    hydro += body[d] * r[d];
-                }
-                sw += wgt;
-                swp += (eos.pressure(rho_in[f]) as f64 + rho_f * hydro) * wgt;
-            });
-            if sw <= 0.0 {
-                return (w, eos.rho0 as Real);
+    let walls = each_wall(kind, |w| {
+        let xw: [f64; D] = std::array::from_fn(|d| pos[d][w]);
+        let a = wall_acceleration(id[w]);
+        let body: [f64; D] = std::array::from_fn(|d| gravity[d] - a[d]);
+        let (mut sw, mut swp) = (0.0f64, 0.0f64);
+        grid.for_each_neighbour(pos, xw, cell[w] as usize, support2, |f, r, r2| {
+            if kind[f] != Kind::Fluid {
+                return;
             }
-            let mut pw = swp / sw;
-            if floor {
-                pw = pw.max(0.0);
+            let wgt = kern.w(r2.sqrt());
+            let rho_f = rho_in[f] as f64;
+            let mut hydro = 0.0;
+            for d in 0..D {
+                hydro += body[d] * r[d];
             }
-            (w, eos.density(pw) as Real)
-        })
-        .collect();
+            sw += wgt;
+            swp += (eos.pressure(rho_in[f]) as f64 + rho_f * hydro) * wgt;
+        });
+        if sw <= 0.0 {
+            return eos.rho0 as Real;
+        }
+        let mut pw = swp / sw;
+        if floor {
+            pw = pw.max(0.0);
+        }
+        eos.density(pw) as Real
+    });
     for (w, r) in walls {
         p.rho[w] = r;
     }
+}
+
+/// `density(w)` for every wall particle `w` (in parallel, in index order): the new wall
+/// densities of a pass, written back by the caller once its reads of `ρ` are done.
+fn each_wall(kind: &[Kind], density: impl Fn(usize) -> Real + Sync) -> Vec<(usize, Real)> {
+    (0..kind.len())
+        .into_par_iter()
+        .with_min_len(256)
+        .filter(|&w| kind[w] != Kind::Fluid)
+        .map(|w| (w, density(w)))
+        .collect()
+}
+
+/// The ghost node of a wall particle at `x_w` (m), `depth` (m) behind its wall line along the
+/// wall's unit normal `normal` into the fluid: its mirror image across the line,
+/// `x_w + 2 depth normal`.
+pub fn ghost_node<const D: usize>(x_w: [f64; D], normal: [f64; D], depth: f64) -> [f64; D] {
+    std::array::from_fn(|d| x_w[d] + 2.0 * depth * normal[d])
 }
 
 /// The determinant of mDBC's first-order system below which a ghost node falls back to the
@@ -116,59 +129,56 @@ pub fn mdbc<K: SphKernel, const D: usize>(
     let rho_in = &p.rho;
     let support2 = kern.support2;
     let n = D + 1;
-    let walls_rho: Vec<(usize, Real)> = (0..p.len())
-        .into_par_iter()
-        .with_min_len(256)
-        .filter(|&w| kind[w] != Kind::Fluid)
-        .map(|w| {
-            let wid = id[w] as usize;
-            let (normal, depth) = (walls.normal[wid], walls.depth[wid]);
-            // r_w − r_g = −2 δ n
-            let back: [f64; D] = std::array::from_fn(|d| -2.0 * depth * normal[d]);
-            let xg: [f64; D] = std::array::from_fn(|d| grid.wrap(d, pos[d][w] - back[d]));
-            let mut a = [[0.0f64; 4]; 4];
-            let mut b = [0.0f64; 4];
-            grid.for_each_neighbour(pos, xg, grid.cell_of(xg), support2, |f, r, r2| {
-                if kind[f] != Kind::Fluid {
-                    return;
-                }
-                let rr = r2.sqrt();
-                let (wgt, fg) = (kern.w(rr), kern.grad_factor(rr));
-                let m = mass[f] as f64;
-                let v = m / rho_in[f] as f64;
-                // row 0: W; rows 1..=D: ∇W = F r, r = r_g − r_f = −ξ
-                let mut phi = [0.0f64; 4];
-                phi[0] = wgt;
-                for d in 0..D {
-                    phi[d + 1] = fg * r[d];
-                }
-                for i in 0..n {
-                    a[i][0] += v * phi[i];
-                    for d in 0..D {
-                        a[i][d + 1] -= v * phi[i] * r[d];
-                    }
-                    b[i] += m * phi[i];
-                }
-            });
-            if a[0][0] <= 0.0 {
-                return (w, rho0 as Real);
+    let walls_rho = each_wall(kind, |w| {
+        let wid = id[w] as usize;
+        let (normal, depth) = (walls.normal[wid], walls.depth[wid]);
+        let xw: [f64; D] = std::array::from_fn(|d| pos[d][w]);
+        let ghost = ghost_node(xw, normal, depth);
+        let xg: [f64; D] = std::array::from_fn(|d| grid.wrap(d, ghost[d]));
+        // r_w − r_g = −2 δ n
+        let back: [f64; D] = std::array::from_fn(|d| -2.0 * depth * normal[d]);
+        let mut a = [[0.0f64; 4]; 4];
+        let mut b = [0.0f64; 4];
+        grid.for_each_neighbour(pos, xg, grid.cell_of(xg), support2, |f, r, r2| {
+            if kind[f] != Kind::Fluid {
+                return;
             }
-            let (x, det) = solve_leading(&a, &b, n);
-            let mut rho = if det.abs() >= MDBC_DETERMINANT_LIMIT {
-                let mut rho = x[0];
-                for d in 0..D {
-                    rho += back[d] * x[d + 1];
-                }
-                rho
-            } else {
-                b[0] / a[0][0]
-            };
-            if floor {
-                rho = rho.max(rho0);
+            let rr = r2.sqrt();
+            let (wgt, fg) = (kern.w(rr), kern.grad_factor(rr));
+            let m = mass[f] as f64;
+            let v = m / rho_in[f] as f64;
+            // row 0: W; rows 1..=D: ∇W = F r, r = r_g − r_f = −ξ
+            let mut phi = [0.0f64; 4];
+            phi[0] = wgt;
+            for d in 0..D {
+                phi[d + 1] = fg * r[d];
             }
-            (w, rho as Real)
-        })
-        .collect();
+            for i in 0..n {
+                a[i][0] += v * phi[i];
+                for d in 0..D {
+                    a[i][d + 1] -= v * phi[i] * r[d];
+                }
+                b[i] += m * phi[i];
+            }
+        });
+        if a[0][0] <= 0.0 {
+            return rho0 as Real;
+        }
+        let (x, det) = solve_leading(&a, &b, n);
+        let mut rho = if det.abs() >= MDBC_DETERMINANT_LIMIT {
+            let mut rho = x[0];
+            for d in 0..D {
+                rho += back[d] * x[d + 1];
+            }
+            rho
+        } else {
+            b[0] / a[0][0]
+        };
+        if floor {
+            rho = rho.max(rho0);
+        }
+        rho as Real
+    });
     for (w, r) in walls_rho {
         p.rho[w] = r;
     }
