@@ -908,12 +908,13 @@ impl<const D: usize> Simulation<D> {
                             eta2,
                         )
                     };
-                    if corrected {
-                        // −m_b (p_a/ρ_a² B_a + p_b/ρ_b² B_b) ∇_a w_ab between fluid particles,
-                        // −m_b (p_a/ρ_a² + p_b/ρ_b²) B_a ∇_a w_ab with a wall
+                    if corrected && fluid_a && fluid_b {
+                        // −m_b (p_a/ρ_a² B_a + p_b/ρ_b² B_b) ∇_a w_ab between fluid particles;
+                        // a wall pair keeps the symmetric form (the `else`): `B_a` there would
+                        // turn the wall's reaction off its normal by B_a's shear part
+                        // (`momentum::kernel_correction`)
                         let (pb, f) = (pr2[b] as f64, (m_b * fw) as f64);
-                        let ba = mat_vec(&corr[a], &r);
-                        let bb = if fluid_b { mat_vec(&corr[b], &r) } else { ba };
+                        let (ba, bb) = (mat_vec(&corr[a], &r), mat_vec(&corr[b], &r));
                         let c = momentum_coefficient(m_b, 0.0, 0.0, pi, fw);
                         for d in 0..D {
                             acc[d] -= (f * (pa as f64 * ba[d] + pb * bb[d])) as Real + c * r[d] as Real;

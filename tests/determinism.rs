@@ -129,3 +129,20 @@ fn walls_from_the_fluid_give_identical_results_with_1_and_2_threads() {
         assert_ne!(state, continuity, "{source}");
     }
 }
+
+/// The same with the kernel-corrected pressure term (its correction matrices from one more
+/// parallel gather pass before the momentum pass).
+#[test]
+fn the_corrected_pressure_term_gives_identical_results_with_1_and_2_threads() {
+    let text = CASE.replace(
+        "integrator = \"symplectic\"",
+        "integrator = \"symplectic\"\npressure_gradient = \"corrected\"\npair_precision = \"double\"",
+    );
+    assert!(text.contains("corrected"));
+    let state = same_on_1_and_2_threads(&text);
+    let double = CASE.replace(
+        "integrator = \"symplectic\"",
+        "integrator = \"symplectic\"\npair_precision = \"double\"",
+    );
+    assert_ne!(state, run(1, &double).1, "the option was read");
+}

@@ -777,3 +777,79 @@ fn kernel_correction_blends_linearly_to_the_identity_between_the_two_truncations
     );
     println!("{in_ramp} particles inside the blend");
 }
+
+/// A periodic layer of still water 0.1 m deep on a flat bed (dx = 0.01 m, quartic kernel at
+/// h = 1.5 dx, edge + three dummy layers), its fluid lattice sheared by x → x + 0.3 z, each
+/// particle, fluid and wall, at the hydrostatic density of its height, one evaluation done
+/// with the pressure term `pg`. Returns the walls' total force on the fluid per unit mass of
+/// fluid, `[Σ_f m (a − g)] / Σ_f m` (m/s²): the fluid pairs cancel in pairs, so this is what
+/// the fluid–wall pairs alone give.
+fn walls_push_on_a_sheared_layer(pg: PressureGradient) -> [f64; 2] {
+    use plunge::{case, setup};
+    const DEPTH: f64 = 0.1;
+    let text = format!(
+        r#"
+[case]
+name = "sheared"
+end_time = 1.0
+[domain]
+periodic_x = [0.0, 0.2]
+[numerics]
+dx = 0.01
+pair_precision = "double"
+pressure_gradient = "{}"
+[turbulence]
+model = "none"
+[[fluid]]
+box = {{ min = [0.0, 0.0], max = [0.2, {DEPTH}] }}
+[[wall]]
+polyline = [[-0.1, 0.0], [0.3, 0.0]]
+fluid_side = "left"
+"#,
+        match pg {
+            PressureGradient::Symmetric => "symmetric",
+            PressureGradient::Corrected => "corrected",
+        }
+    );
+    let c = case::parse(&text, std::path::Path::new("sheared.toml")).unwrap();
+    let (mut s, _) = setup::build(&c).unwrap();
+    let (eos, g) = (s.params.eos, s.params.gravity);
+    let p = &mut s.particles;
+    for i in 0..p.len() {
+        if p.kind[i] == Kind::Fluid {
+            p.pos[0][i] = (p.pos[0][i] + 0.3 * p.pos[1][i]).rem_euclid(0.2);
+        }
+        p.rho[i] = eos.density(eos.rho0 * -g[1] * (DEPTH - p.pos[1][i])) as _;
+    }
+    s.rebuild_neighbours();
+    s.evaluate();
+    let p = &s.particles;
+    let (mut f, mut m) = ([0.0f64; 2], 0.0f64);
+    for i in (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid) {
+        let mi = p.mass[i] as f64;
+        m += mi;
+        for d in 0..2 {
+            f[d] += mi * (p.acc[d][i] as f64 - g[d]);
+        }
+    }
+    [f[0] / m, f[1] / m]
+}
+
+#[test]
+fn corrected_pressure_leaves_the_walls_reaction_along_their_pairs() {
+    // With the corrected term the fluid pairs carry no shear through the sheared lattice, and
+    // the wall pairs keep the symmetric form: the walls push the fluid exactly as they do
+    // with the symmetric term. Applying the fluid particle's B_a to its wall pairs as well
+    // turns the bed's reaction (the layer's weight) by B_a's shear part: a shear stress on
+    // the bed of order B_xy ρ g h that no flow over the bed produced.
+    let sym = walls_push_on_a_sheared_layer(PressureGradient::Symmetric);
+    let cor = walls_push_on_a_sheared_layer(PressureGradient::Corrected);
+    // The bed holds the layer up: its reaction is about g.
+    assert!((sym[1] - 9.81).abs() < 0.5, "symmetric: the walls' push {sym:?}");
+    for d in 0..2 {
+        assert!(
+            (cor[d] - sym[d]).abs() < 1e-9 * sym[1],
+            "axis {d}: the walls push {cor:?} with the corrected term, {sym:?} with the symmetric"
+        );
+    }
+}

@@ -327,10 +327,10 @@ pub enum PressureGradient {
     Symmetric,
     /// `−Σ_b m_b (p_a/ρ_a² B_a + p_b/ρ_b² B_b) ∇_a w_ab` (`"corrected"`), `B_a` the particle's
     /// kernel-gradient correction matrix (`physics::momentum::kernel_correction`), the identity
-    /// where its support is not full. In a sheared particle arrangement the symmetric form's
-    /// pair forces carry part of the shear stress through the pressure; with `B` the
-    /// arrangement's second moment is the identity and they carry none. Needs
-    /// `pair_precision = "double"`.
+    /// where its support is not full, between fluid particles; the pairs with a wall keep the
+    /// symmetric form. In a sheared particle arrangement the symmetric form's pair forces
+    /// carry part of the shear stress through the pressure; with `B` the arrangement's second
+    /// moment is the identity and they carry none. Needs `pair_precision = "double"`.
     Corrected,
 }
 
