@@ -164,14 +164,16 @@ pub const CORRECTION_FULL: f64 = 0.05;
 ///
 /// In the pressure term `−Σ_b m_b (p_a/ρ_a² B_a + p_b/ρ_b² B_b) ∇_a w_ab` between fluid
 /// particles (the conservative form of the kernel correction of Zhang, Adams & Hu in
-/// SPHinXsys) the pair force stays antisymmetric. The pairs with a wall particle keep the
-/// symmetric form `−m_w (p_a/ρ_a² + p_w/ρ_w²) ∇_a w_aw`: the wall's reaction is of order
-/// `p/h` per pair and points along the wall's normal, and `B_a` on it would turn it by
-/// `B_a`'s off-diagonal part (1e-3 in a sheared layer over a bed), a shear stress on the bed
-/// of order `B_xy ρ g h` that no flow made (tested in `physics_operators`). Its virial in a uniform pressure, `Σ_b V_b (B_a F_ab r_ab) ⊗ r_ab = −B_a A_a
-/// = −I` where `s_a = 1`, has no off-diagonal part whatever the arrangement: the pressure
-/// carries no shear stress through a sheared lattice, which the symmetric form does
-/// (docs/schemes.md, the channel).
+/// SPHinXsys) the pair force stays antisymmetric. Its virial in a uniform pressure,
+/// `Σ_b V_b (B_a F_ab r_ab) ⊗ r_ab = −B_a A_a = −I` where `s_a = 1`, has no off-diagonal part
+/// whatever the arrangement: the pressure carries no shear stress through a sheared lattice,
+/// which the symmetric form does (docs/schemes.md, the channel).
+///
+/// The pairs with a wall particle keep the symmetric form `−m_w (p_a/ρ_a² + p_w/ρ_w²) ∇_a w_aw`:
+/// the wall's reaction is of order `p/h` per pair and points along the wall's normal, and
+/// `B_a` on it would turn it by `B_a`'s off-diagonal part (1e-3 in a sheared layer over a
+/// bed), a shear stress on the bed of order `B_xy ρ g h` that no flow made (tested in
+/// `physics_operators`).
 pub fn kernel_correction<K: SphKernel, const D: usize>(
     kern: &Kernel<K>,
     grid: &CellGrid<D>,
