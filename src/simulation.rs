@@ -908,8 +908,9 @@ impl<const D: usize> Simulation<D> {
                             eta2,
                         )
                     };
-                    if corrected && fluid_a && fluid_b {
-                        // −m_b (p_a/ρ_a² B_a + p_b/ρ_b² B_b) ∇_a w_ab between fluid particles;
+                    if corrected && fluid_b {
+                        // −m_b (p_a/ρ_a² B_a + p_b/ρ_b² B_b) ∇_a w_ab between fluid particles (a is
+                        // fluid: `pair` is called for fluid particles only);
                         // a wall pair keeps the symmetric form (the `else`): `B_a` there would
                         // turn the wall's reaction off its normal by B_a's shear part
                         // (`momentum::kernel_correction`)
