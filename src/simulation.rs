@@ -19,7 +19,7 @@ use crate::neighbours::{CellGrid, NeighbourList};
 use crate::particles::{Kind, Particles, PressureReal, Real, TurbReal, WallTable};
 use crate::partition::RowPartition;
 use crate::phases::{Phase, PhaseTimes, TurbulencePart};
-use crate::physics::continuity::continuity_term;
+use crate::physics::continuity::{continuity_term, corrected_velocity_dot};
 use crate::physics::density_diffusion::{density_gradient, DensityDiffusion};
 use crate::physics::equation_of_state::Tait;
 use crate::physics::momentum::{
@@ -237,7 +237,9 @@ pub struct Simulation<const D: usize> {
     /// refuses the combination).
     pub pressure_gradient: PressureGradient,
     /// `B_a` of `pressure_gradient = "corrected"` per particle
-    /// (`momentum::kernel_correction`), refreshed at every momentum pass; empty otherwise.
+    /// (`momentum::kernel_correction`), refreshed at every momentum pass and read by the
+    /// continuity terms of the same positions (`continuity::corrected_velocity_dot`); empty
+    /// otherwise.
     kernel_correction: Vec<[[f64; D]; D]>,
     /// Evaluate each pair once for both of its particles (the default, where it applies:
     /// single-precision fluid pairs, 2D, no periodic dimension, no Antuono diffusion (the
@@ -713,11 +715,15 @@ impl<const D: usize> Simulation<D> {
                 &mut self.viscous_norm,
             );
         }
-        let corrected = MOMENTUM && self.pressure_gradient == PressureGradient::Corrected;
-        if corrected {
+        // The corrected pressure term and its dual in continuity: B_a is computed in every pass
+        // with momentum; a continuity-only pass (`euler`'s, at the momentum pass's positions
+        // and densities) reads the momentum pass's.
+        let corrected = self.pressure_gradient == PressureGradient::Corrected;
+        if corrected && MOMENTUM {
             let kern = Kernel::<K>::new(self.params.h, D);
             kernel_correction(&kern, &self.grid, &self.particles, &mut self.kernel_correction);
         }
+        debug_assert!(!corrected || self.kernel_correction.len() == self.particles.len());
         let once = MOMENTUM
             && CONTINUITY
             && !corrected
@@ -852,9 +858,19 @@ impl<const D: usize> Simulation<D> {
                 let fw = kern.grad_factor(r2.sqrt()) as Real;
                 let u_dot_r = u_dot_r(&r, b);
                 let m_b = mass[b];
+                // B_a r_ab of the corrected pressure term and its dual in continuity (fluid pairs)
+                let ba = (corrected && fluid_b).then(|| mat_vec(&corr[a], &r));
                 // continuity (eq. 20)
                 if CONTINUITY {
-                    *drho += continuity_term(m_b, u_dot_r, fw);
+                    if let Some(ba) = &ba {
+                        // the corrected term's dual: m_b u_ab · B_a ∇_a w_ab between fluid
+                        // particles, so that the pressure's work is the compression energy's
+                        // change (`continuity::corrected_velocity_dot`)
+                        let u_dot_br = corrected_velocity_dot(&ua, vel, b, ba);
+                        *drho += continuity_term(m_b, u_dot_br, fw);
+                    } else {
+                        *drho += continuity_term(m_b, u_dot_r, fw);
+                    }
                     if diffuses && fluid_b {
                         // Only Antuono's term reads the gradients; for the others the buffer is empty.
                         let (ga, gb) = (grad.get(a).unwrap_or(&no_gradient), grad.get(b).unwrap_or(&no_gradient));
@@ -908,14 +924,14 @@ impl<const D: usize> Simulation<D> {
                             eta2,
                         )
                     };
-                    if corrected && fluid_b {
+                    if let Some(ba) = &ba {
                         // −m_b (p_a/ρ_a² B_a + p_b/ρ_b² B_b) ∇_a w_ab between fluid particles (a is
                         // fluid: `pair` is called for fluid particles only);
                         // a wall pair keeps the symmetric form (the `else`): `B_a` there would
                         // turn the wall's reaction off its normal by B_a's shear part
                         // (`momentum::kernel_correction`)
                         let (pb, f) = (pr2[b] as f64, (m_b * fw) as f64);
-                        let (ba, bb) = (mat_vec(&corr[a], &r), mat_vec(&corr[b], &r));
+                        let bb = mat_vec(&corr[b], &r);
                         let c = momentum_coefficient(m_b, 0.0, 0.0, pi, fw);
                         for d in 0..D {
                             acc[d] -= (f * (pa as f64 * ba[d] + pb * bb[d])) as Real + c * r[d] as Real;

@@ -31,7 +31,14 @@ polyline = [[0.0, 0.5], [0.0, 0.0], [0.6, 0.0], [0.6, 0.5]]
 /// The energies at the start and at t = 0.3 s (the front has hit the far wall), and the
 /// largest |E(t) − E(0)| on the way (J/m).
 fn collapse(nu: f64, cfl: f64) -> (Energy, Energy, f64) {
-    let text = COLLAPSE.replace("NU", &nu.to_string()).replace("CFL", &cfl.to_string());
+    collapse_with(nu, cfl, "")
+}
+
+/// [`collapse`] with `numerics` lines added to the case.
+fn collapse_with(nu: f64, cfl: f64, numerics: &str) -> (Energy, Energy, f64) {
+    let text = COLLAPSE
+        .replace("NU", &nu.to_string())
+        .replace("CFL", &format!("{cfl}\n{numerics}"));
     let c = case::parse(&text, Path::new("collapse.toml")).expect("case parses");
     let (mut sim, _) = setup::build(&c).expect("case builds");
     let start = probes::energy(&sim);
@@ -95,5 +102,24 @@ fn viscosity_only_dissipates() {
             end.kinetic,
             inviscid.kinetic
         );
+    })
+}
+
+#[test]
+fn the_corrected_pressure_term_conserves_energy_with_its_dual_continuity() {
+    // `pressure_gradient = "corrected"` takes B_a into continuity's fluid pairs as well
+    // (`continuity::corrected_velocity_dot`), so the pressure's work is the compression
+    // energy's change. Measured at cfl 0.1: drift 0.016 J/m of 20.6 J/m released (the
+    // symmetric form's 0.0125); with the uncorrected continuity the column gains 1.29 J/m.
+    crate::on_one_thread(|| {
+        let (start, end, worst) = collapse_with(
+            0.0,
+            0.1,
+            "pressure_gradient = \"corrected\"\npair_precision = \"double\"",
+        );
+        let released = start.potential - end.potential;
+        assert!(released > 10.0, "the column falls: {released} J/m released");
+        assert!(end.kinetic > 0.3 * released, "into motion: {} J/m", end.kinetic);
+        assert!(worst < 2e-3 * released, "drift {worst} J/m of {released} released");
     })
 }

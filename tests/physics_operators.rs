@@ -269,6 +269,24 @@ fn kernel_correction_is_the_identity_at_a_free_surface_and_the_inverse_moment_in
     }
 }
 
+/// One evaluation of the quartic kernel's particles `p` (a lattice of 25 × 25 sheared by
+/// x → x + 0.3 z) with the pressure term `pg`, in double precision, and the particle nearest
+/// the sheared lattice's centre.
+fn sheared_centre(p: Particles<2>, pg: PressureGradient) -> (Simulation<2>, usize) {
+    let mut s = Simulation::new(
+        params(KernelKind::Quartic, 0.0, [0.0, 0.0]),
+        p,
+        WallTable::default(),
+        Vec::new(),
+    );
+    s.pair_precision = PairPrecision::Double;
+    s.pressure_gradient = pg;
+    s.rebuild_neighbours();
+    s.evaluate();
+    let i = centre(&s, 0.12 + 0.3 * 0.12, 0.12);
+    (s, i)
+}
+
 #[test]
 fn corrected_pressure_carries_no_shear_through_a_sheared_lattice() {
     // A lattice sheared by x → x + 0.3 z under a vertical pressure gradient: the symmetric
@@ -281,17 +299,7 @@ fn corrected_pressure_carries_no_shear_through_a_sheared_lattice() {
         p.pos[0][i] += 0.3 * p.pos[1][i];
     }
     let run = |pg: PressureGradient| {
-        let mut s = Simulation::new(
-            params(KernelKind::Quartic, 0.0, [0.0, 0.0]),
-            p.clone(),
-            WallTable::default(),
-            Vec::new(),
-        );
-        s.pair_precision = PairPrecision::Double;
-        s.pressure_gradient = pg;
-        s.rebuild_neighbours();
-        s.evaluate();
-        let i = centre(&s, 0.12 + 0.3 * 0.12, 0.12);
+        let (s, i) = sheared_centre(p.clone(), pg);
         (s.particles.acc[0][i], s.particles.acc[1][i], grad / s.particles.rho[i])
     };
     let (ax_sym, _, g) = run(PressureGradient::Symmetric);
@@ -303,6 +311,35 @@ fn corrected_pressure_carries_no_shear_through_a_sheared_lattice() {
     );
     assert!(ax.abs() < 1e-8 * g, "corrected: a_x = {ax}, symmetric {ax_sym}");
     assert!((az + g).abs() < 1e-6 * g, "corrected: a_z = {az}, expected {}", -g);
+}
+
+#[test]
+fn corrected_continuity_gives_minus_rho_div_u_on_a_sheared_lattice() {
+    // u = (α x, β z) on a lattice sheared by x → x + 0.3 z: with the corrected pressure term,
+    // continuity's fluid pairs carry B_a too (its dual), and dρ/dt = −ρ (α + β) exactly; the
+    // symmetric form gives −ρ tr(A G), A the arrangement's moment.
+    let (a, b) = (0.3, -0.1);
+    let mut p = lattice(25, |x, z| [a * x, b * z], |_, _| 1000.0);
+    for i in 0..p.len() {
+        p.pos[0][i] += 0.3 * p.pos[1][i];
+        // the velocity of the sheared particle's place
+        p.vel[0][i] = a * p.pos[0][i];
+    }
+    let run = |pg: PressureGradient| {
+        let (s, i) = sheared_centre(p.clone(), pg);
+        s.particles.drho[i]
+    };
+    let expect = -1000.0 * (a + b);
+    let (sym, cor) = (run(PressureGradient::Symmetric), run(PressureGradient::Corrected));
+    // Measured: symmetric −199.40 kg/m³/s (3.0e-3 off), corrected −200 to 2e-16.
+    assert!(
+        (sym - expect).abs() > 1e-3 * expect.abs(),
+        "symmetric: dρ/dt = {sym} (the test needs an arrangement with A ≠ I)"
+    );
+    assert!(
+        (cor - expect).abs() < 1e-9 * expect.abs(),
+        "corrected: dρ/dt = {cor}, expected {expect} (symmetric {sym})"
+    );
 }
 
 #[test]

@@ -169,6 +169,9 @@ pub const CORRECTION_FULL: f64 = 0.05;
 /// whatever the arrangement: the pressure carries no shear stress through a sheared lattice,
 /// which the symmetric form does (docs/schemes.md, the channel).
 ///
+/// Continuity's fluid pairs carry the same `B_a` (`continuity::corrected_velocity_dot`), the
+/// dual of this term, so that the pressure forces' work is the compression energy's change.
+///
 /// The pairs with a wall particle keep the symmetric form `−m_w (p_a/ρ_a² + p_w/ρ_w²) ∇_a w_aw`:
 /// the wall's reaction is of order `p/h` per pair and points along the wall's normal, and
 /// `B_a` on it would turn it by `B_a`'s off-diagonal part (1e-3 in a sheared layer over a
