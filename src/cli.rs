@@ -499,6 +499,16 @@ fn validate_command(
         let _ = std::io::stdout().write_all(text.as_bytes());
         return ExitCode::SUCCESS;
     }
+    // The library's files are built into plunge: an edit of them in this folder is not what
+    // runs until plunge is rebuilt.
+    for e in &entries {
+        for file in e.edited_on_disk(Path::new(".")) {
+            eprintln!(
+                "warning: validation/{}/{file} here differs from the copy built into this plunge, which is the one that runs; rebuild plunge (cargo build --release) to validate the edited file",
+                e.name
+            );
+        }
+    }
     if let Err(code) = set_threads(threads) {
         return code;
     }

@@ -344,6 +344,18 @@ impl Entry {
         })
     }
 
+    /// The case's files that `root/validation/<name>/` holds with a content other than the
+    /// built-in one, by name (a file absent there is not listed). `plunge validate` runs the
+    /// built-in files: these are edits that the run does not see until plunge is rebuilt.
+    pub fn edited_on_disk(&self, root: &Path) -> Vec<&'static str> {
+        let folder = root.join("validation").join(self.name);
+        self.files
+            .iter()
+            .filter(|(name, content)| std::fs::read_to_string(folder.join(name)).is_ok_and(|disk| disk != *content))
+            .map(|(name, _)| *name)
+            .collect()
+    }
+
     /// A reference CSV of the case.
     pub fn table(&self, name: &str) -> Result<Table, ValidationError> {
         Table::parse(self.file(name)?).map_err(|message| ValidationError::Shipped {
@@ -700,4 +712,24 @@ pub fn estimate(entry: &Entry, size: Size) -> Result<Vec<(String, usize, f64)>, 
         out.push((name.to_string(), sim.particles.len(), steps));
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn edited_on_disk_lists_only_the_files_that_differ_from_the_built_in_ones() {
+        let entry = &library()[0];
+        let root = tempfile::tempdir().unwrap();
+        let folder = root.path().join("validation").join(entry.name);
+        std::fs::create_dir_all(&folder).unwrap();
+        assert!(entry.edited_on_disk(root.path()).is_empty(), "no files on disk");
+        let (same, same_text) = entry.files[0];
+        std::fs::write(folder.join(same), same_text).unwrap();
+        assert!(entry.edited_on_disk(root.path()).is_empty(), "an identical copy");
+        let (edited, edited_text) = entry.files[1];
+        std::fs::write(folder.join(edited), format!("{edited_text}\n# edited\n")).unwrap();
+        assert_eq!(entry.edited_on_disk(root.path()), vec![edited]);
+    }
 }
