@@ -665,8 +665,22 @@ fn initial_time_step(sim: &crate::simulation::Simulation<2>) -> (f64, String, f6
     let (dt, lim) = match p.time_step {
         case::schema::TimeStep::Fixed(dt) => (dt, "fixed".to_string()),
         case::schema::TimeStep::Adaptive => {
-            let (dt, l) = p.limits.step(p.h, p.eos.c0, gmag, nu);
-            (dt, format!("adaptive, initially limited by {l:?}"))
+            let nu_alpha = if sim.viscous_operator == case::schema::ViscousOperator::Monaghan {
+                0.0
+            } else {
+                p.viscosities(true).1 as f64
+            };
+            let (dt, l) = p.limits.step_with_diffusion(p.h, p.eos.c0, gmag, nu, nu_alpha, 0.0);
+            let bound = p.limits.operator_bound(nu, nu_alpha);
+            if nu > 0.0 && bound < p.limits.viscous * p.h * p.h / nu {
+                let why = format!(
+                    "the viscous operator's stability bound 0.75 · 2/(ν ρ) = {bound:.3e} s, below eq. 35's {:.3e} s",
+                    p.limits.viscous * p.h * p.h / nu
+                );
+                (dt, format!("adaptive, initially limited by {l:?}: {why}"))
+            } else {
+                (dt, format!("adaptive, initially limited by {l:?}"))
+            }
         }
     };
     let evals = if p.integrator == case::schema::Integrator::Symplectic {

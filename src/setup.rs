@@ -4,7 +4,7 @@
 //! Errors here are about the case's *geometry* (a fluid block that ends up empty or lies
 //! outside every wall); they name the key like the parser's errors do.
 
-use crate::case::schema::{Case, Motion, PistonTheory, Shape, TurbulenceModel};
+use crate::case::schema::{Case, Motion, PistonTheory, Shape, TurbulenceModel, ViscousOperator};
 use crate::geometry::{self, WallLine, P2};
 use crate::particles::{Kind, Particles, Real, TurbReal, WallTable};
 use crate::physics::density_diffusion::DensityDiffusion;
@@ -14,6 +14,7 @@ use crate::physics::motion::{SinePiston, SolitaryPiston, SolitaryTheory, TableMo
 use crate::physics::shifting::Shifting;
 use crate::physics::time_step::StepLimits;
 use crate::physics::turbulence::TurbulenceParams;
+use crate::physics::viscous_lattice;
 use crate::physics::wall_functions::WallFunctionParams;
 use crate::simulation::{Params, Simulation};
 
@@ -407,6 +408,17 @@ pub fn build(case: &Case) -> Result<(Simulation<2>, SetupReport), SetupError> {
     report.edge = e;
     report.dummy = d;
 
+    // The viscous operators' spectral radii on the starting lattice, for the step's
+    // stability bound (physics::viscous_lattice).
+    let (viscous_radius, artificial_radius) = crate::with_kernel!(case.numerics.kernel, K => {
+        let k = crate::kernel::Kernel::<K>::new(case.numerics.h * dx, 2);
+        let eq23 = viscous_lattice::spectral_radius::<K, 2>(&k, dx, ViscousOperator::Monaghan);
+        let op = match case.numerics.viscous_operator {
+            ViscousOperator::Monaghan => eq23,
+            other => viscous_lattice::spectral_radius::<K, 2>(&k, dx, other),
+        };
+        (op, eq23)
+    });
     let params = Params::<2> {
         dx,
         h: case.numerics.h * dx,
@@ -422,6 +434,8 @@ pub fn build(case: &Case) -> Result<(Simulation<2>, SetupReport), SetupError> {
             cfl: case.numerics.cfl,
             force: case.numerics.force_factor,
             viscous: case.numerics.viscous_factor,
+            viscous_radius,
+            artificial_radius,
         },
         min_time_step: case.numerics.min_time_step,
         periodic,

@@ -1295,13 +1295,22 @@ impl<const D: usize> Simulation<D> {
         let p = &self.params;
         match p.time_step {
             TimeStep::Fixed(dt) => (dt, Limiter::Fixed),
-            TimeStep::Adaptive => p.limits.step_with_diffusion(
-                p.h,
-                p.eos.c0,
-                fmax,
-                nu_t_max + p.momentum_viscosity(),
-                p.turbulence.diffusivity_max(nu_t_max),
-            ),
+            TimeStep::Adaptive => {
+                // Under Morris' operators the artificial ν_α acts in eq. 23's form.
+                let nu_alpha = if self.viscous_operator == ViscousOperator::Monaghan {
+                    0.0
+                } else {
+                    p.viscosities(true).1 as f64
+                };
+                p.limits.step_with_diffusion(
+                    p.h,
+                    p.eos.c0,
+                    fmax,
+                    nu_t_max + p.momentum_viscosity(),
+                    nu_alpha,
+                    p.turbulence.diffusivity_max(nu_t_max),
+                )
+            }
         }
     }
 
@@ -1715,6 +1724,8 @@ mod verlet_tests {
                 cfl: 0.2,
                 force: 0.25,
                 viscous: 0.125,
+                viscous_radius: 0.0,
+                artificial_radius: 0.0,
             },
             min_time_step: 1e-12,
             periodic: [None, None],

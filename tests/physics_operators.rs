@@ -24,6 +24,8 @@ fn params(kernel: KernelKind, nu: f64, gravity: [f64; 2]) -> Params<2> {
             cfl: 0.4,
             force: 0.25,
             viscous: 0.125,
+            viscous_radius: 0.0,
+            artificial_radius: 0.0,
         },
         min_time_step: 1e-12,
         periodic: [None, None],

@@ -48,6 +48,8 @@ mod validation_library;
 mod validation_quick;
 #[path = "validation_turbulence.rs"]
 mod validation_turbulence;
+#[path = "viscous_stability.rs"]
+mod viscous_stability;
 #[path = "wall_pressure.rs"]
 mod wall_pressure;
 #[path = "watch.rs"]

@@ -31,6 +31,8 @@ fn params(kernel: KernelKind, tp: TurbulenceParams) -> Params<2> {
             cfl: 0.2,
             force: 0.25,
             viscous: 0.125,
+            viscous_radius: 0.0,
+            artificial_radius: 0.0,
         },
         min_time_step: 1e-12,
         periodic: [None, None],

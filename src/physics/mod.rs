@@ -15,5 +15,6 @@ pub mod shifting;
 pub mod small_matrix;
 pub mod time_step;
 pub mod turbulence;
+pub mod viscous_lattice;
 pub mod wall_functions;
 pub mod wall_pressure;

@@ -22,7 +22,7 @@
 //! `4ν Σ_b V_b x² y² F/(r² + η²)` of the kernel on the particle lattice, which at h = 1.3 dx is
 //! 0.91 (square lattice) of its continuum value; Morris' goes through the isotropic second
 //! moment `Σ_b V_b r² F/(r² + η²)`, within about 1 % of −d on any lattice with full support
-//! (docs/validation.md, "Viscous operator"). Its scalar is symmetric in `a, b` and `u_ab`
+//! (`physics::viscous_lattice::monaghan_shear_factor`; docs/validation.md, "poiseuille"). Its scalar is symmetric in `a, b` and `u_ab`
 //! antisymmetric, so its pair forces cancel too (linear momentum conserved; angular momentum
 //! is not, as for Morris' form in general). With ρ_a = ρ_b = ρ and one ν it is Morris'
 //! `(μ_a + μ_b)/(ρ_a ρ_b)`; the sum `ν_a + ν_b` (not a harmonic mean) keeps the eddy

@@ -1,10 +1,13 @@
 //! Poiseuille and Couette flows (Morris, Fox & Zhu 1997) against their series solutions, for
 //! every kernel at h = 1.3 dx and 1.5 dx.
 
+use crate::case::schema::ViscousOperator;
 use crate::io::plot::{Series, SeriesStyle};
+use crate::kernel::Kernel;
 use crate::particles::Kind;
+use crate::physics::viscous_lattice;
 use crate::simulation::Simulation;
-use crate::validation::{Ctx, Measured, ValidationError};
+use crate::validation::{fmt_num, Ctx, Measured, ValidationError};
 use std::f64::consts::PI;
 
 /// Plate spacing L (m), kinematic viscosity ν (m²/s), body force F (m/s²), plate speed V0 (m/s).
@@ -16,30 +19,35 @@ const V0: f64 = 1.25e-5;
 /// Poiseuille flow from rest: `u(z, t) = F z (L − z)/(2ν) − Σ_n 4 F L²/(ν π³ (2n+1)³)
 /// sin((2n+1) π z/L) exp(−(2n+1)² π² ν t/L²)`.
 pub fn poiseuille(z: f64, t: f64) -> f64 {
-    let mut u = F * z * (L - z) / (2.0 * NU);
+    poiseuille_with(z, t, NU)
+}
+
+/// [`poiseuille`] for the viscosity `nu` (m²/s).
+pub fn poiseuille_with(z: f64, t: f64, nu: f64) -> f64 {
+    let mut u = F * z * (L - z) / (2.0 * nu);
     for n in 0..200 {
         let m = (2 * n + 1) as f64;
-        u -= 4.0 * F * L * L / (NU * PI.powi(3) * m.powi(3))
+        u -= 4.0 * F * L * L / (nu * PI.powi(3) * m.powi(3))
             * (m * PI * z / L).sin()
-            * (-m * m * PI * PI * NU * t / (L * L)).exp();
+            * (-m * m * PI * PI * nu * t / (L * L)).exp();
     }
     u
 }
 
 /// Couette flow from rest, the upper plate at V0 from t = 0: `u(z, t) = V0 z/L + Σ_{n≥1}
-/// 2 V0/(n π) (−1)ⁿ sin(n π z/L) exp(−n² π² ν t/L²)`.
-pub fn couette(z: f64, t: f64) -> f64 {
+/// 2 V0/(n π) (−1)ⁿ sin(n π z/L) exp(−n² π² ν t/L²)`, for the viscosity `nu` (m²/s).
+pub fn couette(z: f64, t: f64, nu: f64) -> f64 {
     let mut u = V0 * z / L;
     for n in 1..400 {
         let k = n as f64;
         let sign = if n % 2 == 0 { 1.0 } else { -1.0 };
-        u += 2.0 * V0 / (k * PI) * sign * (k * PI * z / L).sin() * (-k * k * PI * PI * NU * t / (L * L)).exp();
+        u += 2.0 * V0 / (k * PI) * sign * (k * PI * z / L).sin() * (-k * k * PI * PI * nu * t / (L * L)).exp();
     }
     u
 }
 
-/// L2 error of the fluid's u against `exact`, over `scale`.
-fn l2(sim: &Simulation<2>, exact: fn(f64, f64) -> f64, scale: f64) -> f64 {
+/// L2 error of the fluid's u against `exact(z, t)`, over `scale`.
+fn l2(sim: &Simulation<2>, exact: &dyn Fn(f64, f64) -> f64, scale: f64) -> f64 {
     let p = &sim.particles;
     let (mut e2, mut n) = (0.0, 0usize);
     for i in 0..p.len() {
@@ -70,38 +78,61 @@ fn profile(sim: &Simulation<2>, dx: f64) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// The L2 error at each sampling time (or why the run stopped), and the final profile.
-type Sampled = (Vec<Result<f64, String>>, Vec<(f64, f64)>);
+/// What a run gives: at each sampling time the L2 error against the solution of its
+/// lattice's viscosity and against the series solution itself (or why the run stopped),
+/// eq. 23's shear factor λ (1 for the other operators), and the final profile.
+struct Sampled {
+    lattice: Vec<Result<f64, String>>,
+    series: Vec<Result<f64, String>>,
+    lambda: f64,
+    profile: Vec<(f64, f64)>,
+}
 
-/// Steps `file` with `extra` overrides, sampling the L2 error at `times`; returns the errors
-/// and the final profile.
+/// Steps `file` with `extra` overrides, sampling the L2 error at `times` against
+/// `exact(z, t, ν)` at the molecular ν and, with eq. 23, at its lattice viscosity λν
+/// (`physics::viscous_lattice::monaghan_shear_factor`).
 fn run_flow(
     ctx: &mut Ctx,
     file: &str,
     extra: &[String],
-    exact: fn(f64, f64) -> f64,
+    exact: fn(f64, f64, f64) -> f64,
     scale: f64,
     times: &[f64],
 ) -> Result<Sampled, ValidationError> {
     let (c, mut sim) = ctx.build(file, extra)?;
+    let lambda = if c.numerics.viscous_operator == ViscousOperator::Monaghan {
+        let dx = c.numerics.dx;
+        crate::with_kernel!(c.numerics.kernel, K => {
+            viscous_lattice::monaghan_shear_factor::<K, 2>(&Kernel::<K>::new(c.numerics.h * dx, 2), dx)
+        })
+    } else {
+        1.0
+    };
     sim.rebuild_neighbours();
-    let mut errs = Vec::new();
+    let (mut lattice, mut series) = (Vec::new(), Vec::new());
     let mut steps = 0u64;
     'outer: for &t in times {
         while sim.time < t - 1e-12 {
             if let Err(e) = sim.advance() {
                 let why = format!("unstable at t = {:.4} s: {e}", sim.time);
-                while errs.len() < times.len() {
-                    errs.push(Err(why.clone()));
+                while lattice.len() < times.len() {
+                    lattice.push(Err(why.clone()));
+                    series.push(Err(why.clone()));
                 }
                 break 'outer;
             }
             steps += 1;
         }
-        errs.push(Ok(l2(&sim, exact, scale)));
+        lattice.push(Ok(l2(&sim, &|z, t| exact(z, t, NU * lambda), scale)));
+        series.push(Ok(l2(&sim, &|z, t| exact(z, t, NU), scale)));
     }
     ctx.add_work(steps as f64 * sim.particles.len() as f64);
-    Ok((errs, profile(&sim, c.numerics.dx)))
+    Ok(Sampled {
+        lattice,
+        series,
+        lambda,
+        profile: profile(&sim, c.numerics.dx),
+    })
 }
 
 fn record(m: &mut Measured, key: &str, r: &Result<f64, String>) {
@@ -141,15 +172,37 @@ pub fn run(ctx: &mut Ctx) -> Result<Measured, ValidationError> {
                 ];
                 let label = format!("{op}, {kernel}, h = {h} dx");
                 ctx.progress(&format!("  poiseuille: {label}"));
-                let (errs, prof) = run_flow(ctx, "case.toml", &extra, poiseuille, F * L * L / (8.0 * NU), transient)?;
-                if let Some(e) = errs.get(3) {
+                let run = run_flow(
+                    ctx,
+                    "case.toml",
+                    &extra,
+                    poiseuille_with,
+                    F * L * L / (8.0 * NU),
+                    transient,
+                )?;
+                if let Some(e) = run.lattice.get(3) {
                     record(&mut m, &format!("{prefix}steady_{kernel}_{h}"), e);
                 }
                 if kernel == "quartic" && h == "1.5" {
-                    for (k, e) in ["t0225", "t045", "t1125"].iter().zip(&errs) {
+                    for (k, e) in ["t0225", "t045", "t1125"].iter().zip(&run.lattice) {
                         record(&mut m, &format!("{prefix}transient_{k}"), e);
                     }
                 }
+                if op == "monaghan" {
+                    let off = |e: Option<&Result<f64, String>>| match e {
+                        Some(Ok(v)) => fmt_num(*v),
+                        _ => "—".to_string(),
+                    };
+                    m.note(format!(
+                        "eq. 23, {kernel}, h = {h} dx: λ = {:.4}; L2 / u_max against the series solution itself {} at t = 1 s \
+                         ((1/λ − 1) √(8/15) = {:.4} predicted), against that of λν {}",
+                        run.lambda,
+                        off(run.series.get(3)),
+                        (1.0 / run.lambda - 1.0) * (8.0f64 / 15.0).sqrt(),
+                        off(run.lattice.get(3)),
+                    ));
+                }
+                let prof = run.profile;
                 curves.push(Series {
                     name: label,
                     points: prof.iter().map(|&(z, u)| (z, u / (F * L * L / (8.0 * NU)))).collect(),
@@ -182,15 +235,16 @@ pub fn run(ctx: &mut Ctx) -> Result<Measured, ValidationError> {
         ),
     )?;
     ctx.progress("  couette");
-    let (errs, prof) = run_flow(ctx, "couette.toml", &[], couette, V0, transient)?;
-    record(&mut m, "couette_t1125", &errs[2]);
-    if let Some(e) = errs.get(3) {
+    let run = run_flow(ctx, "couette.toml", &[], couette, V0, transient)?;
+    record(&mut m, "couette_t1125", &run.series[2]);
+    if let Some(e) = run.series.get(3) {
         record(&mut m, "couette_steady", e);
     }
+    let prof = run.profile;
     let exact: Vec<(f64, f64)> = (0..=40)
         .map(|i| {
             let z = i as f64 / 40.0;
-            (z, couette(z * L, t_prof) / V0)
+            (z, couette(z * L, t_prof, NU) / V0)
         })
         .collect();
     ctx.plot(
@@ -228,7 +282,7 @@ mod tests {
         assert!((poiseuille(0.5e-3, 0.0225) / 2.233e-6 - 1.0).abs() < 2e-3);
         assert!((poiseuille(0.5e-3, 0.1125) / 8.250e-6 - 1.0).abs() < 2e-3);
         assert!((poiseuille(0.5e-3, 1e3) - 1.25e-5).abs() < 1e-12);
-        assert!((couette(0.5e-3, 0.1125) / 3.628e-6 - 1.0).abs() < 2e-3);
-        assert!((couette(0.25e-3, 0.1125) / 1.318e-6 - 1.0).abs() < 2e-3);
+        assert!((couette(0.5e-3, 0.1125, NU) / 3.628e-6 - 1.0).abs() < 2e-3);
+        assert!((couette(0.25e-3, 0.1125, NU) / 1.318e-6 - 1.0).abs() < 2e-3);
     }
 }
