@@ -665,11 +665,7 @@ fn initial_time_step(sim: &crate::simulation::Simulation<2>) -> (f64, String, f6
     let (dt, lim) = match p.time_step {
         case::schema::TimeStep::Fixed(dt) => (dt, "fixed".to_string()),
         case::schema::TimeStep::Adaptive => {
-            let nu_alpha = if sim.viscous_operator == case::schema::ViscousOperator::Monaghan {
-                0.0
-            } else {
-                p.viscosities(true).1 as f64
-            };
+            let nu_alpha = sim.artificial_viscosity_in_eq23();
             let (dt, l) = p.limits.step_with_diffusion(p.h, p.eos.c0, gmag, nu, nu_alpha, 0.0);
             let bound = p.limits.operator_bound(nu, nu_alpha);
             if nu > 0.0 && bound < p.limits.viscous * p.h * p.h / nu {

@@ -1290,27 +1290,31 @@ impl<const D: usize> Simulation<D> {
         self.pair_scratch.0 = scratch;
     }
 
+    /// The part of the momentum viscosity (m²/s) that eq. 23's form carries beside another
+    /// viscous operator: the artificial ν_α under Morris' operators, 0 under eq. 23 itself
+    /// (it then carries all of it). The step's operator bound weighs it with eq. 23's
+    /// radius ([`StepLimits::operator_bound`]).
+    pub fn artificial_viscosity_in_eq23(&self) -> f64 {
+        if self.viscous_operator == ViscousOperator::Monaghan {
+            0.0
+        } else {
+            self.params.viscosities(true).1 as f64
+        }
+    }
+
     /// The time step for the current right-hand sides (`nu_t_max`: the largest ν_T).
     fn choose_dt(&self, fmax: f64, nu_t_max: f64) -> (f64, Limiter) {
         let p = &self.params;
         match p.time_step {
             TimeStep::Fixed(dt) => (dt, Limiter::Fixed),
-            TimeStep::Adaptive => {
-                // Under Morris' operators the artificial ν_α acts in eq. 23's form.
-                let nu_alpha = if self.viscous_operator == ViscousOperator::Monaghan {
-                    0.0
-                } else {
-                    p.viscosities(true).1 as f64
-                };
-                p.limits.step_with_diffusion(
-                    p.h,
-                    p.eos.c0,
-                    fmax,
-                    nu_t_max + p.momentum_viscosity(),
-                    nu_alpha,
-                    p.turbulence.diffusivity_max(nu_t_max),
-                )
-            }
+            TimeStep::Adaptive => p.limits.step_with_diffusion(
+                p.h,
+                p.eos.c0,
+                fmax,
+                nu_t_max + p.momentum_viscosity(),
+                self.artificial_viscosity_in_eq23(),
+                p.turbulence.diffusivity_max(nu_t_max),
+            ),
         }
     }
 
