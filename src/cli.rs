@@ -668,10 +668,10 @@ fn initial_time_step(sim: &crate::simulation::Simulation<2>) -> (f64, String, f6
             let nu_alpha = sim.artificial_viscosity_in_eq23();
             let (dt, l) = p.limits.step_with_diffusion(p.h, p.eos.c0, gmag, nu, nu_alpha, 0.0);
             let bound = p.limits.operator_bound(nu, nu_alpha);
-            if nu > 0.0 && bound < p.limits.viscous * p.h * p.h / nu {
+            let eq35 = p.limits.viscous * p.h * p.h / nu;
+            if nu > 0.0 && bound < eq35 {
                 let why = format!(
-                    "the viscous operator's stability bound 0.75 · 2/(ν ρ) = {bound:.3e} s, below eq. 35's {:.3e} s",
-                    p.limits.viscous * p.h * p.h / nu
+                    "the viscous operator's stability bound 0.75 · 2/(ν ρ) = {bound:.3e} s, below eq. 35's {eq35:.3e} s"
                 );
                 (dt, format!("adaptive, initially limited by {l:?}: {why}"))
             } else {

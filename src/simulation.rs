@@ -79,7 +79,7 @@ pub struct Params<const D: usize> {
 impl<const D: usize> Params<D> {
     /// `η² = (0.1 h)²` of eq. 23 (m²).
     pub fn eta2(&self) -> f64 {
-        (0.1 * self.h).powi(2)
+        crate::physics::momentum::eta2(self.h)
     }
     /// The viscosity (m²/s) that the momentum equation adds to every particle's ν_T: the
     /// molecular ν plus the artificial ν_α of `artificial_viscosity`

@@ -35,6 +35,12 @@ use crate::particles::{Kind, Particles, Real};
 use crate::physics::small_matrix::{identity, invert};
 use rayon::prelude::*;
 
+/// `η² = (0.1 h)²` of eq. 23 (m²) for the smoothing length `h` (m): keeps `1/(r² + η²)`
+/// finite as `r → 0`.
+pub fn eta2(h: f64) -> f64 {
+    (0.1 * h).powi(2)
+}
+
 /// `p_a / ρ_a²` (m⁵/(kg s²)), precomputed once per particle.
 #[inline(always)]
 pub fn pressure_over_rho2(p: Real, rho: Real) -> Real {

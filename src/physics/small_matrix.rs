@@ -97,6 +97,46 @@ pub fn solve_leading(m: &[[f64; 4]; 4], b: &[f64; 4], n: usize) -> ([f64; 4], f6
     (x, det)
 }
 
+/// The largest eigenvalue of a symmetric positive semi-definite `D × D` matrix (cyclic
+/// Jacobi rotations).
+pub fn largest_eigenvalue<const D: usize>(mut a: [[f64; D]; D]) -> f64 {
+    for _ in 0..50 {
+        let mut off = 0.0;
+        for p in 0..D {
+            for q in p + 1..D {
+                off += a[p][q] * a[p][q];
+            }
+        }
+        let scale: f64 = (0..D).map(|i| a[i][i].abs()).sum::<f64>().max(f64::MIN_POSITIVE);
+        if off.sqrt() <= 1e-15 * scale {
+            break;
+        }
+        for p in 0..D {
+            for q in p + 1..D {
+                if a[p][q] == 0.0 {
+                    continue;
+                }
+                let theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
+                let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
+                let t = if theta == 0.0 { 1.0 } else { t };
+                let c = 1.0 / (t * t + 1.0).sqrt();
+                let s = t * c;
+                for k in 0..D {
+                    let (akp, akq) = (a[k][p], a[k][q]);
+                    a[k][p] = c * akp - s * akq;
+                    a[k][q] = s * akp + c * akq;
+                }
+                for k in 0..D {
+                    let (apk, aqk) = (a[p][k], a[q][k]);
+                    a[p][k] = c * apk - s * aqk;
+                    a[q][k] = s * apk + c * aqk;
+                }
+            }
+        }
+    }
+    (0..D).map(|i| a[i][i]).fold(f64::NEG_INFINITY, f64::max)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -142,5 +182,13 @@ mod tests {
         assert!((det + 7.0).abs() < 1e-12, "det = {det}");
         let singular = [[1.0, 2.0, 0.0, 0.0], [2.0, 4.0, 0.0, 0.0], [0.0; 4], [0.0; 4]];
         assert_eq!(solve_leading(&singular, &[1.0, 2.0, 0.0, 0.0], 2).1, 0.0);
+    }
+
+    #[test]
+    fn jacobi_finds_the_largest_eigenvalue() {
+        let a = [[2.0, 1.0, 0.0], [1.0, 2.0, 0.0], [0.0, 0.0, 1.0]];
+        assert!((largest_eigenvalue(a) - 3.0).abs() < 1e-12);
+        assert!((largest_eigenvalue([[4.0]]) - 4.0).abs() < 1e-15);
+        assert!((largest_eigenvalue([[1.0, 0.0], [0.0, 5.0]]) - 5.0).abs() < 1e-15);
     }
 }

@@ -30,6 +30,8 @@
 
 use crate::case::schema::ViscousOperator;
 use crate::kernel::{Kernel, SphKernel};
+use crate::physics::momentum::eta2;
+use crate::physics::small_matrix::largest_eigenvalue;
 
 /// The fraction of the explicit steps' stability limit `δt ν ρ ≤ 2` that the viscous step
 /// bound takes: `δt ≤ 0.75 · 2/(ν ρ)`. Three quarters is the margin that eq. 35's
@@ -42,7 +44,7 @@ pub const VISCOUS_STABILITY_FRACTION: f64 = 0.75;
 /// the support (`V = dx^D`).
 fn each_offset<K: SphKernel, const D: usize>(kernel: &Kernel<K>, dx: f64, mut f: impl FnMut([f64; D], f64)) {
     let n = (kernel.support / dx).ceil() as i64;
-    let eta2 = (0.1 * kernel.h).powi(2);
+    let eta2 = eta2(kernel.h);
     let vol = dx.powi(D as i32);
     let side = (2 * n + 1) as usize;
     let count = side.pow(D as u32);
@@ -80,46 +82,6 @@ pub fn morris_lattice_normalisation<K: SphKernel, const D: usize>(kernel: &Kerne
         s += vf * r2 * r2;
     });
     D as f64 / -s
-}
-
-/// The largest eigenvalue of a symmetric positive semi-definite `D × D` matrix (cyclic
-/// Jacobi rotations).
-fn largest_eigenvalue<const D: usize>(mut a: [[f64; D]; D]) -> f64 {
-    for _ in 0..50 {
-        let mut off = 0.0;
-        for p in 0..D {
-            for q in p + 1..D {
-                off += a[p][q] * a[p][q];
-            }
-        }
-        let scale: f64 = (0..D).map(|i| a[i][i].abs()).sum::<f64>().max(f64::MIN_POSITIVE);
-        if off.sqrt() <= 1e-15 * scale {
-            break;
-        }
-        for p in 0..D {
-            for q in p + 1..D {
-                if a[p][q] == 0.0 {
-                    continue;
-                }
-                let theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
-                let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
-                let t = if theta == 0.0 { 1.0 } else { t };
-                let c = 1.0 / (t * t + 1.0).sqrt();
-                let s = t * c;
-                for k in 0..D {
-                    let (akp, akq) = (a[k][p], a[k][q]);
-                    a[k][p] = c * akp - s * akq;
-                    a[k][q] = s * akp + c * akq;
-                }
-                for k in 0..D {
-                    let (apk, aqk) = (a[p][k], a[q][k]);
-                    a[p][k] = c * apk - s * aqk;
-                    a[q][k] = s * apk + c * aqk;
-                }
-            }
-        }
-    }
-    (0..D).map(|i| a[i][i]).fold(f64::NEG_INFINITY, f64::max)
 }
 
 /// The spectral radius ρ (1/m²) of `operator` per unit viscosity on the lattice of spacing
@@ -181,7 +143,7 @@ mod tests {
     /// λ's continuum value with the same η: `−(d+2) ∫ x² y² F/(r² + η²) dV` by radial
     /// quadrature (the angular factor π/4 in 2D, 4π/15 in 3D).
     fn continuum_shear_factor<K: SphKernel>(k: &Kernel<K>, dim: usize) -> f64 {
-        let eta2 = (0.1 * k.h).powi(2);
+        let eta2 = eta2(k.h);
         let n = 20_000;
         let dr = k.support / n as f64;
         let mut s = 0.0;
@@ -290,7 +252,7 @@ mod tests {
         let k = Kernel::<QuarticSpline>::new(1.5 * dx, 2);
         let rho = spectral_radius::<QuarticSpline, 2>(&k, dx, ViscousOperator::Monaghan);
         let n = 4i64;
-        let eta2 = (0.1 * k.h).powi(2);
+        let eta2 = eta2(k.h);
         let mut lam = 0.0;
         for i in -n..=n {
             for j in -n..=n {
@@ -312,13 +274,5 @@ mod tests {
             lam > 0.5 * rho,
             "the checkerboard is among the stiffest modes: {lam} against {rho}"
         );
-    }
-
-    #[test]
-    fn jacobi_finds_the_largest_eigenvalue() {
-        let a = [[2.0, 1.0, 0.0], [1.0, 2.0, 0.0], [0.0, 0.0, 1.0]];
-        assert!((largest_eigenvalue(a) - 3.0).abs() < 1e-12);
-        assert!((largest_eigenvalue([[4.0]]) - 4.0).abs() < 1e-15);
-        assert!((largest_eigenvalue([[1.0, 0.0], [0.0, 5.0]]) - 5.0).abs() < 1e-15);
     }
 }
