@@ -471,7 +471,14 @@ pub fn build(case: &Case) -> Result<(Simulation<2>, SetupReport), SetupError> {
     sim.rebuild_every_step = case.numerics.rebuild_every_step;
     sim.pair_once = case.numerics.pair_once;
     let sh = &case.numerics.shifting;
-    sim.shifting = Shifting::new(sh.kind, sh.coefficient, sh.surface_threshold, sh.anti_clumping, dx);
+    sim.shifting = Shifting::new(
+        sh.kind,
+        sh.coefficient,
+        sh.surface_threshold,
+        sh.anti_clumping,
+        dx,
+        sh.taylor_correction,
+    );
     if case.turbulence.model != TurbulenceModel::None {
         let (k0, e0) = (
             case.turbulence.initial_k as Real,

@@ -451,6 +451,8 @@ fn shifting_moves_down_the_concentration_gradient() {
     let (ia, xa0, za0) = before(&sim, ida);
     let (ib, xb0, _) = before(&sim, idb);
     let kern = Kernel::<QuarticSpline>::new(sim.params.h, 2);
+    // The densities before the shift (the shift's Taylor correction then moves them).
+    let rho0 = sim.particles.rho.clone();
     sim.shifting.apply(&kern, &sim.grid, &mut sim.particles, 1e-3);
     let p = &sim.particles;
     let (dxa, dza) = (p.pos[0][ia] - xa0, p.pos[1][ia] - za0);
@@ -466,7 +468,7 @@ fn shifting_moves_down_the_concentration_gradient() {
         let r = [xa0 - (p.pos[0][b] - s[0]), za0 - (p.pos[1][b] - s[1])];
         let q = (r[0] * r[0] + r[1] * r[1]).sqrt();
         if q < kern.support {
-            let v = p.mass[b] / p.rho[b] * kern.grad_factor(q);
+            let v = p.mass[b] / rho0[b] * kern.grad_factor(q);
             gc[0] += v * r[0];
             gc[1] += v * r[1];
         }
@@ -504,6 +506,7 @@ fn delta_plus_shift_uses_the_largest_speed_and_the_anti_clumping_weight() {
         let ia = (0..sim.particles.len()).find(|&i| sim.particles.id[i] == ida).unwrap();
         let (xa0, za0) = (sim.particles.pos[0][ia], sim.particles.pos[1][ia]);
         let kern = Kernel::<QuarticSpline>::new(sim.params.h, 2);
+        let rho0 = sim.particles.rho.clone();
         sim.shifting.apply(&kern, &sim.grid, &mut sim.particles, 1e-3);
         let p = &sim.particles;
         let w_dx = kern.w(dx);
@@ -516,7 +519,7 @@ fn delta_plus_shift_uses_the_largest_speed_and_the_anti_clumping_weight() {
             let r = [xa0 - (p.pos[0][b] - s[0]), za0 - (p.pos[1][b] - s[1])];
             let q = (r[0] * r[0] + r[1] * r[1]).sqrt();
             if q < kern.support {
-                let v = p.mass[b] / p.rho[b] * kern.grad_factor(q);
+                let v = p.mass[b] / rho0[b] * kern.grad_factor(q);
                 let weight = 1.0 + big_r * (kern.w(q) / w_dx).powi(4);
                 gc[0] += v * weight * r[0];
                 gc[1] += v * weight * r[1];

@@ -406,6 +406,10 @@ pub struct Shifting {
     /// Free-surface detection threshold on the position divergence ∇·r (dimensionless, > 0):
     /// particles below it are treated as free-surface particles. Default 1.5.
     pub surface_threshold: f64,
+    /// Correct a shifted particle's velocity and density to first order, `φ ← φ + δr · ∇φ`
+    /// (Lind et al. 2012, eq. 30), with gradients renormalised over the fluid neighbours.
+    /// Default true; false moves the particles only (as DualSPHysics does).
+    pub taylor_correction: bool,
 }
 
 /// Particle shifting scheme.

@@ -433,8 +433,8 @@ fn numerics(t: &Tbl) -> Result<Numerics, CaseError> {
     };
     let sh = t.sub(
         "shifting",
-        &["kind", "coefficient", "surface_threshold", "anti_clumping"],
-        "a table { kind = \"none\" | \"lind\" | \"delta_plus\", coefficient = 2.0, surface_threshold = 1.5, anti_clumping = 0.0 }",
+        &["kind", "coefficient", "surface_threshold", "anti_clumping", "taylor_correction"],
+        "a table { kind = \"none\" | \"lind\" | \"delta_plus\", coefficient = 2.0, surface_threshold = 1.5, anti_clumping = 0.0, taylor_correction = true }",
     )?;
     let shift_kind = sh.choice_or(
         "kind",
@@ -466,6 +466,11 @@ fn numerics(t: &Tbl) -> Result<Numerics, CaseError> {
             if delta_plus { 0.2 } else { 0.0 },
             Lim::NonNeg,
             "the anti-clumping weight R, a number ≥ 0 (0.2 in Sun et al. 2017)",
+        )?,
+        taylor_correction: sh.bool_or(
+            "taylor_correction",
+            true,
+            "correct a shifted particle's velocity and density by δr · ∇φ (Lind et al. 2012)",
         )?,
     };
     let wall_density_floor = t.bool_or(

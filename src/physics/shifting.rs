@@ -57,6 +57,20 @@
 //! particle from a smoothed surface field would be needed for that, not done.) Far from the
 //! surface the full `δr_a = −D_a ∇C_a` applies.
 //!
+//! **The shifted particle's fields** (`numerics.shifting.taylor_correction`, default on).
+//! A shift moves a particle, not the flow: Lind et al. (2012, eq. 30) correct its
+//! hydrodynamic variables to first order in the shift, `φ_a ← φ_a + δr_a · ∇φ_a`. Here φ is
+//! the velocity and the density, with gradients over the fluid neighbours renormalised by
+//! `M_jk = Σ_b V_b (x_b − x_a)_j ∂_k w_ab` (exact for a linear field in any arrangement):
+//!
+//! ```text
+//! ∇φ_a = [Σ_b V_b (φ_b − φ_a) ∇_a w_ab] M_a⁻¹          (fluid neighbours b)
+//! ```
+//! Without it, a particle moved across a sheared flow keeps the velocity of the layer it left,
+//! a diffusion of momentum across the flow that no viscous term accounts for, and one
+//! moved up a hydrostatic column keeps the density of the depth it left. k and ε are
+//! carried uncorrected.
+//!
 //! One gather pass (concentration/divergence/normal) written to each particle's slot in
 //! fixed neighbour order; the free-surface particles then mark their neighbours as near the
 //! surface (an OR, order-free); then the shift per particle and the positions are moved:
@@ -70,7 +84,8 @@
 use crate::case::schema::ShiftingKind;
 use crate::kernel::{Kernel, SphKernel};
 use crate::neighbours::{CellGrid, NeighbourList};
-use crate::particles::{Kind, Particles};
+use crate::particles::{Kind, Particles, Real};
+use crate::physics::small_matrix;
 use rayon::prelude::*;
 
 /// The shifting of a run and its work buffers.
@@ -101,6 +116,12 @@ pub struct Shifting<const D: usize> {
     near: Vec<bool>,
     /// The free-surface particles of the last application (reused buffer).
     surface: Vec<u32>,
+    /// Correct the shifted particles' velocity and density to first order (Lind et al. 2012,
+    /// eq. 30): `φ_a ← φ_a + δr_a · ∇φ_a`.
+    pub taylor: bool,
+    /// Per particle: the renormalised gradients of u_0 … u_{D−1} and ρ, `D + 1` vectors of `D`
+    /// components (1/s and kg/m⁴), flat; empty when `taylor` is off.
+    grad: Vec<f64>,
 }
 
 impl<const D: usize> Shifting<D> {
@@ -111,13 +132,23 @@ impl<const D: usize> Shifting<D> {
             + self.divergence.capacity() * 8
             + self.near.capacity()
             + self.surface.capacity() * 4
+            + self.grad.capacity() * 8
     }
 
     /// The shifting `kind` with coefficient `A`, free-surface threshold on `∇·r`,
-    /// anti-clumping weight `R` and the initial particle spacing `dx` (m).
-    pub fn new(kind: ShiftingKind, coefficient: f64, surface_threshold: f64, anti_clumping: f64, dx: f64) -> Self {
+    /// anti-clumping weight `R`, the initial particle spacing `dx` (m) and whether the shifted
+    /// particles' velocity and density are corrected by `δr · ∇φ` (`taylor`).
+    pub fn new(
+        kind: ShiftingKind,
+        coefficient: f64,
+        surface_threshold: f64,
+        anti_clumping: f64,
+        dx: f64,
+        taylor: bool,
+    ) -> Self {
         Shifting {
             on: kind != ShiftingKind::None,
+            taylor,
             coefficient,
             global_speed: kind == ShiftingKind::DeltaPlus,
             anti_clumping,
@@ -162,32 +193,65 @@ impl<const D: usize> Shifting<D> {
             self.shift.resize(n, [0.0; D]);
             self.near.resize(n, false);
         }
+        // The gradients of u_0 … u_{D−1} and ρ, one D-vector each, per particle.
+        let stride = if self.taylor { (D + 1) * D } else { 0 };
+        self.grad.resize(n * stride, 0.0);
         let support2 = kern.support2;
         let (anti, w_dx) = (self.anti_clumping, kern.w(self.spacing));
         let (pos, rho, mass, kind, cell, vel) = (&p.pos, &p.rho, &p.mass, &p.kind, &p.cell, &p.vel);
         let any_periodic = grid.periodic.iter().any(Option::is_some);
         // Pass 1: concentration gradient, position divergence, normal (the neighbours listed
-        // by the vectorised candidate scan of the interactions pass, in cell order).
+        // by the vectorised candidate scan of the interactions pass, in cell order), and for
+        // the correction the fields' gradients over the fluid neighbours, renormalised
+        // (exact for a linear field, also where the support is truncated).
+        let mut grad_chunks: Vec<&mut [f64]> = if stride > 0 {
+            self.grad.chunks_mut(stride).collect()
+        } else {
+            (0..n).map(|_| <&mut [f64]>::default()).collect()
+        };
         self.grad_c
             .par_iter_mut()
             .zip(self.normal.par_iter_mut())
             .zip(self.divergence.par_iter_mut())
+            .zip(grad_chunks.par_iter_mut())
             .with_min_len(512)
             .enumerate()
-            .for_each_init(NeighbourList::<D>::default, |list, (a, ((gc, nrm), div))| {
+            .for_each_init(NeighbourList::<D>::default, |list, (a, (((gc, nrm), div), grad))| {
                 *gc = [0.0; D];
                 *nrm = [0.0; D];
                 *div = 0.0;
+                grad.fill(0.0);
                 if kind[a] != Kind::Fluid {
                     return;
                 }
                 let xa: [f64; D] = std::array::from_fn(|d| pos[d][a]);
                 grid.gather_neighbours(pos, xa, cell[a] as usize, support2, a, list);
+                // M_jk = Σ_b V_b (x_b − x_a)_j ∂_k w_ab and G_fk = Σ_b V_b (φ_b − φ_a)_f ∂_k w_ab
+                // over the fluid neighbours: G = J M with J_fj = ∂_j φ_f.
+                let mut m = [[0.0f64; D]; D];
                 for &b in &list.idx[..list.len] {
                     let b = b as usize;
                     let (r, r2) = grid.separation(pos, xa, b, any_periodic);
                     let r_ab = r2.sqrt();
-                    let mut vf = mass[b] as f64 / rho[b] as f64 * kern.grad_factor(r_ab);
+                    let vf0 = mass[b] as f64 / rho[b] as f64 * kern.grad_factor(r_ab);
+                    if stride > 0 && kind[b] == Kind::Fluid {
+                        for j in 0..D {
+                            for k in 0..D {
+                                m[j][k] -= vf0 * r[j] * r[k];
+                            }
+                        }
+                        for f in 0..=D {
+                            let dphi = if f < D {
+                                vel[f][b] as f64 - vel[f][a] as f64
+                            } else {
+                                rho[b] as f64 - rho[a] as f64
+                            };
+                            for k in 0..D {
+                                grad[f * D + k] += vf0 * dphi * r[k];
+                            }
+                        }
+                    }
+                    let mut vf = vf0;
                     if anti > 0.0 {
                         vf *= 1.0 + anti * (kern.w(r_ab) / w_dx).powi(4);
                     }
@@ -200,7 +264,23 @@ impl<const D: usize> Shifting<D> {
                 if norm > 0.0 {
                     *nrm = std::array::from_fn(|d| -gc[d] / norm);
                 }
+                if stride > 0 {
+                    // J = G M⁻¹; without enough fluid neighbours to invert M, the particle is
+                    // at the surface and is not shifted: leave its gradients at zero.
+                    match small_matrix::invert(&m) {
+                        Some(mi) => {
+                            for f in 0..=D {
+                                let g: [f64; D] = std::array::from_fn(|k| grad[f * D + k]);
+                                for j in 0..D {
+                                    grad[f * D + j] = (0..D).map(|k| g[k] * mi[k][j]).sum();
+                                }
+                            }
+                        }
+                        None => grad.fill(0.0),
+                    }
+                }
             });
+        drop(grad_chunks);
         let threshold = self.surface_threshold;
         // Near the surface: the free-surface particles mark themselves and every neighbour
         // (the neighbour relation is symmetric: r_ba = −r_ab exactly), so the shift pass
@@ -264,5 +344,115 @@ impl<const D: usize> Shifting<D> {
                 .zip(self.shift.par_iter())
                 .for_each(|(x, s)| *x += s[d]);
         }
+        if stride > 0 {
+            self.correct_fields(p, stride);
+        }
+    }
+
+    /// The first-order correction of the shifted particles' velocity and density (Lind et al.
+    /// 2012, eq. 30): `φ_a ← φ_a + δr_a · ∇φ_a`, with the gradients of the state before the
+    /// shift. A particle moved across a sheared flow takes the velocity of where it lands;
+    /// without this the shift carries momentum across the flow, a diffusion that the viscous
+    /// term does not know of. The `verlet` integrator's level n−1 gets the same increment.
+    fn correct_fields(&self, p: &mut Particles<D>, stride: usize) {
+        let (shift, grad) = (&self.shift, &self.grad);
+        let inc = |a: usize, f: usize| -> f64 { (0..D).map(|j| shift[a][j] * grad[a * stride + f * D + j]).sum() };
+        let verlet = p.rho_prev.len() == p.len();
+        for f in 0..=D {
+            let field = if f < D { &mut p.vel[f] } else { &mut p.rho };
+            field
+                .par_iter_mut()
+                .enumerate()
+                .for_each(|(a, v)| *v += inc(a, f) as Real);
+            if verlet {
+                let prev = if f < D { &mut p.vel_prev[f] } else { &mut p.rho_prev };
+                prev.par_iter_mut()
+                    .enumerate()
+                    .for_each(|(a, v)| *v += inc(a, f) as Real);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kernel::QuarticSpline;
+
+    /// A 30 × 30 block of fluid (dx = 0.01 m) with its particles displaced by up to ±0.2 dx (a
+    /// fixed pseudo-random pattern), carrying the linear fields `u`, `ρ` of `field`.
+    fn block(field: impl Fn([f64; 2]) -> ([f64; 2], f64)) -> Particles<2> {
+        let (n, dx) = (30, 0.01);
+        let mut p = Particles::<2>::new();
+        let mut seed: u64 = 12345;
+        let mut jitter = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 33) as f64 / (1u64 << 31) as f64 - 0.5) * 0.4 * dx
+        };
+        for i in 0..n {
+            for j in 0..n {
+                let x = [(i as f64 + 0.5) * dx + jitter(), (j as f64 + 0.5) * dx + jitter()];
+                let (u, rho) = field(x);
+                p.push(x, u, rho, rho * dx * dx, Kind::Fluid, (i * n + j) as u32);
+            }
+        }
+        p
+    }
+
+    fn linear(x: [f64; 2]) -> ([f64; 2], f64) {
+        (
+            [0.3 + 2.0 * x[0] - 5.0 * x[1], -0.1 + 4.0 * x[0] + 1.5 * x[1]],
+            1000.0 + 30.0 * x[1] - 10.0 * x[0],
+        )
+    }
+
+    /// Shifts `p` once with δ⁺ shifting (A = 4, R = 0.2, h = 1.5 dx) and returns, over the
+    /// shifted particles, the largest shift (m) and the largest distance of (u, ρ) from the
+    /// linear fields at the particles' new positions (m/s, kg/m³).
+    fn shift_once(p: &mut Particles<2>, taylor: bool) -> (f64, f64, f64) {
+        let (dx, h) = (0.01, 0.015);
+        let kern = Kernel::<QuarticSpline>::new(h, 2);
+        let mut grid = CellGrid::<2>::new((kern.support2).sqrt(), [None, None]);
+        grid.rebuild(p);
+        let mut s = Shifting::<2>::new(ShiftingKind::DeltaPlus, 4.0, 1.5, 0.2, dx, taylor);
+        s.apply(&kern, &grid, p, 2e-3);
+        let (mut moved, mut du, mut drho) = (0.0f64, 0.0f64, 0.0f64);
+        for a in 0..p.len() {
+            let sh = s.last_shift()[a];
+            let len = (sh[0] * sh[0] + sh[1] * sh[1]).sqrt();
+            if len == 0.0 {
+                continue;
+            }
+            moved = moved.max(len);
+            let (u, rho) = linear(p.position(a));
+            du = du.max((0..2).map(|d| (p.vel[d][a] - u[d]).abs()).fold(0.0, f64::max));
+            drho = drho.max((p.rho[a] - rho).abs());
+        }
+        println!("taylor {taylor}: largest shift {moved:.3e} m, u off by {du:.3e} m/s, ρ by {drho:.3e} kg/m³");
+        (moved, du, drho)
+    }
+
+    #[test]
+    fn the_taylor_correction_gives_a_shifted_particle_the_linear_field_where_it_lands() {
+        let mut p = block(linear);
+        let (moved, du, drho) = shift_once(&mut p, true);
+        // The interior particles move by a visible fraction of dx ...
+        assert!(moved > 5e-4, "largest shift {moved} m");
+        // ... and take u and ρ of where they land, to round-off: the renormalised gradient is
+        // exact for a linear field, also in the irregular arrangement.
+        assert!(du < 1e-12, "u off the linear field by {du} m/s");
+        assert!(drho < 1e-9, "ρ off the linear field by {drho} kg/m³");
+    }
+
+    #[test]
+    fn without_the_correction_a_shifted_particle_keeps_the_field_of_where_it_was() {
+        let mut p = block(linear);
+        let (moved, du, drho) = shift_once(&mut p, false);
+        // |∇u| ≈ 5 /s, |∇ρ| ≈ 30 kg/m⁴: the error is the shift times the gradient.
+        assert!(
+            du > 0.5 * moved && du < 6.0 * moved,
+            "u off by {du} m/s for a shift of {moved} m"
+        );
+        assert!(drho > 5.0 * moved, "ρ off by {drho} kg/m³ for a shift of {moved} m");
     }
 }
