@@ -751,7 +751,7 @@ pub use crate::resources::BYTES_PER_PARTICLE;
 /// The numerical scheme of a case as `plunge check` states it: the scheme's name and the
 /// settings it decides, as the case resolves them.
 fn scheme_line(n: &crate::case::schema::Numerics) -> String {
-    use crate::case::schema::{DiffusionKind, PressureGradient, Scheme, ViscousOperator, WallPressure};
+    use crate::case::schema::{DiffusionKind, PressureGradient, Scheme, ShiftingKind, ViscousOperator, WallPressure};
     let diffusion = match n.density_diffusion.kind {
         DiffusionKind::None => "no density diffusion".to_string(),
         DiffusionKind::MolteniColagrossi => {
@@ -769,8 +769,22 @@ fn scheme_line(n: &crate::case::schema::Numerics) -> String {
         PressureGradient::Symmetric => "",
         PressureGradient::Corrected => ", kernel-corrected pressure term",
     };
+    let sh = &n.shifting;
+    let correction = if sh.taylor_correction {
+        " with the Taylor correction"
+    } else {
+        ", positions only"
+    };
+    let shifting = match sh.kind {
+        ShiftingKind::None => "no shifting".to_string(),
+        ShiftingKind::Lind => format!("Lind shifting A = {}{correction}", sh.coefficient),
+        ShiftingKind::DeltaPlus => format!(
+            "δ⁺ shifting A = {}, R = {}{correction}",
+            sh.coefficient, sh.anti_clumping
+        ),
+    };
     format!(
-        "{} (h = {} dx, {diffusion}, {}, {viscous}{pressure})",
+        "{} (h = {} dx, {diffusion}, {}, {viscous}{pressure}, {shifting})",
         match n.scheme {
             Scheme::Robust => "robust",
             Scheme::Paper => "paper",

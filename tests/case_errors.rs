@@ -161,6 +161,7 @@ box = { min = [0.0, 0.0], max = [1.0, 0.5] }
         assert_eq!(c.numerics.shifting.coefficient, 2.0);
         assert_eq!(c.numerics.shifting.surface_threshold, 1.5);
         assert_eq!(c.numerics.shifting.anti_clumping, 0.0);
+        assert!(c.numerics.shifting.taylor_correction);
         assert_eq!(c.turbulence.model, TurbulenceModel::Constant);
         assert_eq!(c.turbulence.eddy_viscosity, 1e-6);
         assert_eq!(
