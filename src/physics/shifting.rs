@@ -193,9 +193,10 @@ impl<const D: usize> Shifting<D> {
             self.shift.resize(n, [0.0; D]);
             self.near.resize(n, false);
         }
-        // The gradients of u_0 … u_{D−1} and ρ, one D-vector each, per particle.
+        // The gradients of u_0 … u_{D−1} and ρ, one D-vector each, per particle (without the
+        // correction, one unused slot per particle, so that the pass has one shape).
         let stride = if self.taylor { (D + 1) * D } else { 0 };
-        self.grad.resize(n * stride, 0.0);
+        self.grad.resize(n * stride.max(1), 0.0);
         let support2 = kern.support2;
         let (anti, w_dx) = (self.anti_clumping, kern.w(self.spacing));
         let (pos, rho, mass, kind, cell, vel) = (&p.pos, &p.rho, &p.mass, &p.kind, &p.cell, &p.vel);
@@ -204,16 +205,11 @@ impl<const D: usize> Shifting<D> {
         // by the vectorised candidate scan of the interactions pass, in cell order), and for
         // the correction the fields' gradients over the fluid neighbours, renormalised
         // (exact for a linear field, also where the support is truncated).
-        let mut grad_chunks: Vec<&mut [f64]> = if stride > 0 {
-            self.grad.chunks_mut(stride).collect()
-        } else {
-            (0..n).map(|_| <&mut [f64]>::default()).collect()
-        };
         self.grad_c
             .par_iter_mut()
             .zip(self.normal.par_iter_mut())
             .zip(self.divergence.par_iter_mut())
-            .zip(grad_chunks.par_iter_mut())
+            .zip(self.grad.par_chunks_mut(stride.max(1)))
             .with_min_len(512)
             .enumerate()
             .for_each_init(NeighbourList::<D>::default, |list, (a, (((gc, nrm), div), grad))| {
@@ -280,7 +276,6 @@ impl<const D: usize> Shifting<D> {
                     }
                 }
             });
-        drop(grad_chunks);
         let threshold = self.surface_threshold;
         // Near the surface: the free-surface particles mark themselves and every neighbour
         // (the neighbour relation is symmetric: r_ba = −r_ab exactly), so the shift pass
