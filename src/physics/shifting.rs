@@ -41,8 +41,10 @@
 //! restored. With the CFL time step `δt = CFL h / c0`, `D = A · CFL · Ma · h²` (Ma = U_max/c0), so
 //! Sun et al.'s `CFL · Ma · (2h)²` corresponds to `A = 4`, the default. Both changes are needed on
 //! the Taylor–Green vortex at Re = 100 and N = 50 (`cargo run --release --example taylor_green`):
-//! with both the decay rate is within 1.3 % of the exact one; with either alone it is 2.1–2.3 × too
-//! fast, with `lind` 2.7 ×, without shifting 3.2 ×. `anti_clumping` may also be set with `lind`.
+//! with both (and the Taylor correction below) the decay rate over [0.2, 1] s is within 0.7 % of
+//! the exact one, with `lind` 2.4 × too fast, without shifting 3.2 ×; positions-only shifting
+//! (`taylor_correction = false`) gave 1.3 % with both, 2.1–2.3 × with either alone, 2.7 × with
+//! `lind`. `anti_clumping` may also be set with `lind`.
 //!
 //! **Free surface.** A fluid particle is a *free-surface particle* when `∇·r_a` is below
 //! `numerics.shifting.surface_threshold` (default 1.5, for `D = 2` in the interior; Lind et
