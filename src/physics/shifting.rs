@@ -122,7 +122,7 @@ pub struct Shifting<const D: usize> {
     /// eq. 30): `φ_a ← φ_a + δr_a · ∇φ_a`.
     pub taylor: bool,
     /// Per particle: the renormalised gradients of u_0 … u_{D−1} and ρ, `D + 1` vectors of `D`
-    /// components (1/s and kg/m⁴), flat; empty when `taylor` is off.
+    /// components (1/s and kg/m⁴), flat; one unused slot per particle when `taylor` is off.
     grad: Vec<f64>,
 }
 
