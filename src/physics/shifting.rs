@@ -457,22 +457,23 @@ mod tests {
     fn the_taylor_correction_moves_the_verlet_level_n_minus_1_with_the_particle() {
         // The `verlet` integrator keeps u and ρ of step n−1. A shifted particle is the same
         // particle at a new place: both levels take the increment δr · ∇φ of the current
-        // state, so what the leapfrog differences (φ^n − φ^{n−1}) is unchanged by the shift.
+        // state, so the difference φ^n − φ^{n−1} that the leapfrog steps is kept.
         let mut p = block(linear);
         let (du_prev, drho_prev) = ([0.02, -0.01], 0.7);
         for d in 0..2 {
             p.vel_prev[d] = p.vel[d].iter().map(|&v| v - du_prev[d] as Real).collect();
         }
         p.rho_prev = p.rho.iter().map(|&r| r - drho_prev as Real).collect();
-        let before: Vec<[f64; 2]> = (0..p.len()).map(|a| [p.vel[0][a] as f64, p.rho[a] as f64]).collect();
+        let ux_before: Vec<f64> = p.vel[0].iter().map(|&v| v as f64).collect();
         let (moved, du, _) = shift_once(&mut p, true);
         assert!(moved > 5e-4 && du < 1e-12, "shift {moved} m, u off by {du} m/s");
         let (mut changed, mut off) = (0.0f64, 0.0f64);
         for a in 0..p.len() {
-            changed = changed.max((p.vel[0][a] as f64 - before[a][0]).abs());
+            changed = changed.max((p.vel[0][a] as f64 - ux_before[a]).abs());
             for d in 0..2 {
                 off = off.max((p.vel[d][a] as f64 - p.vel_prev[d][a] as f64 - du_prev[d]).abs());
             }
+            // ρ's part relative to its 1000 kg/m³
             off = off.max((p.rho[a] as f64 - p.rho_prev[a] as f64 - drho_prev).abs() * 1e-3);
         }
         // The current level did move (the check below could not pass by doing nothing) ...
