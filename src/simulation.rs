@@ -214,6 +214,9 @@ pub struct Simulation<const D: usize> {
     density_gradient: Vec<[Real; D]>,
     /// `p/ρ²` per particle (m⁵/(kg s²)), refreshed at the start of each momentum pass.
     pressure_term: Vec<PressureReal>,
+    /// The wall particles' new densities of a `wall_pressure = "fluid"` or `"mdbc"` pass
+    /// (kg/m³), one slot per particle, fluid slots unused.
+    wall_density_scratch: Vec<Real>,
     /// Particle shifting after each step (off: the paper's scheme).
     pub shifting: Shifting<D>,
     /// Keep wall particles' density ≥ ρ0 after every density update (`numerics.
@@ -409,6 +412,7 @@ impl<const D: usize> Simulation<D> {
             wall_time: 0.0,
             diffusion: DensityDiffusion::none(),
             density_gradient: Vec::new(),
+            wall_density_scratch: Vec::new(),
             pressure_term: Vec::new(),
             shifting: Shifting::default(),
             backup: Backup::default(),
@@ -637,6 +641,7 @@ impl<const D: usize> Simulation<D> {
                     &self.walls,
                     self.params.eos.rho0,
                     self.wall_density_floor,
+                    &mut self.wall_density_scratch,
                 ));
             }
             WallPressure::Fluid => {
@@ -657,6 +662,7 @@ impl<const D: usize> Simulation<D> {
                     self.params.gravity,
                     wall_acceleration,
                     self.wall_density_floor,
+                    &mut self.wall_density_scratch,
                 ));
             }
         }

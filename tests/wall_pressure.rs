@@ -110,6 +110,7 @@ fn a_wall_accelerating_into_the_fluid_raises_its_pressure() {
             g,
             |_| [a, 0.0],
             false,
+            &mut Vec::new(),
         );
         left.iter().map(|&i| sim.pressure(i) as f64).collect()
     };

@@ -44,7 +44,7 @@ use crate::physics::small_matrix::solve_leading;
 /// The wall density of eq. 27 for every wall particle (fluid particles are left as they
 /// are). `gravity` in m/s²; `wall_acceleration(id)` the prescribed acceleration (m/s²) of the
 /// wall that the wall particle of persistent id `id` belongs to; `floor`: keep the wall
-/// pressure ≥ 0.
+/// pressure ≥ 0; `scratch` a work buffer (any content; it keeps its length between calls).
 #[allow(clippy::too_many_arguments)]
 pub fn from_fluid<K: SphKernel, const D: usize, A: Fn(u32) -> [f64; D] + Sync>(
     kern: &Kernel<K>,
@@ -54,11 +54,12 @@ pub fn from_fluid<K: SphKernel, const D: usize, A: Fn(u32) -> [f64; D] + Sync>(
     gravity: [f64; D],
     wall_acceleration: A,
     floor: bool,
+    scratch: &mut Vec<Real>,
 ) {
     let (pos, kind, cell, id) = (&p.pos, &p.kind, &p.cell, &p.id);
     let rho_in = &p.rho;
     let support2 = kern.support2;
-    let walls = each_wall(kind, |w| {
+    each_wall(kind, scratch, |w| {
         let xw: [f64; D] = std::array::from_fn(|d| pos[d][w]);
         let a = wall_acceleration(id[w]);
         let body: [f64; D] = std::array::from_fn(|d| gravity[d] - a[d]);
@@ -85,20 +86,29 @@ pub fn from_fluid<K: SphKernel, const D: usize, A: Fn(u32) -> [f64; D] + Sync>(
         }
         eos.density(pw) as Real
     });
-    for (w, r) in walls {
-        p.rho[w] = r;
-    }
+    write_walls(&p.kind, scratch, &mut p.rho);
 }
 
-/// `density(w)` for every wall particle `w` (in parallel, in index order): the new wall
-/// densities of a pass, written back by the caller once its reads of `ρ` are done.
-fn each_wall(kind: &[Kind], density: impl Fn(usize) -> Real + Sync) -> Vec<(usize, Real)> {
-    (0..kind.len())
-        .into_par_iter()
+/// `density(w)` for every wall particle `w`, in parallel, into `out[w]` (`out` takes the
+/// particle count; fluid slots are left as they were): the new wall densities of a pass,
+/// written back with [`write_walls`] once its reads of `ρ` are done. Allocates nothing once
+/// `out` has the particle count.
+fn each_wall(kind: &[Kind], out: &mut Vec<Real>, density: impl Fn(usize) -> Real + Sync) {
+    out.resize(kind.len(), 0.0);
+    out.par_iter_mut()
         .with_min_len(256)
-        .filter(|&w| kind[w] != Kind::Fluid)
-        .map(|w| (w, density(w)))
-        .collect()
+        .enumerate()
+        .filter(|(w, _)| kind[*w] != Kind::Fluid)
+        .for_each(|(w, r)| *r = density(w));
+}
+
+/// Copies the wall particles' slots of `new` into `rho`.
+fn write_walls(kind: &[Kind], new: &[Real], rho: &mut [Real]) {
+    for ((r, &n), &k) in rho.iter_mut().zip(new).zip(kind) {
+        if k != Kind::Fluid {
+            *r = n;
+        }
+    }
 }
 
 /// The ghost node of a wall particle at `x_w` (m), `depth` (m) behind its wall line along the
@@ -115,8 +125,8 @@ pub const MDBC_DETERMINANT_LIMIT: f64 = 1e-3;
 
 /// mDBC (English et al. 2021): the density of every wall particle extrapolated to first
 /// order from the fluid around its ghost node (module docs). `walls` holds each wall
-/// particle's normal and depth by persistent id; `floor`: keep `ρ_w ≥ ρ0`. Fluid particles
-/// are left as they are.
+/// particle's normal and depth by persistent id; `floor`: keep `ρ_w ≥ ρ0`; `scratch` a work
+/// buffer (any content). Fluid particles are left as they are.
 pub fn mdbc<K: SphKernel, const D: usize>(
     kern: &Kernel<K>,
     grid: &CellGrid<D>,
@@ -124,12 +134,13 @@ pub fn mdbc<K: SphKernel, const D: usize>(
     walls: &WallTable<D>,
     rho0: f64,
     floor: bool,
+    scratch: &mut Vec<Real>,
 ) {
     let (pos, kind, id, mass) = (&p.pos, &p.kind, &p.id, &p.mass);
     let rho_in = &p.rho;
     let support2 = kern.support2;
     let n = D + 1;
-    let walls_rho = each_wall(kind, |w| {
+    each_wall(kind, scratch, |w| {
         let wid = id[w] as usize;
         let (normal, depth) = (walls.normal[wid], walls.depth[wid]);
         let xw: [f64; D] = std::array::from_fn(|d| pos[d][w]);
@@ -179,7 +190,5 @@ pub fn mdbc<K: SphKernel, const D: usize>(
         }
         rho as Real
     });
-    for (w, r) in walls_rho {
-        p.rho[w] = r;
-    }
+    write_walls(&p.kind, scratch, &mut p.rho);
 }
