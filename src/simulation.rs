@@ -1618,7 +1618,8 @@ impl<const D: usize> Simulation<D> {
     /// arrays, integrator backup, cell list and permutation, the `p/ρ²` buffer, the
     /// turbulence state (free-surface flags, u*, wall shear, the wall-function scratch, the
     /// wall-distance grid; L_m, y and ∇·r with `diagnostics`), the density-gradient buffer,
-    /// the shifting buffers and the wall table. [`Simulation::heap_parts`] lists them.
+    /// the wall-density buffer of `wall_pressure = "fluid"` and `"mdbc"`, the shifting
+    /// buffers and the wall table. [`Simulation::heap_parts`] lists them.
     pub fn heap_bytes(&self) -> usize {
         self.heap_parts().iter().map(|(_, b)| b).sum()
     }
@@ -1640,6 +1641,7 @@ impl<const D: usize> Simulation<D> {
             ("p/ρ² buffer", b(&self.pressure_term)),
             ("density gradient (δ-SPH)", b(&self.density_gradient)),
             ("viscous renormalisation (Morris)", b(&self.viscous_norm)),
+            ("wall densities (fluid, mDBC)", b(&self.wall_density_scratch)),
             ("kernel correction", b(&self.kernel_correction)),
             ("wall kinematics", b(&self.wall_kinematics)),
             ("cell list and permutation", self.grid.heap_bytes()),

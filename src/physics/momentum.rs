@@ -105,13 +105,8 @@ pub fn morris_normalisation<K: SphKernel, const D: usize>(
     let (pos, rho, mass, kind, cell) = (&p.pos, &p.rho, &p.mass, &p.kind, &p.cell);
     let (support2, w0) = (kern.support2, kern.w(0.0));
     let any_periodic = grid.periodic.iter().any(Option::is_some);
-    // V_b once per particle, not once per pair (the same bits)
-    let mut vol = Vec::with_capacity(n);
-    (0..n)
-        .into_par_iter()
-        .with_min_len(4096)
-        .map(|b| mass[b] as f64 / rho[b] as f64)
-        .collect_into_vec(&mut vol);
+    // V_b = m_b/ρ_b per pair: the same bits as once per particle, and no buffer
+    let vol = |b: usize| mass[b] as f64 / rho[b] as f64;
     // Per particle: the neighbours listed first (`CellGrid::gather_neighbours`, branch-free),
     // then summed in cell order.
     out.par_iter_mut()
@@ -123,13 +118,13 @@ pub fn morris_normalisation<K: SphKernel, const D: usize>(
                 return;
             }
             let xa: [f64; D] = std::array::from_fn(|d| pos[d][a]);
-            let (mut moment, mut sum) = (0.0f64, vol[a] * w0);
+            let (mut moment, mut sum) = (0.0f64, vol(a) * w0);
             grid.gather_neighbours(pos, xa, cell[a] as usize, support2, a, list);
             for &b in &list.idx[..list.len] {
                 let b = b as usize;
                 let (_, r2) = grid.separation(pos, xa, b, any_periodic);
                 let r = r2.sqrt();
-                let v_b = vol[b];
+                let v_b = vol(b);
                 moment -= v_b * kern.grad_factor(r) * r2 * r2 / (r2 + eta2);
                 sum += v_b * kern.w(r);
             }
