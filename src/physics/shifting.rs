@@ -356,14 +356,25 @@ impl<const D: usize> Shifting<D> {
         let inc = |a: usize, f: usize| -> f64 { (0..D).map(|j| shift[a][j] * grad[a * stride + f * D + j]).sum() };
         let verlet = p.rho_prev.len() == p.len();
         for f in 0..=D {
-            let field = if f < D { &mut p.vel[f] } else { &mut p.rho };
-            field
-                .par_iter_mut()
-                .enumerate()
-                .for_each(|(a, v)| *v += inc(a, f) as Real);
+            let (field, prev) = if f < D {
+                (&mut p.vel[f], &mut p.vel_prev[f])
+            } else {
+                (&mut p.rho, &mut p.rho_prev)
+            };
             if verlet {
-                let prev = if f < D { &mut p.vel_prev[f] } else { &mut p.rho_prev };
-                prev.par_iter_mut()
+                // both levels in one pass, the increment computed once
+                field
+                    .par_iter_mut()
+                    .zip(prev.par_iter_mut())
+                    .enumerate()
+                    .for_each(|(a, (v, vp))| {
+                        let d = inc(a, f) as Real;
+                        *v += d;
+                        *vp += d;
+                    });
+            } else {
+                field
+                    .par_iter_mut()
                     .enumerate()
                     .for_each(|(a, v)| *v += inc(a, f) as Real);
             }

@@ -102,13 +102,13 @@ fn each_wall(kind: &[Kind], out: &mut Vec<Real>, density: impl Fn(usize) -> Real
         .for_each(|(w, r)| *r = density(w));
 }
 
-/// Copies the wall particles' slots of `new` into `rho`.
+/// Copies the wall particles' slots of `new` into `rho` (in parallel).
 fn write_walls(kind: &[Kind], new: &[Real], rho: &mut [Real]) {
-    for ((r, &n), &k) in rho.iter_mut().zip(new).zip(kind) {
-        if k != Kind::Fluid {
-            *r = n;
-        }
-    }
+    rho.par_iter_mut()
+        .with_min_len(4096)
+        .zip(new.par_iter().zip(kind.par_iter()))
+        .filter(|(_, (_, &k))| k != Kind::Fluid)
+        .for_each(|(r, (&n, _))| *r = n);
 }
 
 /// The ghost node of a wall particle at `x_w` (m), `depth` (m) behind its wall line along the
